@@ -1,0 +1,142 @@
+//! Air density: constant, or the ISA / US Standard Atmosphere 1976 troposphere.
+
+use super::limits::{self, ParamError};
+
+/// Sea-level standard temperature, K.
+const T0_K: f64 = 288.15;
+/// Sea-level standard pressure, Pa.
+const P0_PA: f64 = 101_325.0;
+/// Tropospheric temperature lapse rate, K/m.
+const LAPSE_K_PER_M: f64 = 0.0065;
+/// Specific gas constant of dry air in USSA 1976 (R* / M0 = 8.31432 / 0.0289644), J/(kg K).
+const R_AIR: f64 = 8.314_32 / 0.028_964_4;
+/// Standard gravity used to define geopotential altitude, m/s^2.
+const G0: f64 = 9.806_65;
+/// Effective Earth radius for geopotential altitude in USSA 1976, m.
+const EARTH_RADIUS_M: f64 = 6_356_766.0;
+/// Pressure exponent g0 / (R L) of the troposphere.
+const PRESSURE_EXPONENT: f64 = G0 / (R_AIR * LAPSE_K_PER_M);
+
+/// Sea-level density of the ISA, kg/m^3.
+pub const ISA_SEA_LEVEL_DENSITY: f64 = P0_PA / (R_AIR * T0_K);
+
+/// The air the cargo falls through: its density as a function of altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Atmosphere {
+    /// The same density at every height, kg/m^3.
+    Constant { density_kg_m3: f64 },
+    /// The ISA troposphere, shifted by a uniform temperature deviation and hydrostatically
+    /// consistent with the standard sea-level pressure; altitudes are geometric above mean sea
+    /// level, up to 11 km.
+    Isa {
+        ground_elevation_m: f64,
+        temperature_deviation_k: f64,
+    },
+}
+
+impl Atmosphere {
+    /// A constant density.
+    pub fn constant(density_kg_m3: f64) -> Result<Self, ParamError> {
+        Ok(Self::Constant {
+            density_kg_m3: limits::DENSITY_KG_M3.check(density_kg_m3)?,
+        })
+    }
+
+    /// The ISA over a ground plane at `ground_elevation_m` above mean sea level.
+    pub fn isa(
+        ground_elevation_m: f64,
+        temperature_deviation_k: f64,
+    ) -> Result<Self, Vec<ParamError>> {
+        limits::check_all(&[
+            (limits::GROUND_ELEVATION_M, ground_elevation_m),
+            (limits::TEMPERATURE_DEVIATION_K, temperature_deviation_k),
+        ])?;
+        Ok(Self::Isa {
+            ground_elevation_m,
+            temperature_deviation_k,
+        })
+    }
+
+    /// Density at `up_m` above the ground plane, kg/m^3.
+    #[inline]
+    pub fn density(&self, up_m: f64) -> f64 {
+        match *self {
+            Self::Constant { density_kg_m3 } => density_kg_m3,
+            Self::Isa {
+                ground_elevation_m,
+                temperature_deviation_k,
+            } => isa_density(ground_elevation_m + up_m, temperature_deviation_k),
+        }
+    }
+
+    /// Whether the density changes with height.
+    pub fn varies_with_height(&self) -> bool {
+        matches!(self, Self::Isa { .. })
+    }
+
+    /// The highest altitude above mean sea level this atmosphere covers, if it has a limit.
+    pub fn ceiling_msl_m(&self) -> Option<f64> {
+        match self {
+            Self::Constant { .. } => None,
+            Self::Isa { .. } => Some(limits::ISA_MAX_ALTITUDE_M),
+        }
+    }
+
+    /// Elevation of the ground plane above mean sea level, where the atmosphere knows it.
+    pub fn ground_elevation_m(&self) -> Option<f64> {
+        match self {
+            Self::Constant { .. } => None,
+            Self::Isa {
+                ground_elevation_m, ..
+            } => Some(*ground_elevation_m),
+        }
+    }
+}
+
+/// ISA troposphere density at a geometric altitude above mean sea level, kg/m^3.
+#[inline]
+fn isa_density(altitude_msl_m: f64, temperature_deviation_k: f64) -> f64 {
+    let geopotential_m = EARTH_RADIUS_M * altitude_msl_m / (EARTH_RADIUS_M + altitude_msl_m);
+    let sea_level_k = T0_K + temperature_deviation_k;
+    let temperature_k = sea_level_k - LAPSE_K_PER_M * geopotential_m;
+    let pressure_pa = P0_PA * (temperature_k / sea_level_k).powf(PRESSURE_EXPONENT);
+    pressure_pa / (R_AIR * temperature_k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn isa(elevation: f64) -> f64 {
+        Atmosphere::isa(0.0, 0.0).unwrap().density(elevation)
+    }
+
+    #[test]
+    fn isa_matches_the_us_standard_atmosphere_1976_tables() {
+        // USSA 1976, Table I (geometric altitude): 1.2250, 1.1117, 0.73643 kg/m^3.
+        assert!((isa(0.0) - 1.2250).abs() < 5e-5);
+        assert!((isa(1000.0) - 1.1117).abs() < 5e-5);
+        assert!((isa(5000.0) - 0.7364).abs() < 5e-5);
+        assert!((isa(11000.0) - 0.36480).abs() < 5e-5);
+    }
+
+    #[test]
+    fn ground_elevation_shifts_the_profile() {
+        let high = Atmosphere::isa(1000.0, 0.0).unwrap();
+        assert_eq!(high.density(0.0), isa(1000.0));
+    }
+
+    #[test]
+    fn warmer_air_is_thinner() {
+        let warm = Atmosphere::isa(0.0, 20.0).unwrap().density(500.0);
+        assert!(warm < isa(500.0));
+        let sea_level_warm = Atmosphere::isa(0.0, 20.0).unwrap().density(0.0);
+        assert!((sea_level_warm - P0_PA / (R_AIR * (T0_K + 20.0))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn out_of_range_inputs_are_refused() {
+        assert!(Atmosphere::constant(-1.0).is_err());
+        assert_eq!(Atmosphere::isa(20_000.0, 200.0).unwrap_err().len(), 2);
+    }
+}

@@ -1,0 +1,94 @@
+//! The cargo: a point mass with quadratic drag.
+
+use super::limits::{self, ParamError};
+
+/// A cargo's mass and drag area (drag coefficient times reference area).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cargo {
+    mass_kg: f64,
+    drag_area_m2: f64,
+}
+
+impl Cargo {
+    /// A cargo of `mass_kg` with drag coefficient `drag_coefficient` on `reference_area_m2`.
+    pub fn new(
+        mass_kg: f64,
+        drag_coefficient: f64,
+        reference_area_m2: f64,
+    ) -> Result<Self, Vec<ParamError>> {
+        limits::check_all(&[
+            (limits::MASS_KG, mass_kg),
+            (limits::DRAG_COEFFICIENT, drag_coefficient),
+            (limits::REFERENCE_AREA_M2, reference_area_m2),
+        ])?;
+        Ok(Self {
+            mass_kg,
+            drag_area_m2: drag_coefficient * reference_area_m2,
+        })
+    }
+
+    /// A cargo of `mass_kg` given by its ballistic coefficient m / (Cd S), kg/m^2.
+    pub fn from_ballistic_coefficient(
+        mass_kg: f64,
+        ballistic_coefficient_kg_m2: f64,
+    ) -> Result<Self, Vec<ParamError>> {
+        limits::check_all(&[
+            (limits::MASS_KG, mass_kg),
+            (
+                limits::BALLISTIC_COEFFICIENT_KG_M2,
+                ballistic_coefficient_kg_m2,
+            ),
+        ])?;
+        Ok(Self {
+            mass_kg,
+            drag_area_m2: mass_kg / ballistic_coefficient_kg_m2,
+        })
+    }
+
+    /// Mass, kg.
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// Drag area Cd S, m^2.
+    pub fn drag_area_m2(&self) -> f64 {
+        self.drag_area_m2
+    }
+
+    /// The drag factor k / m = rho Cd S / (2 m) in air of `density_kg_m3`, 1/m.
+    #[inline]
+    pub fn drag_per_mass(&self, density_kg_m3: f64) -> f64 {
+        0.5 * density_kg_m3 * self.drag_area_m2 / self.mass_kg
+    }
+
+    /// Terminal speed sqrt(m g / k) in air of `density_kg_m3`, m/s (infinite without drag).
+    pub fn terminal_speed_mps(&self, density_kg_m3: f64, gravity_mps2: f64) -> f64 {
+        (gravity_mps2 / self.drag_per_mass(density_kg_m3)).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ballistic_coefficient_is_an_equivalent_description() {
+        let direct = Cargo::new(10.0, 1.05, 0.09).unwrap();
+        let by_beta = Cargo::from_ballistic_coefficient(10.0, 10.0 / (1.05 * 0.09)).unwrap();
+        assert!((direct.drag_area_m2() - by_beta.drag_area_m2()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn terminal_speed_of_the_reference_cargo() {
+        let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
+        let k: f64 = 0.5 * 1.225 * 1.05 * 0.09;
+        assert!(
+            (cargo.terminal_speed_mps(1.225, 9.80665) - (10.0 * 9.80665 / k).sqrt()).abs() < 1e-12
+        );
+    }
+
+    #[test]
+    fn every_bad_parameter_is_reported() {
+        assert_eq!(Cargo::new(0.0, -1.0, f64::NAN).unwrap_err().len(), 3);
+    }
+}

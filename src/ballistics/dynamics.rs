@@ -1,0 +1,72 @@
+//! The equations of motion of the full model.
+//!
+//! State (8 components): position east, north, up (m); ground velocity east, north, up (m/s);
+//! and the wind drift so far, east and north (m), the integral of the wind along the path.
+//!
+//!     r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho Cd S / 2
+
+use nalgebra::{SVector, Vector2, Vector3};
+
+use super::integrator::System;
+use super::scenario::Scenario;
+
+/// Number of state components.
+pub const STATE_LEN: usize = 8;
+/// Index of the height component, the one that reaches zero at impact.
+pub const UP: usize = 2;
+
+/// The state vector of the full model.
+pub type State = SVector<f64, STATE_LEN>;
+
+/// The full model of one scenario as an ODE system.
+pub struct Dynamics<'a> {
+    scenario: &'a Scenario,
+}
+
+impl<'a> Dynamics<'a> {
+    /// The equations of motion of `scenario`.
+    pub fn new(scenario: &'a Scenario) -> Self {
+        Self { scenario }
+    }
+
+    /// The state at release: zero drift.
+    pub fn initial_state(&self) -> State {
+        let (r, v) = (self.scenario.position(), self.scenario.velocity());
+        State::from([r.x, r.y, r.z, v.x, v.y, v.z, 0.0, 0.0])
+    }
+}
+
+/// Position, velocity and drift of a state.
+pub fn split(state: &State) -> (Vector3<f64>, Vector3<f64>, Vector2<f64>) {
+    (
+        state.fixed_rows::<3>(0).into(),
+        state.fixed_rows::<3>(3).into(),
+        state.fixed_rows::<2>(6).into(),
+    )
+}
+
+impl System<STATE_LEN> for Dynamics<'_> {
+    #[inline]
+    fn derivative(&self, _t: f64, y: &State) -> State {
+        let environment = self.scenario.environment();
+        let up = y[UP];
+        let wind = environment.wind().at(up);
+        let relative = Vector3::new(y[3] - wind.x, y[4] - wind.y, y[5]);
+        let drag = self
+            .scenario
+            .cargo()
+            .drag_per_mass(environment.atmosphere().density(up))
+            * relative.norm();
+        let acceleration = -relative * drag - Vector3::new(0.0, 0.0, environment.gravity_mps2());
+        State::from([
+            y[3],
+            y[4],
+            y[5],
+            acceleration.x,
+            acceleration.y,
+            acceleration.z,
+            wind.x,
+            wind.y,
+        ])
+    }
+}

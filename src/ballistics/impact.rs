@@ -1,0 +1,126 @@
+//! Where, when and how hard the cargo lands, for each of the three models.
+
+use std::fmt;
+
+use nalgebra::{Vector2, Vector3};
+
+use super::integrator::{IntegrationError, Stats};
+use super::scenario::Scenario;
+use super::{analytic, numerical, vacuum};
+
+/// Which equations produce an answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Model {
+    /// The full coupled model, integrated numerically (the default, and the reference).
+    Numerical,
+    /// The seed paper's closed-form approximation, in its corrected air-relative form.
+    Analytic,
+    /// No air at all: the exact parabola.
+    Vacuum,
+}
+
+impl Model {
+    /// All models, the reference first.
+    pub const ALL: [Model; 3] = [Model::Numerical, Model::Analytic, Model::Vacuum];
+}
+
+/// Why a model gave no answer for a valid scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SolveError {
+    /// The model cannot describe this scenario (the closed form and a climbing release, say).
+    Unsupported(String),
+    /// The integration did not reach the ground within its work limit.
+    Integration(IntegrationError),
+    /// A sampling would produce more points than allowed.
+    TooManySamples { needed: usize, limit: usize },
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Unsupported(reason) => f.write_str(reason),
+            Self::Integration(IntegrationError::StepLimit { steps, t }) => write!(
+                f,
+                "the integration took {steps} steps and reached only t = {t:.3} s; the cargo's terminal speed is too \
+                 low for this height"
+            ),
+            Self::Integration(IntegrationError::StepSizeUnderflow { t }) => {
+                write!(f, "the integration's step size vanished at t = {t:.6} s")
+            }
+            Self::Integration(IntegrationError::NonFinite { t }) => {
+                write!(
+                    f,
+                    "the integration produced a non-finite state at t = {t:.6} s"
+                )
+            }
+            Self::TooManySamples { needed, limit } => {
+                write!(
+                    f,
+                    "the sampling needs {needed} points, more than the limit of {limit}"
+                )
+            }
+        }
+    }
+}
+
+impl From<IntegrationError> for SolveError {
+    fn from(error: IntegrationError) -> Self {
+        Self::Integration(error)
+    }
+}
+
+/// Position and ground velocity at one time after release.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time since release, s.
+    pub t: f64,
+    /// Position (east, north, up), m.
+    pub position: Vector3<f64>,
+    /// Ground velocity (east, north, up), m/s.
+    pub velocity: Vector3<f64>,
+}
+
+/// The answer to "where will it land".
+#[derive(Debug, Clone, PartialEq)]
+pub struct Impact {
+    /// The model that produced it.
+    pub model: Model,
+    /// Time, position (on the ground plane) and velocity at impact.
+    pub at: Sample,
+    /// Horizontal displacement carried by the wind: the wind integrated along the fall, m.
+    pub drift: Vector2<f64>,
+    /// Horizontal displacement through the air, due to the release velocity relative to the
+    /// air (total displacement minus drift), m.
+    pub forward_throw: Vector2<f64>,
+    /// Mass of the cargo, kg (for the impact energy).
+    pub mass_kg: f64,
+    /// Work the solver did (zero for the closed forms).
+    pub stats: Stats,
+}
+
+impl Impact {
+    /// Time of fall, s.
+    pub fn time_of_fall_s(&self) -> f64 {
+        self.at.t
+    }
+
+    /// Impact speed, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.at.velocity.norm()
+    }
+
+    /// Kinetic energy at impact, J.
+    pub fn energy_j(&self) -> f64 {
+        0.5 * self.mass_kg * self.at.velocity.norm_squared()
+    }
+}
+
+/// Where `scenario` lands under `model`.
+pub fn simulate(scenario: &Scenario, model: Model) -> Result<Impact, SolveError> {
+    let impact = match model {
+        Model::Numerical => numerical::impact(scenario, &Default::default())?,
+        Model::Analytic => analytic::Fall::new(scenario)?.impact(),
+        Model::Vacuum => vacuum::Fall::new(scenario).impact(),
+    };
+    Ok(impact)
+}

@@ -1,0 +1,283 @@
+//! The computed air release point: where to let go so that the cargo lands on the target.
+//!
+//! With wind and atmosphere uniform horizontally and a flat ground, the displacement of a fall
+//! does not depend on where the release happens. The release point is therefore the target
+//! minus one fall's displacement; a forward simulation from it proves the answer (miss distance).
+
+use nalgebra::{Vector2, Vector3};
+
+use super::cargo::Cargo;
+use super::impact::{Impact, Model, SolveError, simulate};
+use super::limits::{self, ParamError};
+use super::scenario::{Environment, ReleaseVelocity, Scenario};
+use super::wind;
+
+/// Below this wind speed the air counts as calm, and "into the wind" has no direction, m/s.
+const CALM_MPS: f64 = 1e-6;
+
+/// How the aircraft flies its run-in; a missing direction means into the wind at release height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Approach {
+    /// Ground speed along a ground track.
+    Track {
+        ground_speed_mps: f64,
+        track_deg: Option<f64>,
+    },
+    /// Airspeed along a heading; the wind at release height is added.
+    Heading {
+        airspeed_mps: f64,
+        heading_deg: Option<f64>,
+    },
+}
+
+/// The aircraft at the moment of release.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aircraft {
+    /// Height above the target's ground plane, m.
+    pub up_m: f64,
+    /// Speed and direction.
+    pub approach: Approach,
+    /// Vertical speed, positive up, m/s.
+    pub vertical_speed_mps: f64,
+}
+
+/// What a plan was asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanRequest {
+    /// The point on the ground the cargo must hit (east, north), m.
+    pub target: Vector2<f64>,
+    /// The aircraft.
+    pub aircraft: Aircraft,
+    /// The cargo.
+    pub cargo: Cargo,
+    /// Gravity, air and wind.
+    pub environment: Environment,
+    /// Model used to plan and to verify.
+    pub model: Model,
+    /// Where the aircraft is now (east, north), m, for the run-in figures.
+    pub current_position: Option<Vector2<f64>>,
+}
+
+/// Why no plan came out.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanError {
+    /// Inputs outside the model's range; parameters named `target/...`, `aircraft/...`,
+    /// `current_position/...`.
+    Invalid(Vec<ParamError>),
+    /// The model could not solve the fall.
+    Solve(SolveError),
+}
+
+impl From<SolveError> for PlanError {
+    fn from(error: SolveError) -> Self {
+        Self::Solve(error)
+    }
+}
+
+/// From the aircraft's current position to the release.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunIn {
+    /// Along-track distance from the current position to the release point; negative when the
+    /// release point is behind the aircraft, m.
+    pub distance_to_release_m: f64,
+    /// Time until release at the current ground speed, s (`None` while hovering).
+    pub time_to_release_s: Option<f64>,
+    /// Distance of the aircraft from the run-in line through the release point, positive to
+    /// the right of the track, m.
+    pub cross_track_error_m: f64,
+    /// Time until impact: time to release plus time of fall, s (`None` while hovering).
+    pub time_to_impact_s: Option<f64>,
+}
+
+/// A computed air release point, verified by a forward simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReleasePlan {
+    /// Where to release (east, north, up), m.
+    pub release_point: Vector3<f64>,
+    /// Ground track, degrees true.
+    pub track_deg: f64,
+    /// Ground speed, m/s.
+    pub ground_speed_mps: f64,
+    /// Heading the aircraft points (its velocity through the air), degrees true.
+    pub heading_deg: f64,
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Ground velocity at release (east, north, up), m/s.
+    pub velocity: Vector3<f64>,
+    /// Wind at release height, m/s.
+    pub release_wind: Vector2<f64>,
+    /// The simulated impact of a release at `release_point`.
+    pub impact: Impact,
+    /// Distance from that impact to the target, m.
+    pub miss_distance_m: f64,
+    /// Run-in figures from the current position, when one was given.
+    pub run_in: Option<RunIn>,
+    /// The scenario of the planned release.
+    pub scenario: Scenario,
+}
+
+/// Plans the release of `request.cargo` onto `request.target`.
+pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
+    let mut errors = Vec::new();
+    errors.extend(check_point(request.target, "target"));
+    if let Some(current) = request.current_position {
+        errors.extend(check_point(current, "current_position"));
+    }
+    let aircraft = &request.aircraft;
+    let release_wind = request.environment.wind().at(aircraft.up_m);
+    let velocity = resolve(aircraft, release_wind).map_err(|e| e.within("aircraft/velocity"));
+    let scenario = velocity.map_err(|e| vec![e]).and_then(|velocity| {
+        Scenario::new(
+            request.cargo,
+            Vector3::new(0.0, 0.0, aircraft.up_m),
+            velocity,
+            request.environment.clone(),
+        )
+        .map_err(|errors| errors.into_iter().map(rename_scenario_param).collect())
+    });
+    let scenario = match scenario {
+        Ok(scenario) if errors.is_empty() => scenario,
+        Ok(_) => return Err(PlanError::Invalid(errors)),
+        Err(more) => {
+            errors.extend(more);
+            return Err(PlanError::Invalid(errors));
+        }
+    };
+    let displacement = simulate(&scenario, request.model)?.at.position.xy();
+    let release = request.target - displacement;
+    let scenario = scenario.moved_to(release.x, release.y);
+    let impact = simulate(&scenario, request.model)?;
+    let ground = scenario.velocity();
+    let track_deg = match aircraft.approach {
+        Approach::Track {
+            track_deg: Some(track),
+            ..
+        } => track,
+        _ => wind::bearing_deg(ground.xy()),
+    };
+    let air = ground.xy() - release_wind;
+    let run_in = request.current_position.map(|current| {
+        run_in(
+            current,
+            release,
+            track_deg,
+            ground.xy().norm(),
+            impact.time_of_fall_s(),
+        )
+    });
+    Ok(ReleasePlan {
+        release_point: scenario.position(),
+        track_deg,
+        ground_speed_mps: ground.xy().norm(),
+        heading_deg: if air.norm() > 0.0 {
+            wind::bearing_deg(air)
+        } else {
+            track_deg
+        },
+        airspeed_mps: air.norm(),
+        velocity: ground,
+        release_wind,
+        miss_distance_m: (impact.at.position.xy() - request.target).norm(),
+        impact,
+        run_in,
+        scenario,
+    })
+}
+
+/// The release velocity for `aircraft`, with a missing direction turned into the wind.
+fn resolve(aircraft: &Aircraft, release_wind: Vector2<f64>) -> Result<ReleaseVelocity, ParamError> {
+    let into_wind =
+        || (release_wind.norm() > CALM_MPS).then(|| wind::from_direction_deg(release_wind));
+    let vertical_speed_mps = aircraft.vertical_speed_mps;
+    match aircraft.approach {
+        Approach::Track {
+            ground_speed_mps,
+            track_deg,
+        } => {
+            let track_deg = track_deg.or_else(into_wind).ok_or_else(|| {
+                ParamError::new(
+                    "track_deg",
+                    "is required in calm air: there is no wind to fly into",
+                )
+            })?;
+            Ok(ReleaseVelocity::Track {
+                ground_speed_mps,
+                track_deg,
+                vertical_speed_mps,
+            })
+        }
+        Approach::Heading {
+            airspeed_mps,
+            heading_deg,
+        } => {
+            let heading_deg = match heading_deg {
+                Some(heading) => heading,
+                None => {
+                    let heading = into_wind().ok_or_else(|| {
+                        ParamError::new(
+                            "heading_deg",
+                            "is required in calm air: there is no wind to fly into",
+                        )
+                    })?;
+                    if airspeed_mps <= release_wind.norm() {
+                        return Err(ParamError::new(
+                            "airspeed_mps",
+                            format!(
+                                "{airspeed_mps} m/s does not exceed the {:.2} m/s wind at release height: the aircraft \
+                                 cannot advance into the wind",
+                                release_wind.norm()
+                            ),
+                        ));
+                    }
+                    heading
+                }
+            };
+            Ok(ReleaseVelocity::Heading {
+                airspeed_mps,
+                heading_deg,
+                vertical_speed_mps,
+            })
+        }
+    }
+}
+
+fn rename_scenario_param(error: ParamError) -> ParamError {
+    let param = match error.param.as_str() {
+        "position/up_m" => "aircraft/up_m".to_owned(),
+        other => format!("aircraft/{other}"),
+    };
+    ParamError { param, ..error }
+}
+
+fn check_point(point: Vector2<f64>, name: &str) -> Vec<ParamError> {
+    [("east_m", point.x), ("north_m", point.y)]
+        .into_iter()
+        .filter_map(|(param, value)| {
+            limits::HORIZONTAL_M
+                .named(param)
+                .check(value)
+                .err()
+                .map(|e| e.within(name))
+        })
+        .collect()
+}
+
+fn run_in(
+    current: Vector2<f64>,
+    release: Vector2<f64>,
+    track_deg: f64,
+    ground_speed_mps: f64,
+    time_of_fall_s: f64,
+) -> RunIn {
+    let along = wind::unit_toward(track_deg);
+    let offset = current - release;
+    let distance_to_release_m = -offset.dot(&along);
+    let time_to_release_s =
+        (ground_speed_mps > 0.0).then(|| distance_to_release_m / ground_speed_mps);
+    RunIn {
+        distance_to_release_m,
+        time_to_release_s,
+        cross_track_error_m: along.y * offset.x - along.x * offset.y,
+        time_to_impact_s: time_to_release_s.map(|t| t + time_of_fall_s),
+    }
+}

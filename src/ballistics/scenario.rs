@@ -1,0 +1,332 @@
+//! A drop scenario: the cargo, its release state and the environment it falls through.
+
+use nalgebra::{Vector2, Vector3};
+
+use super::atmosphere::Atmosphere;
+use super::cargo::Cargo;
+use super::limits::{self, ParamError};
+use super::wind::{self, Wind};
+
+/// Standard gravity, m/s^2.
+pub const STANDARD_GRAVITY: f64 = 9.806_65;
+
+/// Gravity, air and wind: everything the cargo falls through.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    gravity_mps2: f64,
+    atmosphere: Atmosphere,
+    wind: Wind,
+}
+
+impl Environment {
+    /// An environment with `gravity_mps2` (standard gravity when `None`).
+    pub fn new(
+        gravity_mps2: Option<f64>,
+        atmosphere: Atmosphere,
+        wind: Wind,
+    ) -> Result<Self, ParamError> {
+        let gravity_mps2 = limits::GRAVITY_MPS2.check(gravity_mps2.unwrap_or(STANDARD_GRAVITY))?;
+        Ok(Self {
+            gravity_mps2,
+            atmosphere,
+            wind,
+        })
+    }
+
+    /// Gravitational acceleration, m/s^2.
+    pub fn gravity_mps2(&self) -> f64 {
+        self.gravity_mps2
+    }
+
+    /// The atmosphere.
+    pub fn atmosphere(&self) -> &Atmosphere {
+        &self.atmosphere
+    }
+
+    /// The wind field.
+    pub fn wind(&self) -> &Wind {
+        &self.wind
+    }
+}
+
+/// How the velocity at release is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReleaseVelocity {
+    /// Ground velocity components (east, north, up), m/s.
+    Vector(Vector3<f64>),
+    /// Ground speed along a track (degrees true) and a vertical speed (positive up).
+    Track {
+        ground_speed_mps: f64,
+        track_deg: f64,
+        vertical_speed_mps: f64,
+    },
+    /// Airspeed along a heading (degrees true) and a vertical speed; the ground velocity adds the
+    /// wind at release height.
+    Heading {
+        airspeed_mps: f64,
+        heading_deg: f64,
+        vertical_speed_mps: f64,
+    },
+}
+
+impl ReleaseVelocity {
+    /// The ground velocity this describes at a release height of `up_m` in `wind`, checked
+    /// against the model's speed limits.
+    pub fn ground_velocity(&self, wind: &Wind, up_m: f64) -> Result<Vector3<f64>, Vec<ParamError>> {
+        let speed = limits::RELEASE_SPEED_MPS;
+        let (horizontal, vertical, checks) = match *self {
+            Self::Vector(v) => (
+                v.xy(),
+                v.z,
+                vec![
+                    limits::check_component("east_mps", speed, v.x),
+                    limits::check_component("north_mps", speed, v.y),
+                    limits::check_component("up_mps", speed, v.z),
+                ],
+            ),
+            Self::Track {
+                ground_speed_mps,
+                track_deg,
+                vertical_speed_mps,
+            } => (
+                wind::unit_toward(track_deg) * ground_speed_mps,
+                vertical_speed_mps,
+                vec![
+                    speed.named("ground_speed_mps").check(ground_speed_mps),
+                    limits::check_bearing("track_deg", track_deg),
+                    limits::check_component("vertical_speed_mps", speed, vertical_speed_mps),
+                ],
+            ),
+            Self::Heading {
+                airspeed_mps,
+                heading_deg,
+                vertical_speed_mps,
+            } => (
+                wind::unit_toward(heading_deg) * airspeed_mps + wind.at(up_m),
+                vertical_speed_mps,
+                vec![
+                    speed.named("airspeed_mps").check(airspeed_mps),
+                    limits::check_bearing("heading_deg", heading_deg),
+                    limits::check_component("vertical_speed_mps", speed, vertical_speed_mps),
+                ],
+            ),
+        };
+        let errors: Vec<ParamError> = checks.into_iter().filter_map(Result::err).collect();
+        if errors.is_empty() {
+            Ok(Vector3::new(horizontal.x, horizontal.y, vertical))
+        } else {
+            Err(errors)
+        }
+    }
+}
+
+/// A valid drop: release above the ground, inside the model's ranges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    cargo: Cargo,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    environment: Environment,
+}
+
+impl Scenario {
+    /// A scenario releasing `cargo` at `position` (east, north, up above the ground plane, m).
+    /// Errors name `position/...` and `velocity/...` fields.
+    pub fn new(
+        cargo: Cargo,
+        position: Vector3<f64>,
+        velocity: ReleaseVelocity,
+        environment: Environment,
+    ) -> Result<Self, Vec<ParamError>> {
+        let mut errors = Vec::new();
+        for (param, value) in [("east_m", position.x), ("north_m", position.y)] {
+            errors.extend(limits::HORIZONTAL_M.named(param).check(value).err());
+        }
+        errors.extend(check_release_height(position.z, &environment).err());
+        errors
+            .iter_mut()
+            .for_each(|e| *e = e.clone().within("position"));
+        let ground_velocity = velocity.ground_velocity(environment.wind(), position.z);
+        match ground_velocity {
+            Ok(v) if errors.is_empty() => {
+                if let Some(error) = check_apex(position.z, v.z, &environment) {
+                    errors.push(error.within("velocity"));
+                } else {
+                    return Ok(Self {
+                        cargo,
+                        position,
+                        velocity: v,
+                        environment,
+                    });
+                }
+            }
+            Ok(_) => {}
+            Err(velocity_errors) => {
+                errors.extend(velocity_errors.into_iter().map(|e| e.within("velocity")))
+            }
+        }
+        Err(errors)
+    }
+
+    /// The cargo.
+    pub fn cargo(&self) -> &Cargo {
+        &self.cargo
+    }
+
+    /// Release position (east, north, up), m.
+    pub fn position(&self) -> Vector3<f64> {
+        self.position
+    }
+
+    /// Release ground velocity (east, north, up), m/s.
+    pub fn velocity(&self) -> Vector3<f64> {
+        self.velocity
+    }
+
+    /// The environment.
+    pub fn environment(&self) -> &Environment {
+        &self.environment
+    }
+
+    /// Release height above the ground plane, m.
+    pub fn height_m(&self) -> f64 {
+        self.position.z
+    }
+
+    /// Air density at the release height, kg/m^3.
+    pub fn release_density_kg_m3(&self) -> f64 {
+        self.environment.atmosphere.density(self.position.z)
+    }
+
+    /// Wind at the release height, m/s.
+    pub fn release_wind(&self) -> Vector2<f64> {
+        self.environment.wind.at(self.position.z)
+    }
+
+    /// The same scenario released at another horizontal position (same height and velocity).
+    pub fn moved_to(&self, east_m: f64, north_m: f64) -> Self {
+        Self {
+            position: Vector3::new(east_m, north_m, self.position.z),
+            ..self.clone()
+        }
+    }
+}
+
+/// The release must be above the ground and, with the ISA, below its ceiling.
+fn check_release_height(up_m: f64, environment: &Environment) -> Result<f64, ParamError> {
+    let up_m = limits::RELEASE_UP_M.check(up_m).map_err(|_| {
+        ParamError::new(
+            "up_m",
+            format!(
+                "the release must be above the ground plane, in (0, {}] m, got {up_m}",
+                limits::RELEASE_UP_M.max
+            ),
+        )
+    })?;
+    let atmosphere = environment.atmosphere();
+    if let (Some(ceiling), Some(elevation)) =
+        (atmosphere.ceiling_msl_m(), atmosphere.ground_elevation_m())
+        && elevation + up_m > ceiling
+    {
+        return Err(ParamError::new(
+            "up_m",
+            format!(
+                "the release at {} m above mean sea level is above the {ceiling} m ceiling of the ISA troposphere model",
+                elevation + up_m
+            ),
+        ));
+    }
+    Ok(up_m)
+}
+
+/// A climbing release must not carry the cargo above the atmosphere's ceiling.
+fn check_apex(up_m: f64, up_mps: f64, environment: &Environment) -> Option<ParamError> {
+    let climb_m = up_mps.max(0.0).powi(2) / (2.0 * environment.gravity_mps2());
+    check_release_height(up_m + climb_m, environment)
+        .err()
+        .map(|_| {
+            ParamError::new(
+                "up_mps",
+                format!("a climb at {up_mps} m/s carries the cargo above the model's ceiling"),
+            )
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn environment(wind: Wind) -> Environment {
+        Environment::new(None, Atmosphere::isa(0.0, 0.0).unwrap(), wind).unwrap()
+    }
+
+    fn cargo() -> Cargo {
+        Cargo::new(10.0, 1.05, 0.09).unwrap()
+    }
+
+    #[test]
+    fn airspeed_and_heading_add_the_wind_at_release_height() {
+        let wind = Wind::constant_from(10.0, 90.0).unwrap();
+        let velocity = ReleaseVelocity::Heading {
+            airspeed_mps: 30.0,
+            heading_deg: 90.0,
+            vertical_speed_mps: -1.0,
+        };
+        let v = velocity.ground_velocity(&wind, 100.0).unwrap();
+        assert!((v - Vector3::new(20.0, 0.0, -1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn track_form_points_along_the_track() {
+        let velocity = ReleaseVelocity::Track {
+            ground_speed_mps: 20.0,
+            track_deg: 180.0,
+            vertical_speed_mps: 0.0,
+        };
+        let v = velocity.ground_velocity(&Wind::Calm, 100.0).unwrap();
+        assert!((v - Vector3::new(0.0, -20.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_release_on_or_below_the_ground_is_refused() {
+        let error = Scenario::new(
+            cargo(),
+            Vector3::new(0.0, 0.0, 0.0),
+            ReleaseVelocity::Vector(Vector3::zeros()),
+            environment(Wind::Calm),
+        )
+        .unwrap_err();
+        assert_eq!(error[0].param, "position/up_m");
+    }
+
+    #[test]
+    fn the_isa_ceiling_is_enforced_for_the_release_and_its_climb() {
+        let high =
+            Environment::new(None, Atmosphere::isa(9000.0, 0.0).unwrap(), Wind::Calm).unwrap();
+        let at = |up: f64, vz: f64| {
+            Scenario::new(
+                cargo(),
+                Vector3::new(0.0, 0.0, up),
+                ReleaseVelocity::Vector(Vector3::new(0.0, 0.0, vz)),
+                high.clone(),
+            )
+        };
+        assert!(at(1999.0, 0.0).is_ok());
+        assert_eq!(at(2001.0, 0.0).unwrap_err()[0].param, "position/up_m");
+        assert_eq!(at(1990.0, 50.0).unwrap_err()[0].param, "velocity/up_mps");
+    }
+
+    #[test]
+    fn every_bad_velocity_component_is_named() {
+        let velocity = ReleaseVelocity::Vector(Vector3::new(500.0, f64::NAN, 0.0));
+        let errors = Scenario::new(
+            cargo(),
+            Vector3::new(0.0, 0.0, 10.0),
+            velocity,
+            environment(Wind::Calm),
+        )
+        .unwrap_err();
+        let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
+        assert_eq!(params, ["velocity/east_mps", "velocity/north_mps"]);
+    }
+}

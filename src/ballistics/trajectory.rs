@@ -1,0 +1,123 @@
+//! The path of the fall, sampled in time.
+
+use super::impact::{Impact, Model, Sample, SolveError, simulate};
+use super::limits::ParamError;
+use super::scenario::Scenario;
+use super::{analytic, numerical, vacuum};
+
+/// How to sample a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// Every `interval_s` seconds from release, then the impact.
+    Interval(f64),
+    /// This many points evenly spread from release to impact, both included.
+    Points(usize),
+}
+
+/// Shortest accepted sampling interval, s.
+pub const MIN_INTERVAL_S: f64 = 1e-4;
+
+impl Sampling {
+    /// A fixed time step.
+    pub fn interval(interval_s: f64) -> Result<Self, ParamError> {
+        if interval_s.is_finite() && (MIN_INTERVAL_S..=3600.0).contains(&interval_s) {
+            Ok(Self::Interval(interval_s))
+        } else {
+            Err(ParamError::new(
+                "interval_s",
+                format!("must be in [{MIN_INTERVAL_S}, 3600] s, got {interval_s}"),
+            ))
+        }
+    }
+
+    /// A number of points, release and impact included, at most `limit`.
+    pub fn points(points: usize, limit: usize) -> Result<Self, ParamError> {
+        if (2..=limit).contains(&points) {
+            Ok(Self::Points(points))
+        } else {
+            Err(ParamError::new(
+                "points",
+                format!("must be from 2 to {limit}, got {points}"),
+            ))
+        }
+    }
+
+    /// The sample times for a fall of `time_of_fall_s`, the last one being the impact.
+    fn times(&self, time_of_fall_s: f64, limit: usize) -> Result<Vec<f64>, SolveError> {
+        match *self {
+            Self::Points(points) => {
+                let last = (points - 1) as f64;
+                Ok((0..points)
+                    .map(|i| time_of_fall_s * (i as f64 / last))
+                    .collect())
+            }
+            Self::Interval(interval) => {
+                let whole = (time_of_fall_s / interval).floor();
+                // The impact comes after the last whole interval unless it falls on one.
+                let needed = whole + 1.0 + f64::from(whole * interval < time_of_fall_s - 1e-9);
+                if needed > limit as f64 {
+                    return Err(SolveError::TooManySamples {
+                        needed: needed as usize,
+                        limit,
+                    });
+                }
+                let mut times: Vec<f64> = (0..needed as usize - 1)
+                    .map(|i| i as f64 * interval)
+                    .collect();
+                times.push(time_of_fall_s);
+                Ok(times)
+            }
+        }
+    }
+}
+
+/// A sampled path and its impact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// The impact (equal to the last sample).
+    pub impact: Impact,
+    /// Samples from release to impact.
+    pub samples: Vec<Sample>,
+}
+
+/// The path of `scenario` under `model`, with at most `limit` samples.
+pub fn trajectory(
+    scenario: &Scenario,
+    model: Model,
+    sampling: Sampling,
+    limit: usize,
+) -> Result<Trajectory, SolveError> {
+    let (impact, mut samples) = match model {
+        Model::Numerical => {
+            let (impact, steps) = numerical::impact_with_steps(scenario, &Default::default())?;
+            let times = sampling.times(impact.time_of_fall_s(), limit)?;
+            (impact, numerical::sample(&steps, &times[..times.len() - 1]))
+        }
+        Model::Analytic => {
+            let fall = analytic::Fall::new(scenario)?;
+            let impact = simulate(scenario, model)?;
+            let times = sampling.times(impact.time_of_fall_s(), limit)?;
+            (
+                impact,
+                times[..times.len() - 1]
+                    .iter()
+                    .map(|&t| fall.sample(t))
+                    .collect(),
+            )
+        }
+        Model::Vacuum => {
+            let fall = vacuum::Fall::new(scenario);
+            let impact = simulate(scenario, model)?;
+            let times = sampling.times(impact.time_of_fall_s(), limit)?;
+            (
+                impact,
+                times[..times.len() - 1]
+                    .iter()
+                    .map(|&t| fall.sample(t))
+                    .collect(),
+            )
+        }
+    };
+    samples.push(impact.at);
+    Ok(Trajectory { impact, samples })
+}

@@ -1,0 +1,64 @@
+//! The fall without air: the exact parabola. The wind plays no part.
+
+use nalgebra::{Vector2, Vector3};
+
+use super::impact::{Impact, Model, Sample};
+use super::integrator::Stats;
+use super::scenario::Scenario;
+
+/// The parabola of one scenario.
+pub struct Fall {
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    gravity: f64,
+    mass_kg: f64,
+}
+
+impl Fall {
+    /// The vacuum fall of `scenario`.
+    pub fn new(scenario: &Scenario) -> Self {
+        Self {
+            position: scenario.position(),
+            velocity: scenario.velocity(),
+            gravity: scenario.environment().gravity_mps2(),
+            mass_kg: scenario.cargo().mass_kg(),
+        }
+    }
+
+    /// Time until the parabola meets the ground plane, s.
+    pub fn time_of_fall_s(&self) -> f64 {
+        let (h, vz, g) = (self.position.z, self.velocity.z, self.gravity);
+        // The positive root of h + vz t - g t^2 / 2 = 0, in the form without cancellation.
+        let discriminant = (vz * vz + 2.0 * g * h).sqrt();
+        if vz >= 0.0 {
+            (vz + discriminant) / g
+        } else {
+            2.0 * h / (discriminant - vz)
+        }
+    }
+
+    /// Position and velocity `t` seconds after release.
+    pub fn sample(&self, t: f64) -> Sample {
+        let gravity = Vector3::new(0.0, 0.0, -self.gravity);
+        Sample {
+            t,
+            position: self.position + self.velocity * t + gravity * (0.5 * t * t),
+            velocity: self.velocity + gravity * t,
+        }
+    }
+
+    /// The impact.
+    pub fn impact(&self) -> Impact {
+        let t = self.time_of_fall_s();
+        let mut at = self.sample(t);
+        at.position.z = 0.0;
+        Impact {
+            model: Model::Vacuum,
+            at,
+            drift: Vector2::zeros(),
+            forward_throw: self.velocity.xy() * t,
+            mass_kg: self.mass_kg,
+            stats: Stats::default(),
+        }
+    }
+}

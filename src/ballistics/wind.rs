@@ -1,0 +1,338 @@
+//! Horizontal wind that varies with height: the air's velocity over the ground.
+//!
+//! As a vector, wind says where the air goes (`east`, `north`). As meteorologists and pilots
+//! give it, a direction says where it comes from: a wind from 270 degrees blows toward the east.
+
+use nalgebra::Vector2;
+
+use super::limits::{self, ParamError};
+
+/// The wind vector (air moving toward east, north) for a wind of `speed_mps` blowing from
+/// `from_deg` (degrees true, clockwise from north).
+pub fn vector_from(speed_mps: f64, from_deg: f64) -> Vector2<f64> {
+    let (sin, cos) = from_deg.to_radians().sin_cos();
+    Vector2::new(-speed_mps * sin, -speed_mps * cos)
+}
+
+/// The direction a wind vector comes from, degrees true in `[0, 360)`; 0 for calm air.
+pub fn from_direction_deg(wind: Vector2<f64>) -> f64 {
+    bearing_deg(-wind)
+}
+
+/// The bearing a horizontal vector points to, degrees true in `[0, 360)`; 0 for a zero vector.
+pub fn bearing_deg(v: Vector2<f64>) -> f64 {
+    let deg = v.x.atan2(v.y).to_degrees();
+    let deg = if deg < 0.0 { deg + 360.0 } else { deg };
+    if deg >= 360.0 { 0.0 } else { deg }
+}
+
+/// The unit vector pointing to a bearing in degrees true.
+pub fn unit_toward(bearing_deg: f64) -> Vector2<f64> {
+    let (sin, cos) = bearing_deg.to_radians().sin_cos();
+    Vector2::new(sin, cos)
+}
+
+/// One measured wind layer of a profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layer {
+    /// Height above the ground plane, m.
+    pub up_m: f64,
+    /// The wind vector at that height, m/s.
+    pub velocity: Vector2<f64>,
+}
+
+impl Layer {
+    /// A layer at `up_m` with a wind of `speed_mps` from `from_deg`.
+    pub fn new(up_m: f64, speed_mps: f64, from_deg: f64) -> Result<Self, Vec<ParamError>> {
+        let mut errors = Vec::new();
+        for result in [
+            limits::WIND_UP_M.check(up_m),
+            limits::WIND_SPEED_MPS.check(speed_mps),
+            limits::check_bearing("from_deg", from_deg),
+        ] {
+            if let Err(error) = result {
+                errors.push(error);
+            }
+        }
+        if errors.is_empty() {
+            Ok(Self {
+                up_m,
+                velocity: vector_from(speed_mps, from_deg),
+            })
+        } else {
+            Err(errors)
+        }
+    }
+}
+
+/// How the wind speed grows with height from one reference measurement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShearLaw {
+    /// `w(z) = w_ref (z / z_ref)^exponent`.
+    Power { exponent: f64 },
+    /// `w(z) = w_ref ln(z / z0) / ln(z_ref / z0)` above the roughness length `z0`, zero below.
+    Log { roughness_length_m: f64 },
+}
+
+/// The wind field: horizontal, a function of the height above the ground plane only.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wind {
+    /// No wind.
+    Calm,
+    /// The same wind at every height.
+    Constant(Vector2<f64>),
+    /// Measured layers sorted by height, east/north components interpolated linearly between
+    /// them and held at the end values outside them.
+    Layers(Vec<Layer>),
+    /// A shear law through one reference measurement at `reference_up_m`.
+    Shear {
+        reference_up_m: f64,
+        reference: Vector2<f64>,
+        law: ShearLaw,
+    },
+}
+
+impl Wind {
+    /// A constant wind given as the vector the air moves along, m/s.
+    pub fn constant_vector(east_mps: f64, north_mps: f64) -> Result<Self, Vec<ParamError>> {
+        let errors: Vec<ParamError> = [
+            limits::check_component("east_mps", limits::WIND_SPEED_MPS, east_mps),
+            limits::check_component("north_mps", limits::WIND_SPEED_MPS, north_mps),
+        ]
+        .into_iter()
+        .filter_map(Result::err)
+        .collect();
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        let v = Vector2::new(east_mps, north_mps);
+        if v.norm() > limits::WIND_SPEED_MPS.max {
+            return Err(vec![ParamError::new(
+                "",
+                format!(
+                    "wind speed {:.3} m/s exceeds the {} m/s the model accepts",
+                    v.norm(),
+                    limits::WIND_SPEED_MPS.max
+                ),
+            )]);
+        }
+        Ok(Self::Constant(v))
+    }
+
+    /// A constant wind of `speed_mps` from `from_deg`.
+    pub fn constant_from(speed_mps: f64, from_deg: f64) -> Result<Self, Vec<ParamError>> {
+        Layer::new(0.0, speed_mps, from_deg).map(|layer| Self::Constant(layer.velocity))
+    }
+
+    /// A profile of layers; they must have distinct heights (any order).
+    pub fn layers(mut layers: Vec<Layer>) -> Result<Self, Vec<ParamError>> {
+        if layers.is_empty() {
+            return Err(vec![ParamError::new(
+                "layers",
+                "must hold at least one layer",
+            )]);
+        }
+        layers.sort_by(|a, b| a.up_m.total_cmp(&b.up_m));
+        if let Some(pair) = layers.windows(2).find(|pair| pair[0].up_m == pair[1].up_m) {
+            return Err(vec![ParamError::new(
+                "layers",
+                format!("two layers share the height {} m", pair[0].up_m),
+            )]);
+        }
+        Ok(Self::Layers(layers))
+    }
+
+    /// A shear law through a measurement of `speed_mps` from `from_deg` at `reference_up_m`.
+    pub fn shear(
+        reference_up_m: f64,
+        speed_mps: f64,
+        from_deg: f64,
+        law: ShearLaw,
+    ) -> Result<Self, Vec<ParamError>> {
+        let mut errors = match Layer::new(reference_up_m, speed_mps, from_deg) {
+            Ok(_) => Vec::new(),
+            Err(errors) => errors,
+        };
+        errors
+            .iter_mut()
+            .filter(|e| e.param == "up_m")
+            .for_each(|e| e.param = "reference_up_m".into());
+        match law {
+            ShearLaw::Power { exponent } => {
+                errors.extend(limits::POWER_LAW_EXPONENT.check(exponent).err())
+            }
+            ShearLaw::Log { roughness_length_m } => {
+                match limits::ROUGHNESS_LENGTH_M.check(roughness_length_m) {
+                    Err(error) => errors.push(error),
+                    Ok(z0) if reference_up_m.is_finite() && reference_up_m <= z0 => {
+                        errors.push(ParamError::new(
+                            "reference_up_m",
+                            format!(
+                                "must be above the roughness length {z0} m, got {reference_up_m}"
+                            ),
+                        ))
+                    }
+                    Ok(_) => {}
+                }
+            }
+        }
+        if reference_up_m == 0.0 && matches!(law, ShearLaw::Power { .. }) {
+            errors.push(ParamError::new(
+                "reference_up_m",
+                "must be above the ground for a power law",
+            ));
+        }
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        Ok(Self::Shear {
+            reference_up_m,
+            reference: vector_from(speed_mps, from_deg),
+            law,
+        })
+    }
+
+    /// The wind vector at `up_m` above the ground plane, m/s.
+    #[inline]
+    pub fn at(&self, up_m: f64) -> Vector2<f64> {
+        match self {
+            Self::Calm => Vector2::zeros(),
+            Self::Constant(v) => *v,
+            Self::Layers(layers) => interpolate(layers, up_m),
+            Self::Shear {
+                reference_up_m,
+                reference,
+                law,
+            } => reference * shear_factor(*law, *reference_up_m, up_m),
+        }
+    }
+
+    /// Whether the wind is the same at every height.
+    pub fn is_uniform(&self) -> bool {
+        match self {
+            Self::Calm | Self::Constant(_) => true,
+            Self::Layers(layers) => layers.len() == 1,
+            Self::Shear { .. } => false,
+        }
+    }
+}
+
+/// The ratio `w(up_m) / w(reference_up_m)` of a shear law.
+#[inline]
+fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
+    match law {
+        ShearLaw::Power { exponent } => {
+            if up_m <= 0.0 {
+                0.0
+            } else {
+                (up_m / reference_up_m).powf(exponent)
+            }
+        }
+        ShearLaw::Log { roughness_length_m } => {
+            if up_m <= roughness_length_m {
+                0.0
+            } else {
+                (up_m / roughness_length_m).ln() / (reference_up_m / roughness_length_m).ln()
+            }
+        }
+    }
+}
+
+#[inline]
+fn interpolate(layers: &[Layer], up_m: f64) -> Vector2<f64> {
+    let upper = layers.partition_point(|layer| layer.up_m < up_m);
+    match (
+        upper.checked_sub(1).and_then(|i| layers.get(i)),
+        layers.get(upper),
+    ) {
+        (Some(below), Some(above)) => {
+            let fraction = (up_m - below.up_m) / (above.up_m - below.up_m);
+            below.velocity + (above.velocity - below.velocity) * fraction
+        }
+        (Some(only), None) | (None, Some(only)) => only.velocity,
+        (None, None) => Vector2::zeros(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vector2<f64>, b: Vector2<f64>) -> bool {
+        (a - b).norm() < 1e-12
+    }
+
+    #[test]
+    fn a_wind_from_the_west_blows_toward_the_east() {
+        assert!(close(vector_from(10.0, 270.0), Vector2::new(10.0, 0.0)));
+        assert!(close(vector_from(10.0, 0.0), Vector2::new(0.0, -10.0)));
+        assert!((from_direction_deg(Vector2::new(10.0, 0.0)) - 270.0).abs() < 1e-12);
+        assert!((from_direction_deg(Vector2::new(0.0, -10.0)) - 0.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn layers_interpolate_components_and_hold_the_ends() {
+        let wind = Wind::layers(vec![
+            Layer::new(100.0, 10.0, 270.0).unwrap(),
+            Layer::new(0.0, 0.0, 0.0).unwrap(),
+            Layer::new(200.0, 10.0, 180.0).unwrap(),
+        ])
+        .unwrap();
+        assert!(close(wind.at(-5.0), Vector2::zeros()));
+        assert!(close(wind.at(50.0), Vector2::new(5.0, 0.0)));
+        assert!(close(wind.at(150.0), Vector2::new(5.0, 5.0)));
+        assert!(close(wind.at(100.0), Vector2::new(10.0, 0.0)));
+        assert!(close(wind.at(500.0), Vector2::new(0.0, 10.0)));
+    }
+
+    #[test]
+    fn duplicate_layer_heights_are_refused() {
+        let layer = Layer::new(10.0, 1.0, 90.0).unwrap();
+        assert!(Wind::layers(vec![layer, layer]).is_err());
+        assert!(Wind::layers(vec![]).is_err());
+    }
+
+    #[test]
+    fn shear_laws_pass_through_the_reference_and_vanish_at_the_ground() {
+        for law in [
+            ShearLaw::Power {
+                exponent: 1.0 / 7.0,
+            },
+            ShearLaw::Log {
+                roughness_length_m: 0.03,
+            },
+        ] {
+            let wind = Wind::shear(10.0, 8.0, 270.0, law).unwrap();
+            assert!(close(wind.at(10.0), Vector2::new(8.0, 0.0)));
+            assert!(close(wind.at(0.0), Vector2::zeros()));
+            assert!(wind.at(100.0).x > 8.0);
+        }
+        let log = Wind::shear(
+            10.0,
+            8.0,
+            270.0,
+            ShearLaw::Log {
+                roughness_length_m: 0.5,
+            },
+        )
+        .unwrap();
+        assert!(close(log.at(0.4), Vector2::zeros()));
+    }
+
+    #[test]
+    fn invalid_winds_name_their_fields() {
+        let errors = Wind::constant_from(-1.0, 400.0).unwrap_err();
+        let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
+        assert_eq!(params, ["speed_mps", "from_deg"]);
+        let errors = Wind::shear(
+            0.01,
+            5.0,
+            90.0,
+            ShearLaw::Log {
+                roughness_length_m: 0.1,
+            },
+        )
+        .unwrap_err();
+        assert_eq!(errors[0].param, "reference_up_m");
+    }
+}
