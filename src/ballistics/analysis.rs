@@ -19,14 +19,6 @@ pub struct PaperAnalysis {
 pub fn paper_analysis(scenario: &Scenario, time_of_fall_s: f64) -> PaperAnalysis {
     let h = scenario.height_m();
     let t0_s = (2.0 * h / scenario.environment().gravity_mps2()).sqrt();
-    let b0 = scenario
-        .cargo()
-        .drag_per_mass(scenario.release_density_kg_m3())
-        * h;
-    PaperAnalysis {
-        t0_s,
-        b0,
-        gr: (b0 > 0.0).then(|| 0.5 / b0),
-        dimensionless_time: time_of_fall_s / t0_s,
-    }
+    let b0 = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3()) * h;
+    PaperAnalysis { t0_s, b0, gr: (b0 > 0.0).then(|| 0.5 / b0), dimensionless_time: time_of_fall_s / t0_s }
 }

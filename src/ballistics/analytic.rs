@@ -57,17 +57,13 @@ impl Fall {
             )));
         }
         let gravity = scenario.environment().gravity_mps2();
-        let drag = scenario
-            .cargo()
-            .drag_per_mass(scenario.release_density_kg_m3());
+        let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
         let terminal_speed = (gravity / drag).sqrt();
         let ratio = -velocity.z / terminal_speed;
         let regime = if ratio < 1.0 {
             Regime::Accelerating { a: ratio.atanh() }
         } else if ratio > 1.0 {
-            Regime::Decelerating {
-                a: (1.0 / ratio).atanh(),
-            }
+            Regime::Decelerating { a: (1.0 / ratio).atanh() }
         } else {
             Regime::Terminal
         };
@@ -111,11 +107,7 @@ impl Fall {
     fn state(&self, t: f64) -> (Sample, Vector2<f64>, Vector2<f64>) {
         if let Some(vacuum) = &self.vacuum {
             let sample = vacuum.sample(t);
-            return (
-                sample,
-                Vector2::zeros(),
-                (sample.position - self.position).xy(),
-            );
+            return (sample, Vector2::zeros(), (sample.position - self.position).xy());
         }
         let (tau, x) = (self.tau, t / self.tau);
         // Downward speed, distance fallen, air-relative speed factor and its time integral.
@@ -140,11 +132,7 @@ impl Fall {
         let sample = Sample {
             t,
             position: self.position
-                + Vector3::new(
-                    drift.x + throw.x,
-                    drift.y + throw.y,
-                    -fallen * self.terminal_speed * tau,
-                ),
+                + Vector3::new(drift.x + throw.x, drift.y + throw.y, -fallen * self.terminal_speed * tau),
             velocity: Vector3::new(horizontal.x, horizontal.y, -speed * self.terminal_speed),
         };
         (sample, drift, throw)
@@ -159,14 +147,7 @@ impl Fall {
     pub fn impact(&self) -> Impact {
         let (mut at, drift, forward_throw) = self.state(self.time_of_fall_s());
         at.position.z = 0.0;
-        Impact {
-            model: Model::Analytic,
-            at,
-            drift,
-            forward_throw,
-            mass_kg: self.mass_kg,
-            stats: Stats::default(),
-        }
+        Impact { model: Model::Analytic, at, drift, forward_throw, mass_kg: self.mass_kg, stats: Stats::default() }
     }
 }
 

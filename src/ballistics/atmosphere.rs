@@ -28,33 +28,53 @@ pub enum Atmosphere {
     /// The ISA troposphere, shifted by a uniform temperature deviation and hydrostatically
     /// consistent with the standard sea-level pressure; altitudes are geometric above mean sea
     /// level, up to 11 km.
-    Isa {
-        ground_elevation_m: f64,
-        temperature_deviation_k: f64,
-    },
+    Isa(Isa),
+}
+
+/// The ISA troposphere over one ground plane, its constants folded for fast evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Isa {
+    /// Elevation of the ground plane above mean sea level, m.
+    pub ground_elevation_m: f64,
+    /// Uniform temperature deviation from the standard profile, K.
+    pub temperature_deviation_k: f64,
+    /// Density at mean sea level with this deviation, kg/m^3.
+    sea_level_density: f64,
+    /// Lapse rate over the sea-level temperature, 1/m.
+    relative_lapse_per_m: f64,
+}
+
+impl Isa {
+    /// Density at a geometric altitude above mean sea level, kg/m^3:
+    /// `rho = rho_sl theta^(n - 1)` with `theta = T / T_sl` and `n = g0 / (R L)`.
+    #[inline]
+    fn density(&self, altitude_msl_m: f64) -> f64 {
+        let geopotential_m = EARTH_RADIUS_M * altitude_msl_m / (EARTH_RADIUS_M + altitude_msl_m);
+        let theta = 1.0 - self.relative_lapse_per_m * geopotential_m;
+        // theta^(n - 1) as exp((n - 1) ln theta): the same value, cheaper than powf.
+        self.sea_level_density * ((PRESSURE_EXPONENT - 1.0) * theta.ln()).exp()
+    }
 }
 
 impl Atmosphere {
     /// A constant density.
     pub fn constant(density_kg_m3: f64) -> Result<Self, ParamError> {
-        Ok(Self::Constant {
-            density_kg_m3: limits::DENSITY_KG_M3.check(density_kg_m3)?,
-        })
+        Ok(Self::Constant { density_kg_m3: limits::DENSITY_KG_M3.check(density_kg_m3)? })
     }
 
     /// The ISA over a ground plane at `ground_elevation_m` above mean sea level.
-    pub fn isa(
-        ground_elevation_m: f64,
-        temperature_deviation_k: f64,
-    ) -> Result<Self, Vec<ParamError>> {
+    pub fn isa(ground_elevation_m: f64, temperature_deviation_k: f64) -> Result<Self, Vec<ParamError>> {
         limits::check_all(&[
             (limits::GROUND_ELEVATION_M, ground_elevation_m),
             (limits::TEMPERATURE_DEVIATION_K, temperature_deviation_k),
         ])?;
-        Ok(Self::Isa {
+        let sea_level_k = T0_K + temperature_deviation_k;
+        Ok(Self::Isa(Isa {
             ground_elevation_m,
             temperature_deviation_k,
-        })
+            sea_level_density: P0_PA / (R_AIR * sea_level_k),
+            relative_lapse_per_m: LAPSE_K_PER_M / sea_level_k,
+        }))
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
@@ -62,23 +82,20 @@ impl Atmosphere {
     pub fn density(&self, up_m: f64) -> f64 {
         match *self {
             Self::Constant { density_kg_m3 } => density_kg_m3,
-            Self::Isa {
-                ground_elevation_m,
-                temperature_deviation_k,
-            } => isa_density(ground_elevation_m + up_m, temperature_deviation_k),
+            Self::Isa(isa) => isa.density(isa.ground_elevation_m + up_m),
         }
     }
 
     /// Whether the density changes with height.
     pub fn varies_with_height(&self) -> bool {
-        matches!(self, Self::Isa { .. })
+        matches!(self, Self::Isa(_))
     }
 
     /// The highest altitude above mean sea level this atmosphere covers, if it has a limit.
     pub fn ceiling_msl_m(&self) -> Option<f64> {
         match self {
             Self::Constant { .. } => None,
-            Self::Isa { .. } => Some(limits::ISA_MAX_ALTITUDE_M),
+            Self::Isa(_) => Some(limits::ISA_MAX_ALTITUDE_M),
         }
     }
 
@@ -86,21 +103,9 @@ impl Atmosphere {
     pub fn ground_elevation_m(&self) -> Option<f64> {
         match self {
             Self::Constant { .. } => None,
-            Self::Isa {
-                ground_elevation_m, ..
-            } => Some(*ground_elevation_m),
+            Self::Isa(isa) => Some(isa.ground_elevation_m),
         }
     }
-}
-
-/// ISA troposphere density at a geometric altitude above mean sea level, kg/m^3.
-#[inline]
-fn isa_density(altitude_msl_m: f64, temperature_deviation_k: f64) -> f64 {
-    let geopotential_m = EARTH_RADIUS_M * altitude_msl_m / (EARTH_RADIUS_M + altitude_msl_m);
-    let sea_level_k = T0_K + temperature_deviation_k;
-    let temperature_k = sea_level_k - LAPSE_K_PER_M * geopotential_m;
-    let pressure_pa = P0_PA * (temperature_k / sea_level_k).powf(PRESSURE_EXPONENT);
-    pressure_pa / (R_AIR * temperature_k)
 }
 
 #[cfg(test)]

@@ -11,38 +11,22 @@ pub struct Cargo {
 
 impl Cargo {
     /// A cargo of `mass_kg` with drag coefficient `drag_coefficient` on `reference_area_m2`.
-    pub fn new(
-        mass_kg: f64,
-        drag_coefficient: f64,
-        reference_area_m2: f64,
-    ) -> Result<Self, Vec<ParamError>> {
+    pub fn new(mass_kg: f64, drag_coefficient: f64, reference_area_m2: f64) -> Result<Self, Vec<ParamError>> {
         limits::check_all(&[
             (limits::MASS_KG, mass_kg),
             (limits::DRAG_COEFFICIENT, drag_coefficient),
             (limits::REFERENCE_AREA_M2, reference_area_m2),
         ])?;
-        Ok(Self {
-            mass_kg,
-            drag_area_m2: drag_coefficient * reference_area_m2,
-        })
+        Ok(Self { mass_kg, drag_area_m2: drag_coefficient * reference_area_m2 })
     }
 
     /// A cargo of `mass_kg` given by its ballistic coefficient m / (Cd S), kg/m^2.
-    pub fn from_ballistic_coefficient(
-        mass_kg: f64,
-        ballistic_coefficient_kg_m2: f64,
-    ) -> Result<Self, Vec<ParamError>> {
+    pub fn from_ballistic_coefficient(mass_kg: f64, ballistic_coefficient_kg_m2: f64) -> Result<Self, Vec<ParamError>> {
         limits::check_all(&[
             (limits::MASS_KG, mass_kg),
-            (
-                limits::BALLISTIC_COEFFICIENT_KG_M2,
-                ballistic_coefficient_kg_m2,
-            ),
+            (limits::BALLISTIC_COEFFICIENT_KG_M2, ballistic_coefficient_kg_m2),
         ])?;
-        Ok(Self {
-            mass_kg,
-            drag_area_m2: mass_kg / ballistic_coefficient_kg_m2,
-        })
+        Ok(Self { mass_kg, drag_area_m2: mass_kg / ballistic_coefficient_kg_m2 })
     }
 
     /// Mass, kg.
@@ -82,9 +66,7 @@ mod tests {
     fn terminal_speed_of_the_reference_cargo() {
         let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
         let k: f64 = 0.5 * 1.225 * 1.05 * 0.09;
-        assert!(
-            (cargo.terminal_speed_mps(1.225, 9.80665) - (10.0 * 9.80665 / k).sqrt()).abs() < 1e-12
-        );
+        assert!((cargo.terminal_speed_mps(1.225, 9.80665) - (10.0 * 9.80665 / k).sqrt()).abs() < 1e-12);
     }
 
     #[test]

@@ -7,8 +7,10 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
+use super::atmosphere::Atmosphere;
 use super::integrator::System;
 use super::scenario::Scenario;
+use super::wind::Wind;
 
 /// Number of state components.
 pub const STATE_LEN: usize = 8;
@@ -21,12 +23,24 @@ pub type State = SVector<f64, STATE_LEN>;
 /// The full model of one scenario as an ODE system.
 pub struct Dynamics<'a> {
     scenario: &'a Scenario,
+    atmosphere: &'a Atmosphere,
+    wind: &'a Wind,
+    gravity: f64,
+    /// Cd S / (2 m): times the density, the drag factor k / m.
+    drag_per_density: f64,
 }
 
 impl<'a> Dynamics<'a> {
     /// The equations of motion of `scenario`.
     pub fn new(scenario: &'a Scenario) -> Self {
-        Self { scenario }
+        let environment = scenario.environment();
+        Self {
+            scenario,
+            atmosphere: environment.atmosphere(),
+            wind: environment.wind(),
+            gravity: environment.gravity_mps2(),
+            drag_per_density: scenario.cargo().drag_per_mass(1.0),
+        }
     }
 
     /// The state at release: zero drift.
@@ -38,35 +52,17 @@ impl<'a> Dynamics<'a> {
 
 /// Position, velocity and drift of a state.
 pub fn split(state: &State) -> (Vector3<f64>, Vector3<f64>, Vector2<f64>) {
-    (
-        state.fixed_rows::<3>(0).into(),
-        state.fixed_rows::<3>(3).into(),
-        state.fixed_rows::<2>(6).into(),
-    )
+    (state.fixed_rows::<3>(0).into(), state.fixed_rows::<3>(3).into(), state.fixed_rows::<2>(6).into())
 }
 
 impl System<STATE_LEN> for Dynamics<'_> {
-    #[inline]
+    #[inline(always)]
     fn derivative(&self, _t: f64, y: &State) -> State {
-        let environment = self.scenario.environment();
         let up = y[UP];
-        let wind = environment.wind().at(up);
+        let wind = self.wind.at(up);
         let relative = Vector3::new(y[3] - wind.x, y[4] - wind.y, y[5]);
-        let drag = self
-            .scenario
-            .cargo()
-            .drag_per_mass(environment.atmosphere().density(up))
-            * relative.norm();
-        let acceleration = -relative * drag - Vector3::new(0.0, 0.0, environment.gravity_mps2());
-        State::from([
-            y[3],
-            y[4],
-            y[5],
-            acceleration.x,
-            acceleration.y,
-            acceleration.z,
-            wind.x,
-            wind.y,
-        ])
+        let drag = self.drag_per_density * self.atmosphere.density(up) * relative.norm();
+        let acceleration = -relative * drag - Vector3::new(0.0, 0.0, self.gravity);
+        State::from([y[3], y[4], y[5], acceleration.x, acceleration.y, acceleration.z, wind.x, wind.y])
     }
 }

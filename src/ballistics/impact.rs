@@ -48,16 +48,10 @@ impl fmt::Display for SolveError {
                 write!(f, "the integration's step size vanished at t = {t:.6} s")
             }
             Self::Integration(IntegrationError::NonFinite { t }) => {
-                write!(
-                    f,
-                    "the integration produced a non-finite state at t = {t:.6} s"
-                )
+                write!(f, "the integration produced a non-finite state at t = {t:.6} s")
             }
             Self::TooManySamples { needed, limit } => {
-                write!(
-                    f,
-                    "the sampling needs {needed} points, more than the limit of {limit}"
-                )
+                write!(f, "the sampling needs {needed} points, more than the limit of {limit}")
             }
         }
     }

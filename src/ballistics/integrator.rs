@@ -25,11 +25,7 @@ pub struct Tolerances {
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Self {
-            relative: 1e-9,
-            absolute: 1e-9,
-            max_steps: 100_000,
-        }
+        Self { relative: 1e-9, absolute: 1e-9, max_steps: 100_000 }
     }
 }
 
@@ -161,20 +157,11 @@ fn stages<S: System<N>, const N: usize>(
     let k2 = system.derivative(t + C2 * h, &(y + k1 * (h * A21)));
     let k3 = system.derivative(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
     let k4 = system.derivative(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-    let k5 = system.derivative(
-        t + C5 * h,
-        &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
-    );
-    let k6 = system.derivative(
-        t + h,
-        &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
-    );
+    let k5 = system.derivative(t + C5 * h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
+    let k6 = system.derivative(t + h, &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h));
     let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
     let k7 = system.derivative(t + h, &y1);
-    Stages {
-        y1,
-        k: [*k1, k2, k3, k4, k5, k6, k7],
-    }
+    Stages { y1, k: [*k1, k2, k3, k4, k5, k6, k7] }
 }
 
 impl<const N: usize> Stages<N> {
@@ -184,8 +171,7 @@ impl<const N: usize> Stages<N> {
         let error = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
         let sum: f64 = (0..N)
             .map(|i| {
-                let scale =
-                    tolerances.absolute + tolerances.relative * y[i].abs().max(self.y1[i].abs());
+                let scale = tolerances.absolute + tolerances.relative * y[i].abs().max(self.y1[i].abs());
                 (error[i] / scale).powi(2)
             })
             .sum();
@@ -221,47 +207,37 @@ fn initial_step<S: System<N>, const N: usize>(
     let scale = y.map(|yi| tolerances.absolute + tolerances.relative * yi.abs());
     let rms = |v: &SVector<f64, N>| (v.component_div(&scale).norm_squared() / N as f64).sqrt();
     let (d0, d1) = (rms(y), rms(f));
-    let h0 = if d0 < 1e-10 || d1 < 1e-10 {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
+    let h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
     let f1 = system.derivative(t + h0, &(y + f * h0));
     let d2 = rms(&(f1 - f)) / h0;
-    let h1 = if d1.max(d2) <= 1e-15 {
-        (h0 * 1e-3).max(1e-6)
-    } else {
-        (0.01 / d1.max(d2)).powf(0.2)
-    };
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };
     (100.0 * h0).min(h1)
 }
 
 /// Integrates `system` from `(t0, y0)` until component `watch` of the state reaches zero from
-/// above, calling `observer` with the dense output of every accepted step (the last one
-/// extends past the crossing). `y0[watch]` must be positive.
+/// above. When there is an `observer`, it is called with the dense output of every accepted
+/// step (the last one extends past the crossing). `y0[watch]` must be positive.
 pub fn integrate_to_zero<S: System<N>, const N: usize>(
     system: &S,
     t0: f64,
     y0: SVector<f64, N>,
     watch: usize,
     tolerances: &Tolerances,
-    mut observer: impl FnMut(&DenseStep<N>),
+    mut observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
 ) -> Result<Crossing<N>, IntegrationError> {
     let mut stats = Stats::default();
     let (mut t, mut y) = (t0, y0);
     let mut k1 = system.derivative(t, &y);
     let mut h = initial_step(system, t, &y, &k1, tolerances);
     stats.evaluations += 2;
-    let mut previous_error: f64 = 1e-4;
+    // ln of the previous accepted error, for the PI controller.
+    let mut previous_ln_error: f64 = 1e-4_f64.ln();
     let mut rejected_last = false;
     loop {
         if stats.steps + stats.rejected >= tolerances.max_steps {
-            return Err(IntegrationError::StepLimit {
-                steps: stats.steps + stats.rejected,
-                t,
-            });
+            return Err(IntegrationError::StepLimit { steps: stats.steps + stats.rejected, t });
         }
-        if !(t + h > t) {
+        if t + h <= t || h.is_nan() {
             return Err(IntegrationError::StepSizeUnderflow { t });
         }
         let stage = stages(system, t, &y, &k1, h);
@@ -273,26 +249,31 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
             h *= 0.1;
             continue;
         }
-        let growth = error.powf(EXPONENT);
+        let ln_error = error.ln();
         if error > 1.0 {
             stats.rejected += 1;
             rejected_last = true;
-            h /= MAX_SHRINK.min(growth / SAFETY);
+            h /= MAX_SHRINK.min((EXPONENT * ln_error).exp() / SAFETY);
             continue;
         }
         stats.steps += 1;
-        let dense = stage.dense(t, &y, h);
-        observer(&dense);
-        if stage.y1[watch] <= 0.0 {
-            return locate_crossing(system, &dense, &y, &k1, watch, stats);
+        let crossed = stage.y1[watch] <= 0.0;
+        if crossed || observer.is_some() {
+            let dense = stage.dense(t, &y, h);
+            if let Some(observe) = observer.as_mut() {
+                observe(&dense);
+            }
+            if crossed {
+                return locate_crossing(system, &dense, &y, &k1, watch, stats);
+            }
         }
         let factor =
-            (growth / previous_error.powf(BETA) / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
+            ((EXPONENT * ln_error - BETA * previous_ln_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
         let mut next = h / factor;
         if rejected_last {
             next = next.min(h);
         }
-        previous_error = error.max(1e-4);
+        previous_ln_error = ln_error.max(1e-4_f64.ln());
         rejected_last = false;
         t += h;
         y = stage.y1;
@@ -313,10 +294,7 @@ fn locate_crossing<S: System<N>, const N: usize>(
     mut stats: Stats,
 ) -> Result<Crossing<N>, IntegrationError> {
     let (mut a, mut b) = (0.0_f64, 1.0_f64);
-    let (mut fa, mut fb) = (
-        step.component_at_fraction(watch, a),
-        step.component_at_fraction(watch, b),
-    );
+    let (mut fa, mut fb) = (step.component_at_fraction(watch, a), step.component_at_fraction(watch, b));
     let mut side = 0;
     for _ in 0..100 {
         if fb == 0.0 || (b - a) <= 1e-15 {
@@ -345,11 +323,7 @@ fn locate_crossing<S: System<N>, const N: usize>(
     let state = stages(system, step.t, y, k1, h).y1;
     let derivative = system.derivative(step.t + h, &state);
     stats.evaluations += 7;
-    let correction = if derivative[watch] != 0.0 {
-        -state[watch] / derivative[watch]
-    } else {
-        0.0
-    };
+    let correction = if derivative[watch] != 0.0 { -state[watch] / derivative[watch] } else { 0.0 };
     let t = step.t + h + correction;
     let mut state = state + derivative * correction;
     state[watch] = 0.0;
@@ -386,20 +360,9 @@ mod tests {
 
     #[test]
     fn finds_the_zero_of_cosine_at_half_pi() {
-        let crossing = integrate_to_zero(
-            &Oscillator,
-            0.0,
-            Vector2::new(1.0, 0.0),
-            0,
-            &Tolerances::default(),
-            |_| {},
-        )
-        .unwrap();
-        assert!(
-            (crossing.t - std::f64::consts::FRAC_PI_2).abs() < 1e-10,
-            "{}",
-            crossing.t
-        );
+        let crossing =
+            integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &Tolerances::default(), None).unwrap();
+        assert!((crossing.t - std::f64::consts::FRAC_PI_2).abs() < 1e-10, "{}", crossing.t);
         assert!((crossing.state[1] + 1.0).abs() < 1e-9);
         assert!(crossing.stats.steps > 3);
     }
@@ -408,21 +371,16 @@ mod tests {
     fn the_dense_output_follows_the_exact_solution() {
         // The second component runs from 3 down to zero at t = 3.
         let mut worst: f64 = 0.0;
-        let crossing = integrate_to_zero(
-            &Decay,
-            0.0,
-            Vector2::new(1.0, 3.0),
-            1,
-            &Tolerances::default(),
-            |step| {
-                for i in 0..=10 {
-                    let t = step.start() + (step.end() - step.start()) * f64::from(i) / 10.0;
-                    let exact = t - 1.0 + 2.0 * (-t).exp();
-                    worst = worst.max((step.state_at(t)[0] - exact).abs());
-                }
-            },
-        )
-        .unwrap();
+        let mut check = |step: &DenseStep<2>| {
+            for i in 0..=10 {
+                let t = step.start() + (step.end() - step.start()) * f64::from(i) / 10.0;
+                let exact = t - 1.0 + 2.0 * (-t).exp();
+                worst = worst.max((step.state_at(t)[0] - exact).abs());
+            }
+        };
+        let crossing =
+            integrate_to_zero(&Decay, 0.0, Vector2::new(1.0, 3.0), 1, &Tolerances::default(), Some(&mut check))
+                .unwrap();
         assert!((crossing.t - 3.0).abs() < 1e-12);
         assert!(worst < 1e-8, "dense output error {worst}");
     }
@@ -430,20 +388,8 @@ mod tests {
     #[test]
     fn tightening_the_tolerance_converges() {
         let error = |relative: f64| {
-            let tolerances = Tolerances {
-                relative,
-                absolute: relative,
-                ..Tolerances::default()
-            };
-            let crossing = integrate_to_zero(
-                &Oscillator,
-                0.0,
-                Vector2::new(1.0, 0.0),
-                0,
-                &tolerances,
-                |_| {},
-            )
-            .unwrap();
+            let tolerances = Tolerances { relative, absolute: relative, ..Tolerances::default() };
+            let crossing = integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &tolerances, None).unwrap();
             (crossing.state[1] + 1.0).abs()
         };
         assert!(error(1e-10) < error(1e-6));
@@ -452,18 +398,8 @@ mod tests {
 
     #[test]
     fn the_step_limit_turns_a_runaway_into_an_error() {
-        let tolerances = Tolerances {
-            max_steps: 3,
-            ..Tolerances::default()
-        };
-        let result = integrate_to_zero(
-            &Oscillator,
-            0.0,
-            Vector2::new(1.0, 0.0),
-            0,
-            &tolerances,
-            |_| {},
-        );
+        let tolerances = Tolerances { max_steps: 3, ..Tolerances::default() };
+        let result = integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &tolerances, None);
         assert!(matches!(result, Err(IntegrationError::StepLimit { .. })));
     }
 }

@@ -17,19 +17,12 @@ pub struct ParamError {
 impl ParamError {
     /// An error about `param`.
     pub fn new(param: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            param: param.into(),
-            message: message.into(),
-        }
+        Self { param: param.into(), message: message.into() }
     }
 
     /// The same error, with `prefix` put before the parameter's name (`layers/2` + `up_m`).
     pub fn within(self, prefix: &str) -> Self {
-        let param = if self.param.is_empty() {
-            prefix.to_owned()
-        } else {
-            format!("{prefix}/{}", self.param)
-        };
+        let param = if self.param.is_empty() { prefix.to_owned() } else { format!("{prefix}/{}", self.param) };
         Self { param, ..self }
     }
 }
@@ -55,21 +48,11 @@ pub struct Limit {
 
 impl Limit {
     const fn open(param: &'static str, min: f64, max: f64) -> Self {
-        Self {
-            param,
-            min,
-            min_inclusive: false,
-            max,
-        }
+        Self { param, min, min_inclusive: false, max }
     }
 
     const fn closed(param: &'static str, min: f64, max: f64) -> Self {
-        Self {
-            param,
-            min,
-            min_inclusive: true,
-            max,
-        }
+        Self { param, min, min_inclusive: true, max }
     }
 
     /// The same limit under another field name (`north_m` for [`HORIZONTAL_M`]).
@@ -79,21 +62,14 @@ impl Limit {
 
     /// `value` if it is finite and inside the limit, otherwise an error naming the range.
     pub fn check(&self, value: f64) -> Result<f64, ParamError> {
-        let above_min = if self.min_inclusive {
-            value >= self.min
-        } else {
-            value > self.min
-        };
+        let above_min = if self.min_inclusive { value >= self.min } else { value > self.min };
         if value.is_finite() && above_min && value <= self.max {
             Ok(value)
         } else {
             let open = if self.min_inclusive { "[" } else { "(" };
             Err(ParamError::new(
                 self.param,
-                format!(
-                    "must be a finite number in {open}{}, {}], got {value}",
-                    self.min, self.max
-                ),
+                format!("must be a finite number in {open}{}, {}], got {value}", self.min, self.max),
             ))
         }
     }
@@ -101,15 +77,8 @@ impl Limit {
 
 /// Checks every `(limit, value)` pair and returns all failures at once.
 pub fn check_all(checks: &[(Limit, f64)]) -> Result<(), Vec<ParamError>> {
-    let errors: Vec<ParamError> = checks
-        .iter()
-        .filter_map(|(limit, value)| limit.check(*value).err())
-        .collect();
-    if errors.is_empty() {
-        Ok(())
-    } else {
-        Err(errors)
-    }
+    let errors: Vec<ParamError> = checks.iter().filter_map(|(limit, value)| limit.check(*value).err()).collect();
+    if errors.is_empty() { Ok(()) } else { Err(errors) }
 }
 
 /// Cargo mass.
@@ -119,8 +88,7 @@ pub const DRAG_COEFFICIENT: Limit = Limit::open("drag_coefficient", 0.0, 10.0);
 /// Reference (frontal, midsection) area of the cargo.
 pub const REFERENCE_AREA_M2: Limit = Limit::open("reference_area_m2", 0.0, 1_000.0);
 /// Ballistic coefficient m / (Cd S).
-pub const BALLISTIC_COEFFICIENT_KG_M2: Limit =
-    Limit::open("ballistic_coefficient_kg_m2", 0.0, 1.0e6);
+pub const BALLISTIC_COEFFICIENT_KG_M2: Limit = Limit::open("ballistic_coefficient_kg_m2", 0.0, 1.0e6);
 /// Gravitational acceleration.
 pub const GRAVITY_MPS2: Limit = Limit::open("gravity_mps2", 0.0, 30.0);
 /// Constant air density.
@@ -152,10 +120,7 @@ pub fn check_bearing(param: &'static str, value: f64) -> Result<f64, ParamError>
     if value.is_finite() && (0.0..360.0).contains(&value) {
         Ok(value)
     } else {
-        Err(ParamError::new(
-            param,
-            format!("must be an angle in degrees in [0, 360), got {value}"),
-        ))
+        Err(ParamError::new(param, format!("must be an angle in degrees in [0, 360), got {value}")))
     }
 }
 
@@ -164,13 +129,7 @@ pub fn check_component(param: &'static str, limit: Limit, value: f64) -> Result<
     if value.is_finite() && value.abs() <= limit.max {
         Ok(value)
     } else {
-        Err(ParamError::new(
-            param,
-            format!(
-                "must be a finite number in [-{0}, {0}], got {value}",
-                limit.max
-            ),
-        ))
+        Err(ParamError::new(param, format!("must be a finite number in [-{0}, {0}], got {value}", limit.max)))
     }
 }
 

@@ -7,7 +7,7 @@ use super::scenario::Scenario;
 
 /// Where `scenario` lands under the full model.
 pub fn impact(scenario: &Scenario, tolerances: &Tolerances) -> Result<Impact, SolveError> {
-    let crossing = integrate(scenario, tolerances, |_| {})?;
+    let crossing = integrate(scenario, tolerances, None)?;
     Ok(to_impact(scenario, &crossing))
 }
 
@@ -17,24 +17,17 @@ pub fn impact_with_steps(
     tolerances: &Tolerances,
 ) -> Result<(Impact, Vec<DenseStep<STATE_LEN>>), SolveError> {
     let mut steps = Vec::with_capacity(64);
-    let crossing = integrate(scenario, tolerances, |step| steps.push(*step))?;
+    let crossing = integrate(scenario, tolerances, Some(&mut |step: &DenseStep<STATE_LEN>| steps.push(*step)))?;
     Ok((to_impact(scenario, &crossing), steps))
 }
 
 fn integrate(
     scenario: &Scenario,
     tolerances: &Tolerances,
-    observer: impl FnMut(&DenseStep<STATE_LEN>),
+    observer: Option<&mut dyn FnMut(&DenseStep<STATE_LEN>)>,
 ) -> Result<Crossing<STATE_LEN>, SolveError> {
     let system = Dynamics::new(scenario);
-    Ok(integrator::integrate_to_zero(
-        &system,
-        0.0,
-        system.initial_state(),
-        UP,
-        tolerances,
-        observer,
-    )?)
+    Ok(integrator::integrate_to_zero(&system, 0.0, system.initial_state(), UP, tolerances, observer)?)
 }
 
 fn to_impact(scenario: &Scenario, crossing: &Crossing<STATE_LEN>) -> Impact {
@@ -42,11 +35,7 @@ fn to_impact(scenario: &Scenario, crossing: &Crossing<STATE_LEN>) -> Impact {
     let displacement = (position - scenario.position()).xy();
     Impact {
         model: Model::Numerical,
-        at: Sample {
-            t: crossing.t,
-            position,
-            velocity,
-        },
+        at: Sample { t: crossing.t, position, velocity },
         drift,
         forward_throw: displacement - drift,
         mass_kg: scenario.cargo().mass_kg(),
@@ -64,11 +53,7 @@ pub fn sample(steps: &[DenseStep<STATE_LEN>], times: &[f64]) -> Vec<Sample> {
                 index += 1;
             }
             let (position, velocity, _) = dynamics::split(&steps[index].state_at(t));
-            Sample {
-                t,
-                position,
-                velocity,
-            }
+            Sample { t, position, velocity }
         })
         .collect()
 }

@@ -19,15 +19,9 @@ const CALM_MPS: f64 = 1e-6;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Approach {
     /// Ground speed along a ground track.
-    Track {
-        ground_speed_mps: f64,
-        track_deg: Option<f64>,
-    },
+    Track { ground_speed_mps: f64, track_deg: Option<f64> },
     /// Airspeed along a heading; the wind at release height is added.
-    Heading {
-        airspeed_mps: f64,
-        heading_deg: Option<f64>,
-    },
+    Heading { airspeed_mps: f64, heading_deg: Option<f64> },
 }
 
 /// The aircraft at the moment of release.
@@ -127,13 +121,8 @@ pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
     let release_wind = request.environment.wind().at(aircraft.up_m);
     let velocity = resolve(aircraft, release_wind).map_err(|e| e.within("aircraft/velocity"));
     let scenario = velocity.map_err(|e| vec![e]).and_then(|velocity| {
-        Scenario::new(
-            request.cargo,
-            Vector3::new(0.0, 0.0, aircraft.up_m),
-            velocity,
-            request.environment.clone(),
-        )
-        .map_err(|errors| errors.into_iter().map(rename_scenario_param).collect())
+        Scenario::new(request.cargo, Vector3::new(0.0, 0.0, aircraft.up_m), velocity, request.environment.clone())
+            .map_err(|errors| errors.into_iter().map(rename_scenario_param).collect())
     });
     let scenario = match scenario {
         Ok(scenario) if errors.is_empty() => scenario,
@@ -149,31 +138,18 @@ pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
     let impact = simulate(&scenario, request.model)?;
     let ground = scenario.velocity();
     let track_deg = match aircraft.approach {
-        Approach::Track {
-            track_deg: Some(track),
-            ..
-        } => track,
+        Approach::Track { track_deg: Some(track), .. } => track,
         _ => wind::bearing_deg(ground.xy()),
     };
     let air = ground.xy() - release_wind;
-    let run_in = request.current_position.map(|current| {
-        run_in(
-            current,
-            release,
-            track_deg,
-            ground.xy().norm(),
-            impact.time_of_fall_s(),
-        )
-    });
+    let run_in = request
+        .current_position
+        .map(|current| run_in(current, release, track_deg, ground.xy().norm(), impact.time_of_fall_s()));
     Ok(ReleasePlan {
         release_point: scenario.position(),
         track_deg,
         ground_speed_mps: ground.xy().norm(),
-        heading_deg: if air.norm() > 0.0 {
-            wind::bearing_deg(air)
-        } else {
-            track_deg
-        },
+        heading_deg: if air.norm() > 0.0 { wind::bearing_deg(air) } else { track_deg },
         airspeed_mps: air.norm(),
         velocity: ground,
         release_wind,
@@ -186,38 +162,21 @@ pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
 
 /// The release velocity for `aircraft`, with a missing direction turned into the wind.
 fn resolve(aircraft: &Aircraft, release_wind: Vector2<f64>) -> Result<ReleaseVelocity, ParamError> {
-    let into_wind =
-        || (release_wind.norm() > CALM_MPS).then(|| wind::from_direction_deg(release_wind));
+    let into_wind = || (release_wind.norm() > CALM_MPS).then(|| wind::from_direction_deg(release_wind));
     let vertical_speed_mps = aircraft.vertical_speed_mps;
     match aircraft.approach {
-        Approach::Track {
-            ground_speed_mps,
-            track_deg,
-        } => {
-            let track_deg = track_deg.or_else(into_wind).ok_or_else(|| {
-                ParamError::new(
-                    "track_deg",
-                    "is required in calm air: there is no wind to fly into",
-                )
-            })?;
-            Ok(ReleaseVelocity::Track {
-                ground_speed_mps,
-                track_deg,
-                vertical_speed_mps,
-            })
+        Approach::Track { ground_speed_mps, track_deg } => {
+            let track_deg = track_deg
+                .or_else(into_wind)
+                .ok_or_else(|| ParamError::new("track_deg", "is required in calm air: there is no wind to fly into"))?;
+            Ok(ReleaseVelocity::Track { ground_speed_mps, track_deg, vertical_speed_mps })
         }
-        Approach::Heading {
-            airspeed_mps,
-            heading_deg,
-        } => {
+        Approach::Heading { airspeed_mps, heading_deg } => {
             let heading_deg = match heading_deg {
                 Some(heading) => heading,
                 None => {
                     let heading = into_wind().ok_or_else(|| {
-                        ParamError::new(
-                            "heading_deg",
-                            "is required in calm air: there is no wind to fly into",
-                        )
+                        ParamError::new("heading_deg", "is required in calm air: there is no wind to fly into")
                     })?;
                     if airspeed_mps <= release_wind.norm() {
                         return Err(ParamError::new(
@@ -232,11 +191,7 @@ fn resolve(aircraft: &Aircraft, release_wind: Vector2<f64>) -> Result<ReleaseVel
                     heading
                 }
             };
-            Ok(ReleaseVelocity::Heading {
-                airspeed_mps,
-                heading_deg,
-                vertical_speed_mps,
-            })
+            Ok(ReleaseVelocity::Heading { airspeed_mps, heading_deg, vertical_speed_mps })
         }
     }
 }
@@ -252,13 +207,7 @@ fn rename_scenario_param(error: ParamError) -> ParamError {
 fn check_point(point: Vector2<f64>, name: &str) -> Vec<ParamError> {
     [("east_m", point.x), ("north_m", point.y)]
         .into_iter()
-        .filter_map(|(param, value)| {
-            limits::HORIZONTAL_M
-                .named(param)
-                .check(value)
-                .err()
-                .map(|e| e.within(name))
-        })
+        .filter_map(|(param, value)| limits::HORIZONTAL_M.named(param).check(value).err().map(|e| e.within(name)))
         .collect()
 }
 
@@ -272,8 +221,7 @@ fn run_in(
     let along = wind::unit_toward(track_deg);
     let offset = current - release;
     let distance_to_release_m = -offset.dot(&along);
-    let time_to_release_s =
-        (ground_speed_mps > 0.0).then(|| distance_to_release_m / ground_speed_mps);
+    let time_to_release_s = (ground_speed_mps > 0.0).then(|| distance_to_release_m / ground_speed_mps);
     RunIn {
         distance_to_release_m,
         time_to_release_s,

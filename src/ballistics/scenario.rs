@@ -20,17 +20,9 @@ pub struct Environment {
 
 impl Environment {
     /// An environment with `gravity_mps2` (standard gravity when `None`).
-    pub fn new(
-        gravity_mps2: Option<f64>,
-        atmosphere: Atmosphere,
-        wind: Wind,
-    ) -> Result<Self, ParamError> {
+    pub fn new(gravity_mps2: Option<f64>, atmosphere: Atmosphere, wind: Wind) -> Result<Self, ParamError> {
         let gravity_mps2 = limits::GRAVITY_MPS2.check(gravity_mps2.unwrap_or(STANDARD_GRAVITY))?;
-        Ok(Self {
-            gravity_mps2,
-            atmosphere,
-            wind,
-        })
+        Ok(Self { gravity_mps2, atmosphere, wind })
     }
 
     /// Gravitational acceleration, m/s^2.
@@ -55,18 +47,10 @@ pub enum ReleaseVelocity {
     /// Ground velocity components (east, north, up), m/s.
     Vector(Vector3<f64>),
     /// Ground speed along a track (degrees true) and a vertical speed (positive up).
-    Track {
-        ground_speed_mps: f64,
-        track_deg: f64,
-        vertical_speed_mps: f64,
-    },
+    Track { ground_speed_mps: f64, track_deg: f64, vertical_speed_mps: f64 },
     /// Airspeed along a heading (degrees true) and a vertical speed; the ground velocity adds the
     /// wind at release height.
-    Heading {
-        airspeed_mps: f64,
-        heading_deg: f64,
-        vertical_speed_mps: f64,
-    },
+    Heading { airspeed_mps: f64, heading_deg: f64, vertical_speed_mps: f64 },
 }
 
 impl ReleaseVelocity {
@@ -84,11 +68,7 @@ impl ReleaseVelocity {
                     limits::check_component("up_mps", speed, v.z),
                 ],
             ),
-            Self::Track {
-                ground_speed_mps,
-                track_deg,
-                vertical_speed_mps,
-            } => (
+            Self::Track { ground_speed_mps, track_deg, vertical_speed_mps } => (
                 wind::unit_toward(track_deg) * ground_speed_mps,
                 vertical_speed_mps,
                 vec![
@@ -97,11 +77,7 @@ impl ReleaseVelocity {
                     limits::check_component("vertical_speed_mps", speed, vertical_speed_mps),
                 ],
             ),
-            Self::Heading {
-                airspeed_mps,
-                heading_deg,
-                vertical_speed_mps,
-            } => (
+            Self::Heading { airspeed_mps, heading_deg, vertical_speed_mps } => (
                 wind::unit_toward(heading_deg) * airspeed_mps + wind.at(up_m),
                 vertical_speed_mps,
                 vec![
@@ -112,11 +88,7 @@ impl ReleaseVelocity {
             ),
         };
         let errors: Vec<ParamError> = checks.into_iter().filter_map(Result::err).collect();
-        if errors.is_empty() {
-            Ok(Vector3::new(horizontal.x, horizontal.y, vertical))
-        } else {
-            Err(errors)
-        }
+        if errors.is_empty() { Ok(Vector3::new(horizontal.x, horizontal.y, vertical)) } else { Err(errors) }
     }
 }
 
@@ -143,27 +115,18 @@ impl Scenario {
             errors.extend(limits::HORIZONTAL_M.named(param).check(value).err());
         }
         errors.extend(check_release_height(position.z, &environment).err());
-        errors
-            .iter_mut()
-            .for_each(|e| *e = e.clone().within("position"));
+        errors.iter_mut().for_each(|e| *e = e.clone().within("position"));
         let ground_velocity = velocity.ground_velocity(environment.wind(), position.z);
         match ground_velocity {
             Ok(v) if errors.is_empty() => {
                 if let Some(error) = check_apex(position.z, v.z, &environment) {
                     errors.push(error.within("velocity"));
                 } else {
-                    return Ok(Self {
-                        cargo,
-                        position,
-                        velocity: v,
-                        environment,
-                    });
+                    return Ok(Self { cargo, position, velocity: v, environment });
                 }
             }
             Ok(_) => {}
-            Err(velocity_errors) => {
-                errors.extend(velocity_errors.into_iter().map(|e| e.within("velocity")))
-            }
+            Err(velocity_errors) => errors.extend(velocity_errors.into_iter().map(|e| e.within("velocity"))),
         }
         Err(errors)
     }
@@ -205,10 +168,7 @@ impl Scenario {
 
     /// The same scenario released at another horizontal position (same height and velocity).
     pub fn moved_to(&self, east_m: f64, north_m: f64) -> Self {
-        Self {
-            position: Vector3::new(east_m, north_m, self.position.z),
-            ..self.clone()
-        }
+        Self { position: Vector3::new(east_m, north_m, self.position.z), ..self.clone() }
     }
 }
 
@@ -217,15 +177,11 @@ fn check_release_height(up_m: f64, environment: &Environment) -> Result<f64, Par
     let up_m = limits::RELEASE_UP_M.check(up_m).map_err(|_| {
         ParamError::new(
             "up_m",
-            format!(
-                "the release must be above the ground plane, in (0, {}] m, got {up_m}",
-                limits::RELEASE_UP_M.max
-            ),
+            format!("the release must be above the ground plane, in (0, {}] m, got {up_m}", limits::RELEASE_UP_M.max),
         )
     })?;
     let atmosphere = environment.atmosphere();
-    if let (Some(ceiling), Some(elevation)) =
-        (atmosphere.ceiling_msl_m(), atmosphere.ground_elevation_m())
+    if let (Some(ceiling), Some(elevation)) = (atmosphere.ceiling_msl_m(), atmosphere.ground_elevation_m())
         && elevation + up_m > ceiling
     {
         return Err(ParamError::new(
@@ -242,14 +198,9 @@ fn check_release_height(up_m: f64, environment: &Environment) -> Result<f64, Par
 /// A climbing release must not carry the cargo above the atmosphere's ceiling.
 fn check_apex(up_m: f64, up_mps: f64, environment: &Environment) -> Option<ParamError> {
     let climb_m = up_mps.max(0.0).powi(2) / (2.0 * environment.gravity_mps2());
-    check_release_height(up_m + climb_m, environment)
-        .err()
-        .map(|_| {
-            ParamError::new(
-                "up_mps",
-                format!("a climb at {up_mps} m/s carries the cargo above the model's ceiling"),
-            )
-        })
+    check_release_height(up_m + climb_m, environment).err().map(|_| {
+        ParamError::new("up_mps", format!("a climb at {up_mps} m/s carries the cargo above the model's ceiling"))
+    })
 }
 
 #[cfg(test)]
@@ -267,22 +218,14 @@ mod tests {
     #[test]
     fn airspeed_and_heading_add_the_wind_at_release_height() {
         let wind = Wind::constant_from(10.0, 90.0).unwrap();
-        let velocity = ReleaseVelocity::Heading {
-            airspeed_mps: 30.0,
-            heading_deg: 90.0,
-            vertical_speed_mps: -1.0,
-        };
+        let velocity = ReleaseVelocity::Heading { airspeed_mps: 30.0, heading_deg: 90.0, vertical_speed_mps: -1.0 };
         let v = velocity.ground_velocity(&wind, 100.0).unwrap();
         assert!((v - Vector3::new(20.0, 0.0, -1.0)).norm() < 1e-12);
     }
 
     #[test]
     fn track_form_points_along_the_track() {
-        let velocity = ReleaseVelocity::Track {
-            ground_speed_mps: 20.0,
-            track_deg: 180.0,
-            vertical_speed_mps: 0.0,
-        };
+        let velocity = ReleaseVelocity::Track { ground_speed_mps: 20.0, track_deg: 180.0, vertical_speed_mps: 0.0 };
         let v = velocity.ground_velocity(&Wind::Calm, 100.0).unwrap();
         assert!((v - Vector3::new(0.0, -20.0, 0.0)).norm() < 1e-12);
     }
@@ -301,8 +244,7 @@ mod tests {
 
     #[test]
     fn the_isa_ceiling_is_enforced_for_the_release_and_its_climb() {
-        let high =
-            Environment::new(None, Atmosphere::isa(9000.0, 0.0).unwrap(), Wind::Calm).unwrap();
+        let high = Environment::new(None, Atmosphere::isa(9000.0, 0.0).unwrap(), Wind::Calm).unwrap();
         let at = |up: f64, vz: f64| {
             Scenario::new(
                 cargo(),
@@ -319,13 +261,8 @@ mod tests {
     #[test]
     fn every_bad_velocity_component_is_named() {
         let velocity = ReleaseVelocity::Vector(Vector3::new(500.0, f64::NAN, 0.0));
-        let errors = Scenario::new(
-            cargo(),
-            Vector3::new(0.0, 0.0, 10.0),
-            velocity,
-            environment(Wind::Calm),
-        )
-        .unwrap_err();
+        let errors =
+            Scenario::new(cargo(), Vector3::new(0.0, 0.0, 10.0), velocity, environment(Wind::Calm)).unwrap_err();
         let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
         assert_eq!(params, ["velocity/east_mps", "velocity/north_mps"]);
     }

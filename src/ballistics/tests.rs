@@ -12,24 +12,14 @@ fn environment(density: f64, wind: Wind) -> Environment {
 }
 
 fn scenario(cargo: Cargo, up: f64, velocity: Vector3<f64>, environment: Environment) -> Scenario {
-    Scenario::new(
-        cargo,
-        Vector3::new(0.0, 0.0, up),
-        ReleaseVelocity::Vector(velocity),
-        environment,
-    )
-    .unwrap()
+    Scenario::new(cargo, Vector3::new(0.0, 0.0, up), ReleaseVelocity::Vector(velocity), environment).unwrap()
 }
 
 /// The seed's reference case: 10 kg, Cd 1.05, 0.09 m^2, 200 m, 50 m/s east, wind (-3, +5).
 fn reference(model: Model) -> Impact {
     let wind = Wind::constant_vector(-3.0, 5.0).unwrap();
-    let s = scenario(
-        Cargo::new(10.0, 1.05, 0.09).unwrap(),
-        200.0,
-        Vector3::new(50.0, 0.0, 0.0),
-        environment(1.225, wind),
-    );
+    let s =
+        scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind));
     simulate(&s, model).unwrap()
 }
 
@@ -49,15 +39,10 @@ fn relative(a: f64, b: f64) -> f64 {
 
 #[test]
 fn vertical_fall_matches_the_closed_form_in_both_drag_models() {
-    for (mass, cd, area, h) in [
-        (10.0, 1.05, 0.09, 200.0),
-        (2.0, 0.8, 0.05, 50.0),
-        (50.0, 1.2, 0.5, 1000.0),
-        (1.0, 1.0, 0.2, 120.0),
-    ] {
-        let vt = Cargo::new(mass, cd, area)
-            .unwrap()
-            .terminal_speed_mps(1.225, G);
+    for (mass, cd, area, h) in
+        [(10.0, 1.05, 0.09, 200.0), (2.0, 0.8, 0.05, 50.0), (50.0, 1.2, 0.5, 1000.0), (1.0, 1.0, 0.2, 120.0)]
+    {
+        let vt = Cargo::new(mass, cd, area).unwrap().terminal_speed_mps(1.225, G);
         for v0 in [0.0, 0.3 * vt, 0.8 * vt] {
             let (t, speed) = vertical_closed_form(mass, cd, area, 1.225, h, v0);
             let cargo = Cargo::new(mass, cd, area).unwrap();
@@ -84,12 +69,7 @@ fn vertical_fall_matches_the_closed_form_in_both_drag_models() {
 #[test]
 fn the_seed_vertical_case_has_the_papers_numbers() {
     // B0 = 1.157625, T_t = 1.1994779, t_fall = 7.660584809 s for h = 200 m.
-    let s = scenario(
-        Cargo::new(10.0, 1.05, 0.09).unwrap(),
-        200.0,
-        Vector3::zeros(),
-        environment(1.225, Wind::Calm),
-    );
+    let s = scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::zeros(), environment(1.225, Wind::Calm));
     let impact = simulate(&s, Model::Numerical).unwrap();
     let analysis = paper_analysis(&s, impact.time_of_fall_s());
     assert!((analysis.b0 - 1.157625).abs() < 1e-6);
@@ -102,12 +82,7 @@ fn the_seed_vertical_case_has_the_papers_numbers() {
 fn a_release_faster_than_terminal_speed_slows_down_to_it() {
     let cargo = Cargo::new(1.0, 1.0, 0.2).unwrap();
     let vt = cargo.terminal_speed_mps(1.225, G);
-    let s = scenario(
-        cargo,
-        300.0,
-        Vector3::new(0.0, 0.0, -2.0 * vt),
-        environment(1.225, Wind::Calm),
-    );
+    let s = scenario(cargo, 300.0, Vector3::new(0.0, 0.0, -2.0 * vt), environment(1.225, Wind::Calm));
     let numerical = simulate(&s, Model::Numerical).unwrap();
     let analytic = simulate(&s, Model::Analytic).unwrap();
     assert!(relative(analytic.time_of_fall_s(), numerical.time_of_fall_s()) < 1e-9);
@@ -151,27 +126,14 @@ fn zero_drag_numerical_equals_vacuum_and_conserves_energy() {
     let released = 0.5 * 5.0 * v.norm_squared() + 5.0 * G * 150.0;
     assert!(relative(numerical.energy_j(), released) < 1e-10);
     let analytic = simulate(&s, Model::Analytic);
-    assert!(
-        matches!(analytic, Err(SolveError::Unsupported(_))),
-        "a climbing release is refused by the closed form"
-    );
+    assert!(matches!(analytic, Err(SolveError::Unsupported(_))), "a climbing release is refused by the closed form");
 }
 
 #[test]
 fn a_wind_from_270_moves_the_cargo_east_and_both_forms_agree() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
-    let from = scenario(
-        cargo,
-        200.0,
-        Vector3::zeros(),
-        environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()),
-    );
-    let vector = scenario(
-        cargo,
-        200.0,
-        Vector3::zeros(),
-        environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()),
-    );
+    let from = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()));
+    let vector = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()));
     let a = simulate(&from, Model::Numerical).unwrap();
     let b = simulate(&vector, Model::Numerical).unwrap();
     assert!(a.at.position.x > 10.0, "east {}", a.at.position.x);
@@ -184,16 +146,8 @@ fn mirroring_the_crosswind_mirrors_the_impact() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |north: f64| {
         let wind = Wind::constant_vector(0.0, north).unwrap();
-        simulate(
-            &scenario(
-                cargo,
-                200.0,
-                Vector3::new(50.0, 0.0, 0.0),
-                environment(1.225, wind),
-            ),
-            Model::Numerical,
-        )
-        .unwrap()
+        simulate(&scenario(cargo, 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind)), Model::Numerical)
+            .unwrap()
     };
     let (left, right) = (at(6.0), at(-6.0));
     assert!((left.at.position.x - right.at.position.x).abs() < 1e-9);
@@ -204,31 +158,15 @@ fn mirroring_the_crosswind_mirrors_the_impact() {
 #[test]
 fn halving_the_tolerance_converges() {
     let wind = Wind::constant_vector(-3.0, 5.0).unwrap();
-    let s = scenario(
-        Cargo::new(10.0, 1.05, 0.09).unwrap(),
-        200.0,
-        Vector3::new(50.0, 0.0, 0.0),
-        environment(1.225, wind),
-    );
-    let run = |tol: f64| {
-        numerical::impact(
-            &s,
-            &Tolerances {
-                relative: tol,
-                absolute: tol,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    };
+    let s =
+        scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind));
+    let run =
+        |tol: f64| numerical::impact(&s, &Tolerances { relative: tol, absolute: tol, ..Default::default() }).unwrap();
     let finest = run(1e-13);
     let mut previous = f64::INFINITY;
     for tol in [1e-5, 1e-7, 1e-9, 1e-11] {
         let error = (run(tol).at.position - finest.at.position).norm();
-        assert!(
-            error < previous,
-            "tolerance {tol}: error {error} did not shrink from {previous}"
-        );
+        assert!(error < previous, "tolerance {tol}: error {error} did not shrink from {previous}");
         previous = error;
     }
     assert!((run(1e-9).time_of_fall_s() - finest.time_of_fall_s()).abs() < 1e-8);
@@ -240,47 +178,20 @@ fn the_seed_reference_case_shows_where_the_closed_form_fails() {
     let analytic = reference(Model::Analytic);
     // NOTES.md: closed form 7.6606 s, (255.35, 12.05) m; full model about 8.19 s, (172, 22) m.
     assert!((analytic.time_of_fall_s() - 7.6606).abs() < 1e-4);
-    assert!(
-        (analytic.at.position.x - 255.35).abs() < 0.01,
-        "{}",
-        analytic.at.position.x
-    );
-    assert!(
-        (analytic.at.position.y - 12.05).abs() < 0.01,
-        "{}",
-        analytic.at.position.y
-    );
-    assert!(
-        (numerical.time_of_fall_s() - 8.19).abs() < 0.01,
-        "{}",
-        numerical.time_of_fall_s()
-    );
-    assert!(
-        (numerical.at.position.x - 172.0).abs() < 1.0,
-        "{}",
-        numerical.at.position.x
-    );
-    assert!(
-        (numerical.at.position.y - 22.0).abs() < 1.0,
-        "{}",
-        numerical.at.position.y
-    );
+    assert!((analytic.at.position.x - 255.35).abs() < 0.01, "{}", analytic.at.position.x);
+    assert!((analytic.at.position.y - 12.05).abs() < 0.01, "{}", analytic.at.position.y);
+    assert!((numerical.time_of_fall_s() - 8.19).abs() < 0.01, "{}", numerical.time_of_fall_s());
+    assert!((numerical.at.position.x - 172.0).abs() < 1.0, "{}", numerical.at.position.x);
+    assert!((numerical.at.position.y - 22.0).abs() < 1.0, "{}", numerical.at.position.y);
     let gap = (numerical.at.position - analytic.at.position).norm();
-    assert!(
-        gap > 75.0 && gap < 90.0,
-        "the closed form is off by about 80 m here, got {gap}"
-    );
+    assert!(gap > 75.0 && gap < 90.0, "the closed form is off by about 80 m here, got {gap}");
 }
 
 #[test]
 fn a_slow_release_keeps_the_closed_form_close() {
     let wind = Wind::constant_vector(-3.0, 5.0).unwrap();
-    let s = scenario(
-        Cargo::new(10.0, 1.05, 0.09).unwrap(),
-        200.0,
-        Vector3::new(5.0, 0.0, 0.0),
-        environment(1.225, wind),
-    );
+    let s =
+        scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(5.0, 0.0, 0.0), environment(1.225, wind));
     let numerical = simulate(&s, Model::Numerical).unwrap();
     let analytic = simulate(&s, Model::Analytic).unwrap();
     let gap = (numerical.at.position - analytic.at.position).norm();
@@ -294,10 +205,7 @@ fn drift_and_throw_add_up_to_the_displacement_and_drift_is_wind_times_time() {
         let impact = reference(model);
         assert!((impact.drift + impact.forward_throw - impact.at.position.xy()).norm() < 1e-9);
         if model != Model::Vacuum {
-            assert!(
-                (impact.drift - Vector2::new(-3.0, 5.0) * impact.time_of_fall_s()).norm() < 1e-8,
-                "{model:?}"
-            );
+            assert!((impact.drift - Vector2::new(-3.0, 5.0) * impact.time_of_fall_s()).norm() < 1e-8, "{model:?}");
         }
     }
 }
@@ -307,26 +215,12 @@ fn one_layer_equals_a_constant_wind() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let layered = Wind::layers(vec![Layer::new(80.0, 7.0, 200.0).unwrap()]).unwrap();
     let constant = Wind::constant_from(7.0, 200.0).unwrap();
-    let a = simulate(
-        &scenario(
-            cargo,
-            200.0,
-            Vector3::new(20.0, 0.0, 0.0),
-            environment(1.225, layered),
-        ),
-        Model::Numerical,
-    )
-    .unwrap();
-    let b = simulate(
-        &scenario(
-            cargo,
-            200.0,
-            Vector3::new(20.0, 0.0, 0.0),
-            environment(1.225, constant),
-        ),
-        Model::Numerical,
-    )
-    .unwrap();
+    let a =
+        simulate(&scenario(cargo, 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, layered)), Model::Numerical)
+            .unwrap();
+    let b =
+        simulate(&scenario(cargo, 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, constant)), Model::Numerical)
+            .unwrap();
     assert!((a.at.position - b.at.position).norm() < 1e-9);
 }
 
@@ -337,25 +231,15 @@ fn sheared_wind_drifts_less_than_its_release_height_value() {
     let s = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, shear));
     let impact = simulate(&s, Model::Numerical).unwrap();
     let uniform = 10.0 * impact.time_of_fall_s();
-    assert!(
-        impact.drift.x > 0.5 * uniform && impact.drift.x < uniform,
-        "{}",
-        impact.drift.x
-    );
+    assert!(impact.drift.x > 0.5 * uniform && impact.drift.x < uniform, "{}", impact.drift.x);
 }
 
 #[test]
 fn isa_density_falls_with_altitude_and_lengthens_nothing_unexpected() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |elevation: f64| {
-        let environment =
-            Environment::new(None, Atmosphere::isa(elevation, 0.0).unwrap(), Wind::Calm).unwrap();
-        simulate(
-            &scenario(cargo, 200.0, Vector3::zeros(), environment),
-            Model::Numerical,
-        )
-        .unwrap()
-        .time_of_fall_s()
+        let environment = Environment::new(None, Atmosphere::isa(elevation, 0.0).unwrap(), Wind::Calm).unwrap();
+        simulate(&scenario(cargo, 200.0, Vector3::zeros(), environment), Model::Numerical).unwrap().time_of_fall_s()
     };
     // Thinner air in the mountains: a faster fall.
     assert!(at(3000.0) < at(0.0));
@@ -364,69 +248,34 @@ fn isa_density_falls_with_altitude_and_lengthens_nothing_unexpected() {
 #[test]
 fn trajectories_start_at_release_end_at_impact_and_follow_the_model() {
     let wind = Wind::constant_vector(-3.0, 5.0).unwrap();
-    let s = scenario(
-        Cargo::new(10.0, 1.05, 0.09).unwrap(),
-        200.0,
-        Vector3::new(50.0, 0.0, 0.0),
-        environment(1.225, wind),
-    );
+    let s =
+        scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind));
     for model in Model::ALL {
         let path = trajectory(&s, model, Sampling::points(100, 10_000).unwrap(), 10_000).unwrap();
         assert_eq!(path.samples.len(), 100);
         assert_eq!(path.samples[0].position, s.position());
         assert_eq!(*path.samples.last().unwrap(), path.impact.at);
-        assert!(
-            path.samples
-                .windows(2)
-                .all(|w| w[1].t > w[0].t && w[1].position.z <= w[0].position.z + 1e-9)
-        );
+        assert!(path.samples.windows(2).all(|w| w[1].t > w[0].t && w[1].position.z <= w[0].position.z + 1e-9));
         assert!(path.samples.iter().all(|p| p.position.z >= 0.0));
     }
     // Dense output agrees with a fresh integration stopped at the same height.
-    let path = trajectory(
-        &s,
-        Model::Numerical,
-        Sampling::interval(0.5).unwrap(),
-        10_000,
-    )
-    .unwrap();
+    let path = trajectory(&s, Model::Numerical, Sampling::interval(0.5).unwrap(), 10_000).unwrap();
     assert_eq!(path.samples.len(), 18);
     assert!((path.samples[2].t - 1.0).abs() < 1e-15);
-    let too_many = trajectory(
-        &s,
-        Model::Numerical,
-        Sampling::interval(0.0001).unwrap(),
-        10_000,
-    );
+    let too_many = trajectory(&s, Model::Numerical, Sampling::interval(0.0001).unwrap(), 10_000);
     assert!(matches!(too_many, Err(SolveError::TooManySamples { .. })));
 }
 
 #[test]
 fn the_dense_output_matches_the_closed_form_along_a_vertical_fall() {
     let (mass, cd, area, h) = (10.0, 1.05, 0.09, 200.0);
-    let s = scenario(
-        Cargo::new(mass, cd, area).unwrap(),
-        h,
-        Vector3::zeros(),
-        environment(1.225, Wind::Calm),
-    );
-    let path = trajectory(
-        &s,
-        Model::Numerical,
-        Sampling::points(50, 10_000).unwrap(),
-        10_000,
-    )
-    .unwrap();
+    let s = scenario(Cargo::new(mass, cd, area).unwrap(), h, Vector3::zeros(), environment(1.225, Wind::Calm));
+    let path = trajectory(&s, Model::Numerical, Sampling::points(50, 10_000).unwrap(), 10_000).unwrap();
     let k = 0.5 * 1.225 * cd * area;
     let (vt, tau) = ((mass * G / k).sqrt(), (mass / (G * k)).sqrt());
     for sample in &path.samples {
         let fallen = vt * tau * (sample.t / tau).cosh().ln();
-        assert!(
-            (sample.position.z - (h - fallen)).abs() < 1e-6,
-            "t={} z={}",
-            sample.t,
-            sample.position.z
-        );
+        assert!((sample.position.z - (h - fallen)).abs() < 1e-6, "t={} z={}", sample.t, sample.position.z);
     }
 }
 
@@ -437,10 +286,7 @@ fn release_point_lands_on_the_target() {
         target: Vector2::new(1000.0, -500.0),
         aircraft: Aircraft {
             up_m: 150.0,
-            approach: Approach::Heading {
-                airspeed_mps: 30.0,
-                heading_deg: None,
-            },
+            approach: Approach::Heading { airspeed_mps: 30.0, heading_deg: None },
             vertical_speed_mps: 0.0,
         },
         cargo: Cargo::new(10.0, 1.05, 0.09).unwrap(),
@@ -458,9 +304,7 @@ fn release_point_lands_on_the_target() {
     let run_in = plan.run_in.unwrap();
     let to_release = plan.release_point.xy() - Vector2::new(0.0, 0.0);
     assert!(
-        (run_in.distance_to_release_m.powi(2) + run_in.cross_track_error_m.powi(2)
-            - to_release.norm_squared())
-        .abs()
+        (run_in.distance_to_release_m.powi(2) + run_in.cross_track_error_m.powi(2) - to_release.norm_squared()).abs()
             < 1e-6
     );
     assert!((run_in.time_to_release_s.unwrap() - run_in.distance_to_release_m / 24.0).abs() < 1e-9);
@@ -472,10 +316,7 @@ fn calm_air_needs_a_track() {
         target: Vector2::zeros(),
         aircraft: Aircraft {
             up_m: 150.0,
-            approach: Approach::Track {
-                ground_speed_mps: 20.0,
-                track_deg: None,
-            },
+            approach: Approach::Track { ground_speed_mps: 20.0, track_deg: None },
             vertical_speed_mps: 0.0,
         },
         cargo: Cargo::new(10.0, 1.05, 0.09).unwrap(),
@@ -497,10 +338,7 @@ fn cross_track_error_is_positive_to_the_right_of_the_track() {
         target: Vector2::new(0.0, 1000.0),
         aircraft: Aircraft {
             up_m: 100.0,
-            approach: Approach::Track {
-                ground_speed_mps: 20.0,
-                track_deg: Some(0.0),
-            },
+            approach: Approach::Track { ground_speed_mps: 20.0, track_deg: Some(0.0) },
             vertical_speed_mps: 0.0,
         },
         cargo: Cargo::new(10.0, 1.05, 0.09).unwrap(),
@@ -522,41 +360,21 @@ mod properties {
     fn any_scenario() -> impl Strategy<Value = Scenario> {
         (
             (0.1..500.0_f64, 0.2..2.0_f64, 0.005..2.0_f64),
-            (
-                5.0..3000.0_f64,
-                0.0..80.0_f64,
-                0.0..360.0_f64,
-                -20.0..20.0_f64,
-            ),
-            (
-                0.0..30.0_f64,
-                0.0..360.0_f64,
-                0.0..4000.0_f64,
-                -30.0..30.0_f64,
-            ),
+            (5.0..3000.0_f64, 0.0..80.0_f64, 0.0..360.0_f64, -20.0..20.0_f64),
+            (0.0..30.0_f64, 0.0..360.0_f64, 0.0..4000.0_f64, -30.0..30.0_f64),
         )
-            .prop_map(
-                |((mass, cd, area), (up, speed, track, vz), (wind, from, elevation, dt))| {
-                    let environment = Environment::new(
-                        None,
-                        Atmosphere::isa(elevation, dt).unwrap(),
-                        Wind::constant_from(wind, from).unwrap(),
-                    )
-                    .unwrap();
-                    let velocity = ReleaseVelocity::Track {
-                        ground_speed_mps: speed,
-                        track_deg: track,
-                        vertical_speed_mps: vz,
-                    };
-                    Scenario::new(
-                        Cargo::new(mass, cd, area).unwrap(),
-                        Vector3::new(0.0, 0.0, up),
-                        velocity,
-                        environment,
-                    )
+            .prop_map(|((mass, cd, area), (up, speed, track, vz), (wind, from, elevation, dt))| {
+                let environment = Environment::new(
+                    None,
+                    Atmosphere::isa(elevation, dt).unwrap(),
+                    Wind::constant_from(wind, from).unwrap(),
+                )
+                .unwrap();
+                let velocity =
+                    ReleaseVelocity::Track { ground_speed_mps: speed, track_deg: track, vertical_speed_mps: vz };
+                Scenario::new(Cargo::new(mass, cd, area).unwrap(), Vector3::new(0.0, 0.0, up), velocity, environment)
                     .unwrap()
-                },
-            )
+            })
     }
 
     proptest! {

@@ -23,10 +23,7 @@ impl Sampling {
         if interval_s.is_finite() && (MIN_INTERVAL_S..=3600.0).contains(&interval_s) {
             Ok(Self::Interval(interval_s))
         } else {
-            Err(ParamError::new(
-                "interval_s",
-                format!("must be in [{MIN_INTERVAL_S}, 3600] s, got {interval_s}"),
-            ))
+            Err(ParamError::new("interval_s", format!("must be in [{MIN_INTERVAL_S}, 3600] s, got {interval_s}")))
         }
     }
 
@@ -35,10 +32,7 @@ impl Sampling {
         if (2..=limit).contains(&points) {
             Ok(Self::Points(points))
         } else {
-            Err(ParamError::new(
-                "points",
-                format!("must be from 2 to {limit}, got {points}"),
-            ))
+            Err(ParamError::new("points", format!("must be from 2 to {limit}, got {points}")))
         }
     }
 
@@ -47,23 +41,16 @@ impl Sampling {
         match *self {
             Self::Points(points) => {
                 let last = (points - 1) as f64;
-                Ok((0..points)
-                    .map(|i| time_of_fall_s * (i as f64 / last))
-                    .collect())
+                Ok((0..points).map(|i| time_of_fall_s * (i as f64 / last)).collect())
             }
             Self::Interval(interval) => {
                 let whole = (time_of_fall_s / interval).floor();
                 // The impact comes after the last whole interval unless it falls on one.
                 let needed = whole + 1.0 + f64::from(whole * interval < time_of_fall_s - 1e-9);
                 if needed > limit as f64 {
-                    return Err(SolveError::TooManySamples {
-                        needed: needed as usize,
-                        limit,
-                    });
+                    return Err(SolveError::TooManySamples { needed: needed as usize, limit });
                 }
-                let mut times: Vec<f64> = (0..needed as usize - 1)
-                    .map(|i| i as f64 * interval)
-                    .collect();
+                let mut times: Vec<f64> = (0..needed as usize - 1).map(|i| i as f64 * interval).collect();
                 times.push(time_of_fall_s);
                 Ok(times)
             }
@@ -97,25 +84,13 @@ pub fn trajectory(
             let fall = analytic::Fall::new(scenario)?;
             let impact = simulate(scenario, model)?;
             let times = sampling.times(impact.time_of_fall_s(), limit)?;
-            (
-                impact,
-                times[..times.len() - 1]
-                    .iter()
-                    .map(|&t| fall.sample(t))
-                    .collect(),
-            )
+            (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
         }
         Model::Vacuum => {
             let fall = vacuum::Fall::new(scenario);
             let impact = simulate(scenario, model)?;
             let times = sampling.times(impact.time_of_fall_s(), limit)?;
-            (
-                impact,
-                times[..times.len() - 1]
-                    .iter()
-                    .map(|&t| fall.sample(t))
-                    .collect(),
-            )
+            (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
         }
     };
     samples.push(impact.at);

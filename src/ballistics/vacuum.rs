@@ -30,11 +30,7 @@ impl Fall {
         let (h, vz, g) = (self.position.z, self.velocity.z, self.gravity);
         // The positive root of h + vz t - g t^2 / 2 = 0, in the form without cancellation.
         let discriminant = (vz * vz + 2.0 * g * h).sqrt();
-        if vz >= 0.0 {
-            (vz + discriminant) / g
-        } else {
-            2.0 * h / (discriminant - vz)
-        }
+        if vz >= 0.0 { (vz + discriminant) / g } else { 2.0 * h / (discriminant - vz) }
     }
 
     /// Position and velocity `t` seconds after release.

@@ -54,14 +54,7 @@ impl Layer {
                 errors.push(error);
             }
         }
-        if errors.is_empty() {
-            Ok(Self {
-                up_m,
-                velocity: vector_from(speed_mps, from_deg),
-            })
-        } else {
-            Err(errors)
-        }
+        if errors.is_empty() { Ok(Self { up_m, velocity: vector_from(speed_mps, from_deg) }) } else { Err(errors) }
     }
 }
 
@@ -85,11 +78,7 @@ pub enum Wind {
     /// them and held at the end values outside them.
     Layers(Vec<Layer>),
     /// A shear law through one reference measurement at `reference_up_m`.
-    Shear {
-        reference_up_m: f64,
-        reference: Vector2<f64>,
-        law: ShearLaw,
-    },
+    Shear { reference_up_m: f64, reference: Vector2<f64>, law: ShearLaw },
 }
 
 impl Wind {
@@ -127,69 +116,40 @@ impl Wind {
     /// A profile of layers; they must have distinct heights (any order).
     pub fn layers(mut layers: Vec<Layer>) -> Result<Self, Vec<ParamError>> {
         if layers.is_empty() {
-            return Err(vec![ParamError::new(
-                "layers",
-                "must hold at least one layer",
-            )]);
+            return Err(vec![ParamError::new("layers", "must hold at least one layer")]);
         }
         layers.sort_by(|a, b| a.up_m.total_cmp(&b.up_m));
         if let Some(pair) = layers.windows(2).find(|pair| pair[0].up_m == pair[1].up_m) {
-            return Err(vec![ParamError::new(
-                "layers",
-                format!("two layers share the height {} m", pair[0].up_m),
-            )]);
+            return Err(vec![ParamError::new("layers", format!("two layers share the height {} m", pair[0].up_m))]);
         }
         Ok(Self::Layers(layers))
     }
 
     /// A shear law through a measurement of `speed_mps` from `from_deg` at `reference_up_m`.
-    pub fn shear(
-        reference_up_m: f64,
-        speed_mps: f64,
-        from_deg: f64,
-        law: ShearLaw,
-    ) -> Result<Self, Vec<ParamError>> {
+    pub fn shear(reference_up_m: f64, speed_mps: f64, from_deg: f64, law: ShearLaw) -> Result<Self, Vec<ParamError>> {
         let mut errors = match Layer::new(reference_up_m, speed_mps, from_deg) {
             Ok(_) => Vec::new(),
             Err(errors) => errors,
         };
-        errors
-            .iter_mut()
-            .filter(|e| e.param == "up_m")
-            .for_each(|e| e.param = "reference_up_m".into());
+        errors.iter_mut().filter(|e| e.param == "up_m").for_each(|e| e.param = "reference_up_m".into());
         match law {
-            ShearLaw::Power { exponent } => {
-                errors.extend(limits::POWER_LAW_EXPONENT.check(exponent).err())
-            }
-            ShearLaw::Log { roughness_length_m } => {
-                match limits::ROUGHNESS_LENGTH_M.check(roughness_length_m) {
-                    Err(error) => errors.push(error),
-                    Ok(z0) if reference_up_m.is_finite() && reference_up_m <= z0 => {
-                        errors.push(ParamError::new(
-                            "reference_up_m",
-                            format!(
-                                "must be above the roughness length {z0} m, got {reference_up_m}"
-                            ),
-                        ))
-                    }
-                    Ok(_) => {}
-                }
-            }
+            ShearLaw::Power { exponent } => errors.extend(limits::POWER_LAW_EXPONENT.check(exponent).err()),
+            ShearLaw::Log { roughness_length_m } => match limits::ROUGHNESS_LENGTH_M.check(roughness_length_m) {
+                Err(error) => errors.push(error),
+                Ok(z0) if reference_up_m.is_finite() && reference_up_m <= z0 => errors.push(ParamError::new(
+                    "reference_up_m",
+                    format!("must be above the roughness length {z0} m, got {reference_up_m}"),
+                )),
+                Ok(_) => {}
+            },
         }
         if reference_up_m == 0.0 && matches!(law, ShearLaw::Power { .. }) {
-            errors.push(ParamError::new(
-                "reference_up_m",
-                "must be above the ground for a power law",
-            ));
+            errors.push(ParamError::new("reference_up_m", "must be above the ground for a power law"));
         }
         if !errors.is_empty() {
             return Err(errors);
         }
-        Ok(Self::Shear {
-            reference_up_m,
-            reference: vector_from(speed_mps, from_deg),
-            law,
-        })
+        Ok(Self::Shear { reference_up_m, reference: vector_from(speed_mps, from_deg), law })
     }
 
     /// The wind vector at `up_m` above the ground plane, m/s.
@@ -199,11 +159,7 @@ impl Wind {
             Self::Calm => Vector2::zeros(),
             Self::Constant(v) => *v,
             Self::Layers(layers) => interpolate(layers, up_m),
-            Self::Shear {
-                reference_up_m,
-                reference,
-                law,
-            } => reference * shear_factor(*law, *reference_up_m, up_m),
+            Self::Shear { reference_up_m, reference, law } => reference * shear_factor(*law, *reference_up_m, up_m),
         }
     }
 
@@ -241,10 +197,7 @@ fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
 #[inline]
 fn interpolate(layers: &[Layer], up_m: f64) -> Vector2<f64> {
     let upper = layers.partition_point(|layer| layer.up_m < up_m);
-    match (
-        upper.checked_sub(1).and_then(|i| layers.get(i)),
-        layers.get(upper),
-    ) {
+    match (upper.checked_sub(1).and_then(|i| layers.get(i)), layers.get(upper)) {
         (Some(below), Some(above)) => {
             let fraction = (up_m - below.up_m) / (above.up_m - below.up_m);
             below.velocity + (above.velocity - below.velocity) * fraction
@@ -294,28 +247,13 @@ mod tests {
 
     #[test]
     fn shear_laws_pass_through_the_reference_and_vanish_at_the_ground() {
-        for law in [
-            ShearLaw::Power {
-                exponent: 1.0 / 7.0,
-            },
-            ShearLaw::Log {
-                roughness_length_m: 0.03,
-            },
-        ] {
+        for law in [ShearLaw::Power { exponent: 1.0 / 7.0 }, ShearLaw::Log { roughness_length_m: 0.03 }] {
             let wind = Wind::shear(10.0, 8.0, 270.0, law).unwrap();
             assert!(close(wind.at(10.0), Vector2::new(8.0, 0.0)));
             assert!(close(wind.at(0.0), Vector2::zeros()));
             assert!(wind.at(100.0).x > 8.0);
         }
-        let log = Wind::shear(
-            10.0,
-            8.0,
-            270.0,
-            ShearLaw::Log {
-                roughness_length_m: 0.5,
-            },
-        )
-        .unwrap();
+        let log = Wind::shear(10.0, 8.0, 270.0, ShearLaw::Log { roughness_length_m: 0.5 }).unwrap();
         assert!(close(log.at(0.4), Vector2::zeros()));
     }
 
@@ -324,15 +262,7 @@ mod tests {
         let errors = Wind::constant_from(-1.0, 400.0).unwrap_err();
         let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
         assert_eq!(params, ["speed_mps", "from_deg"]);
-        let errors = Wind::shear(
-            0.01,
-            5.0,
-            90.0,
-            ShearLaw::Log {
-                roughness_length_m: 0.1,
-            },
-        )
-        .unwrap_err();
+        let errors = Wind::shear(0.01, 5.0, 90.0, ShearLaw::Log { roughness_length_m: 0.1 }).unwrap_err();
         assert_eq!(errors[0].param, "reference_up_m");
     }
 }
