@@ -1,3 +1,14 @@
 //! airdrop-planner: mission planning for cargo drops from low-speed aircraft and UAVs.
+//!
+//! Dependencies point one way: the binary uses [`api`], which uses [`ballistics`].
 
+pub mod api;
 pub mod ballistics;
+pub mod config;
+
+pub use config::Config;
+
+/// The whole service as an axum router, used by the binary and by the tests.
+pub fn app(config: &Config) -> axum::Router {
+    api::router(config)
+}

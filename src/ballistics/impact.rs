@@ -33,6 +33,8 @@ pub enum SolveError {
     Integration(IntegrationError),
     /// A sampling would produce more points than allowed.
     TooManySamples { needed: usize, limit: usize },
+    /// The model produced a number that is not finite: a defect, never a property of the input.
+    NotFinite(Model),
 }
 
 impl fmt::Display for SolveError {
@@ -53,6 +55,7 @@ impl fmt::Display for SolveError {
             Self::TooManySamples { needed, limit } => {
                 write!(f, "the sampling needs {needed} points, more than the limit of {limit}")
             }
+            Self::NotFinite(model) => write!(f, "the {model:?} model produced a non-finite result"),
         }
     }
 }
@@ -92,7 +95,21 @@ pub struct Impact {
     pub stats: Stats,
 }
 
+impl Sample {
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.t.is_finite() && self.position.iter().chain(self.velocity.iter()).all(|v| v.is_finite())
+    }
+}
+
 impl Impact {
+    /// Whether every number is finite, the impact energy included.
+    pub fn is_finite(&self) -> bool {
+        self.at.is_finite()
+            && self.drift.iter().chain(self.forward_throw.iter()).all(|v| v.is_finite())
+            && self.energy_j().is_finite()
+    }
+
     /// Time of fall, s.
     pub fn time_of_fall_s(&self) -> f64 {
         self.at.t
@@ -116,5 +133,5 @@ pub fn simulate(scenario: &Scenario, model: Model) -> Result<Impact, SolveError>
         Model::Analytic => analytic::Fall::new(scenario)?.impact(),
         Model::Vacuum => vacuum::Fall::new(scenario).impact(),
     };
-    Ok(impact)
+    if impact.is_finite() { Ok(impact) } else { Err(SolveError::NotFinite(model)) }
 }

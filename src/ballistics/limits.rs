@@ -112,6 +112,8 @@ pub const WIND_UP_M: Limit = Limit::closed("up_m", 0.0, 11_000.0);
 pub const POWER_LAW_EXPONENT: Limit = Limit::closed("power_law_exponent", 0.0, 1.0);
 /// Aerodynamic roughness length of the terrain.
 pub const ROUGHNESS_LENGTH_M: Limit = Limit::open("roughness_length_m", 0.0, 10.0);
+/// Most layers a wind profile may have.
+pub const MAX_WIND_LAYERS: usize = 100;
 /// Highest altitude above mean sea level the ISA troposphere model covers.
 pub const ISA_MAX_ALTITUDE_M: f64 = 11_000.0;
 

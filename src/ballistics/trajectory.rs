@@ -94,5 +94,9 @@ pub fn trajectory(
         }
     };
     samples.push(impact.at);
-    Ok(Trajectory { impact, samples })
+    if impact.is_finite() && samples.iter().all(Sample::is_finite) {
+        Ok(Trajectory { impact, samples })
+    } else {
+        Err(SolveError::NotFinite(model))
+    }
 }

@@ -113,10 +113,13 @@ impl Wind {
         Layer::new(0.0, speed_mps, from_deg).map(|layer| Self::Constant(layer.velocity))
     }
 
-    /// A profile of layers; they must have distinct heights (any order).
+    /// A profile of 1 to [`limits::MAX_WIND_LAYERS`] layers at distinct heights (any order).
     pub fn layers(mut layers: Vec<Layer>) -> Result<Self, Vec<ParamError>> {
-        if layers.is_empty() {
-            return Err(vec![ParamError::new("layers", "must hold at least one layer")]);
+        if layers.is_empty() || layers.len() > limits::MAX_WIND_LAYERS {
+            return Err(vec![ParamError::new(
+                "layers",
+                format!("must hold 1 to {} layers, got {}", limits::MAX_WIND_LAYERS, layers.len()),
+            )]);
         }
         layers.sort_by(|a, b| a.up_m.total_cmp(&b.up_m));
         if let Some(pair) = layers.windows(2).find(|pair| pair[0].up_m == pair[1].up_m) {

@@ -1,0 +1,159 @@
+//! Extractors that answer bad requests with problem+json: the JSON body and the output format.
+
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::{HeaderMap, StatusCode, header};
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
+use serde_json::error::Category;
+use utoipa::IntoParams;
+
+use super::problem::{FieldProblem, Problem};
+
+/// A JSON request body, deserialized with the JSON pointer of any error.
+pub struct JsonBody<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
+    type Rejection = Problem;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, Problem> {
+        if !is_json(request.headers()) {
+            return Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "the body must be JSON, sent with the header `Content-Type: application/json`",
+            ));
+        }
+        let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
+            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                Problem::new(StatusCode::PAYLOAD_TOO_LARGE, "the body is larger than the server accepts")
+            } else {
+                Problem::new(StatusCode::BAD_REQUEST, format!("the body could not be read: {rejection}"))
+            }
+        })?;
+        parse(&bytes).map(JsonBody)
+    }
+}
+
+/// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
+/// the wrong shape.
+pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
+    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
+    let value = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
+        let pointer = pointer(error.path());
+        let inner = error.into_inner();
+        match inner.classify() {
+            Category::Data => Problem::invalid(vec![FieldProblem::new(pointer, inner.to_string())]),
+            Category::Syntax | Category::Eof | Category::Io => {
+                Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {inner}"))
+            }
+        }
+    })?;
+    deserializer
+        .end()
+        .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}")))?;
+    Ok(value)
+}
+
+fn is_json(headers: &HeaderMap) -> bool {
+    let Some(content_type) = headers.get(header::CONTENT_TYPE).and_then(|value| value.to_str().ok()) else {
+        return false;
+    };
+    let essence = content_type.split(';').next().unwrap_or_default().trim().to_ascii_lowercase();
+    essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+}
+
+/// The JSON pointer (RFC 6901) of a serde path.
+fn pointer(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Seq { index } => Some(index.to_string()),
+            Segment::Map { key } => Some(key.replace('~', "~0").replace('/', "~1")),
+            Segment::Enum { variant } => Some(variant.clone()),
+            Segment::Unknown => None,
+        })
+        .fold(String::new(), |pointer, segment| pointer + "/" + &segment)
+}
+
+/// Formats a trajectory can be sent in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Format {
+    /// `application/json`.
+    Json,
+    /// `text/csv` with a header row.
+    Csv,
+}
+
+/// The `format` query parameter, which overrides the `Accept` header.
+#[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct FormatQuery {
+    /// Output format; without it the `Accept` header decides (JSON by default).
+    pub format: Option<Format>,
+}
+
+impl Format {
+    /// The format asked for by the query string, else by the `Accept` header.
+    pub fn negotiate(query: Option<&str>, headers: &HeaderMap) -> Result<Self, Problem> {
+        let query: FormatQuery = serde_urlencoded::from_str(query.unwrap_or_default())
+            .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("invalid query string: {error}")))?;
+        if let Some(format) = query.format {
+            return Ok(format);
+        }
+        let Some(accept) = headers.get(header::ACCEPT) else {
+            return Ok(Self::Json);
+        };
+        let accept = accept.to_str().unwrap_or_default();
+        Self::from_accept(accept).ok_or_else(|| {
+            Problem::new(
+                StatusCode::NOT_ACCEPTABLE,
+                format!("cannot answer in `{accept}`: this operation answers in application/json or text/csv"),
+            )
+        })
+    }
+
+    /// The best of our formats in an `Accept` header, honouring q-values; `None` if none fits.
+    fn from_accept(accept: &str) -> Option<Self> {
+        let mut best: Option<(f32, Self)> = None;
+        for range in accept.split(',') {
+            let mut parts = range.split(';');
+            let media = parts.next().unwrap_or_default().trim().to_ascii_lowercase();
+            let q = parts
+                .filter_map(|p| p.trim().strip_prefix("q=").and_then(|q| q.trim().parse::<f32>().ok()))
+                .next()
+                .unwrap_or(1.0);
+            let format = match media.as_str() {
+                "application/json" | "application/*" | "*/*" => Self::Json,
+                "text/csv" | "text/*" => Self::Csv,
+                _ => continue,
+            };
+            if q > 0.0 && best.is_none_or(|(best_q, _)| q > best_q) {
+                best = Some((q, format));
+            }
+        }
+        best.map(|(_, format)| format)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accept_headers_pick_the_preferred_format() {
+        assert_eq!(Format::from_accept("text/csv"), Some(Format::Csv));
+        assert_eq!(Format::from_accept("application/json, text/csv"), Some(Format::Json));
+        assert_eq!(Format::from_accept("application/json;q=0.5, text/csv"), Some(Format::Csv));
+        assert_eq!(Format::from_accept("*/*"), Some(Format::Json));
+        assert_eq!(Format::from_accept("text/csv;q=0"), None);
+        assert_eq!(Format::from_accept("application/xml"), None);
+    }
+
+    #[test]
+    fn pointers_escape_their_segments() {
+        let result: Result<std::collections::HashMap<String, Vec<f64>>, _> = parse(br#"{"a/b": [1, "x"]}"#);
+        let document = result.unwrap_err().document();
+        assert_eq!(document.errors[0].pointer, "/a~1b/1");
+    }
+}

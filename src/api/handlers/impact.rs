@@ -1,0 +1,25 @@
+//! `POST /v1/impact`: where, when and how hard the cargo lands.
+
+use axum::Json;
+
+use crate::api::convert::{CheckedScenario, ScenarioFields};
+use crate::api::extract::JsonBody;
+use crate::api::present;
+use crate::api::problem::{Problem, Problems};
+use crate::api::requests::ScenarioRequest;
+use crate::api::responses::ImpactResponse;
+use crate::ballistics::simulate;
+
+/// Impact point, impact velocity and energy of a released cargo.
+#[utoipa::path(
+    post,
+    path = "/v1/impact",
+    tag = "ballistics",
+    request_body = ScenarioRequest,
+    responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
+)]
+pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json<ImpactResponse>, Problem> {
+    let checked = CheckedScenario::try_from(ScenarioFields::from(&request)).map_err(Problem::invalid)?;
+    let impact = simulate(&checked.scenario, checked.model)?;
+    Ok(Json(present::impact(&impact, &checked.scenario)))
+}

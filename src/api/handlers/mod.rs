@@ -1,0 +1,7 @@
+//! One file per endpoint.
+
+pub mod health;
+pub mod impact;
+pub mod release_point;
+pub mod time_to_target;
+pub mod trajectory;

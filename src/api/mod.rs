@@ -1,0 +1,78 @@
+//! The HTTP API: request and response types, their conversion to core values, handlers, the
+//! error type and the OpenAPI document.
+
+pub mod convert;
+pub mod extract;
+pub(crate) mod forms;
+pub mod handlers;
+pub mod present;
+pub mod problem;
+pub mod requests;
+pub mod responses;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::StatusCode;
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+use utoipa_swagger_ui::SwaggerUi;
+
+use crate::config::Config;
+use problem::Problem;
+
+/// What the handlers need from the configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct AppState {
+    /// Most samples a trajectory may have.
+    pub max_trajectory_points: usize,
+}
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "airdrop-planner",
+        description = "Mission planning for cargo drops from low-speed aircraft and UAVs: impact point, time to \
+target, release point and trajectory.\n\nConventions: SI units, the unit in each field name; a local east-north-up \
+frame in metres on a flat earth, `up_m = 0` on the ground plane; angles in degrees true, clockwise from north. Wind \
+is the air's velocity over the ground: as a vector it says where the air goes, as `from_deg` where it comes from (a \
+wind from 270 blows toward the east). Unknown fields are refused. Every error, unknown routes (404) included, is \
+RFC 9457 `application/problem+json`.",
+        license(name = "MIT OR Apache-2.0")
+    ),
+    tags(
+        (name = "ballistics", description = "Drop planning"),
+        (name = "service", description = "Operations")
+    )
+)]
+struct ApiDoc;
+
+/// The router and the OpenAPI document it serves.
+fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
+    let state = AppState { max_trajectory_points: config.max_trajectory_points };
+    OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .routes(routes!(handlers::impact::impact))
+        .routes(routes!(handlers::time_to_target::time_to_target))
+        .routes(routes!(handlers::release_point::release_point))
+        .routes(routes!(handlers::trajectory::trajectory))
+        .routes(routes!(handlers::health::healthz))
+        .with_state(state)
+        .split_for_parts()
+}
+
+/// The OpenAPI document of the service.
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    routes(&Config::default()).1
+}
+
+/// The service's router: the API, `/openapi.json`, Swagger UI at `/docs`, and problem+json
+/// answers for unknown routes and methods.
+pub fn router(config: &Config) -> Router {
+    let (api, document) = routes(config);
+    api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+        .fallback(|| async { Problem::new(StatusCode::NOT_FOUND, "no such route; see /docs for the API") })
+        .method_not_allowed_fallback(|| async {
+            Problem::new(StatusCode::METHOD_NOT_ALLOWED, "this method is not allowed on this path; see /docs")
+        })
+        .layer(DefaultBodyLimit::max(config.body_limit_bytes))
+}

@@ -1,0 +1,134 @@
+//! The one error type of the API: RFC 9457 `application/problem+json`.
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use utoipa::{IntoResponses, ToSchema};
+
+/// The media type of every error body.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// One invalid input field.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, ToSchema)]
+pub struct FieldProblem {
+    /// JSON pointer (RFC 6901) to the field in the request body, `""` for the whole body.
+    #[schema(example = "/cargo/mass_kg")]
+    pub pointer: String,
+    /// What is wrong with it.
+    #[schema(example = "must be a finite number in (0, 100000], got -1")]
+    pub detail: String,
+}
+
+impl FieldProblem {
+    /// A problem with the field at `pointer`.
+    pub fn new(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self { pointer: pointer.into(), detail: detail.into() }
+    }
+}
+
+/// An RFC 9457 problem document.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[schema(example = json!({
+    "type": "about:blank",
+    "title": "Unprocessable Entity",
+    "status": 422,
+    "detail": "1 invalid field",
+    "errors": [{"pointer": "/cargo/mass_kg", "detail": "must be a finite number in (0, 100000], got -1"}]
+}))]
+pub struct ProblemDocument {
+    /// Problem type URI; `about:blank` means the HTTP status says it all.
+    #[serde(rename = "type")]
+    pub problem_type: String,
+    /// The HTTP status phrase.
+    pub title: String,
+    /// The HTTP status code.
+    pub status: u16,
+    /// What went wrong, for a person.
+    pub detail: String,
+    /// Each invalid field, for 422 responses.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<FieldProblem>,
+}
+
+/// An error response.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    status: StatusCode,
+    detail: String,
+    errors: Vec<FieldProblem>,
+}
+
+impl Problem {
+    /// A problem with `status` and a `detail` for a person.
+    pub fn new(status: StatusCode, detail: impl Into<String>) -> Self {
+        Self { status, detail: detail.into(), errors: Vec::new() }
+    }
+
+    /// 422: the listed fields are invalid.
+    pub fn invalid(errors: Vec<FieldProblem>) -> Self {
+        let detail = match errors.as_slice() {
+            [one] => format!("invalid field {}: {}", display_pointer(&one.pointer), one.detail),
+            many => format!("{} invalid fields", many.len()),
+        };
+        Self { status: StatusCode::UNPROCESSABLE_ENTITY, detail, errors }
+    }
+
+    /// 500: our fault; the cause is logged, not shown.
+    pub fn internal(cause: &str) -> Self {
+        tracing::error!(cause, "internal error");
+        Self::new(StatusCode::INTERNAL_SERVER_ERROR, "the service failed to compute a valid answer; this is our bug")
+    }
+
+    /// The status.
+    pub fn status(&self) -> StatusCode {
+        self.status
+    }
+
+    /// The document this problem is sent as.
+    pub fn document(&self) -> ProblemDocument {
+        ProblemDocument {
+            problem_type: "about:blank".into(),
+            title: self.status.canonical_reason().unwrap_or("Error").into(),
+            status: self.status.as_u16(),
+            detail: self.detail.clone(),
+            errors: self.errors.clone(),
+        }
+    }
+}
+
+fn display_pointer(pointer: &str) -> &str {
+    if pointer.is_empty() { "(the body)" } else { pointer }
+}
+
+impl IntoResponse for Problem {
+    fn into_response(self) -> Response {
+        let body = serde_json::to_vec(&self.document()).unwrap_or_default();
+        let mut response = (self.status, body).into_response();
+        response.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        response
+    }
+}
+
+/// The error responses every JSON operation can give, for the OpenAPI document.
+#[derive(IntoResponses)]
+#[allow(dead_code)]
+pub enum Problems {
+    /// The body is not well-formed JSON.
+    #[response(status = 400, content_type = "application/problem+json")]
+    BadRequest(ProblemDocument),
+    /// The method is not allowed on this path.
+    #[response(status = 405, content_type = "application/problem+json")]
+    MethodNotAllowed(ProblemDocument),
+    /// The body is larger than the server accepts.
+    #[response(status = 413, content_type = "application/problem+json")]
+    PayloadTooLarge(ProblemDocument),
+    /// The body is not `application/json`.
+    #[response(status = 415, content_type = "application/problem+json")]
+    UnsupportedMediaType(ProblemDocument),
+    /// The body is JSON but not a valid request: each offending field is listed by JSON pointer.
+    #[response(status = 422, content_type = "application/problem+json")]
+    UnprocessableEntity(ProblemDocument),
+    /// The service failed (a bug of ours, never caused by the input).
+    #[response(status = 500, content_type = "application/problem+json")]
+    InternalServerError(ProblemDocument),
+}

@@ -1,0 +1,545 @@
+//! Request bodies: JSON in snake_case, SI units with the unit in each field name, unknown fields
+//! refused. They are checked when converted into core values (see `convert`).
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::forms::deserialize_forms;
+
+/// Which equations answer.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelName {
+    /// The full model: gravity and quadratic drag on the air-relative velocity, integrated
+    /// numerically (Dormand-Prince 5(4)). The reference, and the default.
+    #[default]
+    Numerical,
+    /// The seed paper's closed-form approximation (corrected, air-relative). Fast; exact for a
+    /// vertical drop from rest, off by tens of metres for fast releases. Level or descending
+    /// releases only; wind and density are held at their release-height values.
+    Analytic,
+    /// No air: the exact parabola, the wind plays no part.
+    Vacuum,
+}
+
+/// A point in the local east-north-up frame; `up_m = 0` is the ground plane.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PositionInput {
+    /// Metres east of the frame's origin (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub east_m: f64,
+    /// Metres north of the frame's origin (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub north_m: f64,
+    /// Height above the ground plane, m; must be positive.
+    #[schema(example = 200.0)]
+    pub up_m: f64,
+}
+
+/// A point on the ground plane in the local frame.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GroundPointInput {
+    /// Metres east of the frame's origin.
+    #[schema(example = 1000.0)]
+    pub east_m: f64,
+    /// Metres north of the frame's origin.
+    #[schema(example = 500.0)]
+    pub north_m: f64,
+}
+
+/// Ground velocity as a vector, m/s.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityVector {
+    /// East component, m/s.
+    #[serde(default)]
+    #[schema(example = 50.0)]
+    pub east_mps: f64,
+    /// North component, m/s.
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub north_mps: f64,
+    /// Vertical component, positive up, m/s (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub up_mps: f64,
+}
+
+/// Ground speed along a ground track.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityTrack {
+    /// Ground speed, m/s.
+    #[schema(example = 40.0)]
+    pub ground_speed_mps: f64,
+    /// Ground track, degrees true clockwise from north, [0, 360).
+    #[schema(example = 90.0)]
+    pub track_deg: f64,
+    /// Vertical speed, positive up, m/s (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub vertical_speed_mps: f64,
+}
+
+/// Airspeed along a heading; the ground velocity adds the wind at release height.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityHeading {
+    /// True airspeed, m/s.
+    #[schema(example = 40.0)]
+    pub airspeed_mps: f64,
+    /// Heading, degrees true clockwise from north, [0, 360).
+    #[schema(example = 90.0)]
+    pub heading_deg: f64,
+    /// Vertical speed, positive up, m/s (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub vertical_speed_mps: f64,
+}
+
+/// The aircraft's velocity at release, in one of three forms.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum VelocityInput {
+    /// Ground velocity components.
+    Vector(VelocityVector),
+    /// Ground speed and track.
+    Track(VelocityTrack),
+    /// Airspeed and heading.
+    Heading(VelocityHeading),
+}
+
+deserialize_forms!(
+    VelocityInput,
+    "the velocity",
+    [
+        ("the vector form", ["east_mps", "north_mps", "up_mps"], VelocityInput::Vector),
+        ("the track form", ["ground_speed_mps", "track_deg"], VelocityInput::Track),
+        ("the heading form", ["airspeed_mps", "heading_deg"], VelocityInput::Heading),
+    ]
+);
+
+/// Where and how fast the cargo leaves the aircraft.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ReleaseInput {
+    /// Release position.
+    pub position: PositionInput,
+    /// Release velocity.
+    pub velocity: VelocityInput,
+}
+
+/// Cargo described by its drag coefficient and reference area.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CargoDrag {
+    /// Mass, kg.
+    #[schema(example = 10.0)]
+    pub mass_kg: f64,
+    /// Drag coefficient referred to `reference_area_m2` (dimensionless; a cube about 1.05).
+    #[schema(example = 1.05)]
+    pub drag_coefficient: f64,
+    /// Reference (frontal, midsection) area, m^2.
+    #[schema(example = 0.09)]
+    pub reference_area_m2: f64,
+}
+
+/// Cargo described by its ballistic coefficient.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CargoBallistic {
+    /// Mass, kg.
+    #[schema(example = 10.0)]
+    pub mass_kg: f64,
+    /// Ballistic coefficient m / (Cd S), kg/m^2.
+    #[schema(example = 105.8)]
+    pub ballistic_coefficient_kg_m2: f64,
+}
+
+/// The cargo: mass and drag, in one of two forms.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum CargoInput {
+    /// Drag coefficient and reference area.
+    Drag(CargoDrag),
+    /// Ballistic coefficient.
+    Ballistic(CargoBallistic),
+}
+
+deserialize_forms!(
+    CargoInput,
+    "the cargo",
+    [
+        ("the drag form", ["drag_coefficient", "reference_area_m2"], CargoInput::Drag),
+        ("the ballistic form", ["ballistic_coefficient_kg_m2"], CargoInput::Ballistic),
+    ]
+);
+
+/// Constant wind as the vector the air moves along (a wind toward the east has `east_mps > 0`).
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindVector {
+    /// East component of the air's velocity over the ground, m/s.
+    #[serde(default)]
+    #[schema(example = -3.0)]
+    pub east_mps: f64,
+    /// North component of the air's velocity over the ground, m/s.
+    #[serde(default)]
+    #[schema(example = 5.0)]
+    pub north_mps: f64,
+}
+
+/// Constant wind as meteorologists give it: a wind from 270 blows toward the east.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindFrom {
+    /// Wind speed, m/s.
+    #[schema(example = 6.0)]
+    pub speed_mps: f64,
+    /// Direction the wind comes from, degrees true, [0, 360).
+    #[schema(example = 270.0)]
+    pub from_deg: f64,
+}
+
+/// One measured layer of a wind profile.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindLayer {
+    /// Height above the ground plane, m.
+    #[schema(example = 100.0)]
+    pub up_m: f64,
+    /// Wind speed, m/s.
+    #[schema(example = 6.0)]
+    pub speed_mps: f64,
+    /// Direction the wind comes from, degrees true, [0, 360).
+    #[schema(example = 250.0)]
+    pub from_deg: f64,
+}
+
+/// A wind profile: east/north components interpolated linearly between layers, the end values
+/// held above and below them.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindLayers {
+    /// The layers, in any order, at distinct heights (1 to 100 of them).
+    pub layers: Vec<WindLayer>,
+}
+
+/// A wind shear law through one measurement: give `power_law_exponent` (w ~ z^a) or
+/// `roughness_length_m` (log law, w ~ ln(z / z0), calm at and below z0).
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindShear {
+    /// Height of the measurement above the ground plane, m.
+    #[schema(example = 10.0)]
+    pub reference_up_m: f64,
+    /// Measured wind speed, m/s.
+    #[schema(example = 6.0)]
+    pub speed_mps: f64,
+    /// Direction the measured wind comes from, degrees true, [0, 360).
+    #[schema(example = 270.0)]
+    pub from_deg: f64,
+    /// Power-law exponent, [0, 1] (1/7 over open land).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.143)]
+    pub power_law_exponent: Option<f64>,
+    /// Aerodynamic roughness length of the terrain, m (0.03 for open grass).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub roughness_length_m: Option<f64>,
+}
+
+/// The wind: the air's velocity over the ground, horizontal, varying with height only.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum WindInput {
+    /// A shear law through one measurement.
+    Shear(WindShear),
+    /// A profile of layers.
+    Layers(WindLayers),
+    /// Constant, as a vector.
+    Vector(WindVector),
+    /// Constant, as speed and the direction it comes from.
+    From(WindFrom),
+}
+
+deserialize_forms!(
+    WindInput,
+    "the wind",
+    [
+        ("the shear form", ["reference_up_m", "power_law_exponent", "roughness_length_m"], WindInput::Shear),
+        ("the layers form", ["layers"], WindInput::Layers),
+        ("the vector form", ["east_mps", "north_mps"], WindInput::Vector),
+        ("the from form", ["speed_mps", "from_deg"], WindInput::From),
+    ]
+);
+
+/// Constant air density.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereConstant {
+    /// Air density, kg/m^3 (ISA sea level 1.225).
+    #[schema(example = 1.225)]
+    pub density_kg_m3: f64,
+}
+
+/// The only model name of the standard atmosphere form.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum IsaName {
+    /// ISA / US Standard Atmosphere 1976 troposphere.
+    Isa,
+}
+
+/// The ISA / US Standard Atmosphere 1976 troposphere (to 11 km above mean sea level), shifted by a
+/// uniform temperature deviation, evaluated at the cargo's altitude (`ground_elevation_m` + height).
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereIsa {
+    /// `isa`.
+    pub model: IsaName,
+    /// Temperature deviation from the standard profile, K (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub temperature_deviation_k: f64,
+}
+
+/// The air: constant density, or the standard atmosphere (the default).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum AtmosphereInput {
+    /// Constant density.
+    Constant(AtmosphereConstant),
+    /// ISA troposphere.
+    Isa(AtmosphereIsa),
+}
+
+deserialize_forms!(
+    AtmosphereInput,
+    "the atmosphere",
+    [
+        ("the constant form", ["density_kg_m3"], AtmosphereInput::Constant),
+        ("the standard atmosphere form", ["model", "temperature_deviation_k"], AtmosphereInput::Isa),
+    ]
+);
+
+/// A drop scenario: the release, the cargo and what it falls through.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "release": {
+        "position": {"east_m": 0, "north_m": 0, "up_m": 200},
+        "velocity": {"east_mps": 50, "north_mps": 0, "up_mps": 0}
+    },
+    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+    "wind": {"east_mps": -3, "north_mps": 5},
+    "atmosphere": {"density_kg_m3": 1.225},
+    "model": "numerical"
+}))]
+pub struct ScenarioRequest {
+    /// Release position and velocity.
+    pub release: ReleaseInput,
+    /// The cargo.
+    pub cargo: CargoInput,
+    /// Wind; omitted means calm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindInput>,
+    /// Atmosphere; omitted means the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atmosphere: Option<AtmosphereInput>,
+    /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.0)]
+    pub ground_elevation_m: Option<f64>,
+    /// Gravitational acceleration, m/s^2 (default 9.80665).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 9.80665)]
+    pub gravity_mps2: Option<f64>,
+    /// Model (default `numerical`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelName>,
+}
+
+/// Samples every `interval_s` seconds from release, then the impact.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingInterval {
+    /// Time between samples, s, [0.0001, 3600].
+    #[schema(example = 0.5)]
+    pub interval_s: f64,
+}
+
+/// This many samples evenly spread from release to impact, both included.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingPoints {
+    /// Number of samples, from 2 to the server's limit (10,000 by default).
+    #[schema(example = 50)]
+    pub points: u64,
+}
+
+/// How to sample the trajectory (default 100 points).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum SamplingInput {
+    /// A fixed time step.
+    Interval(SamplingInterval),
+    /// A number of points.
+    Points(SamplingPoints),
+}
+
+deserialize_forms!(
+    SamplingInput,
+    "the sampling",
+    [
+        ("the interval form", ["interval_s"], SamplingInput::Interval),
+        ("the points form", ["points"], SamplingInput::Points),
+    ]
+);
+
+/// A drop scenario and how to sample its path.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "release": {
+        "position": {"east_m": 0, "north_m": 0, "up_m": 200},
+        "velocity": {"ground_speed_mps": 50, "track_deg": 90}
+    },
+    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+    "wind": {"speed_mps": 6, "from_deg": 270},
+    "sampling": {"points": 5}
+}))]
+pub struct TrajectoryRequest {
+    /// Release position and velocity.
+    pub release: ReleaseInput,
+    /// The cargo.
+    pub cargo: CargoInput,
+    /// Wind; omitted means calm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindInput>,
+    /// Atmosphere; omitted means the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atmosphere: Option<AtmosphereInput>,
+    /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.0)]
+    pub ground_elevation_m: Option<f64>,
+    /// Gravitational acceleration, m/s^2 (default 9.80665).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 9.80665)]
+    pub gravity_mps2: Option<f64>,
+    /// Model (default `numerical`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelName>,
+    /// Sampling (default 100 points).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sampling: Option<SamplingInput>,
+}
+
+/// The aircraft's speed and direction on the run-in: ground speed and track, or airspeed and
+/// heading. Leave the track or heading out to fly into the wind at release height.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum AircraftVelocityInput {
+    /// Ground speed along a track.
+    Track(AircraftTrack),
+    /// Airspeed along a heading.
+    Heading(AircraftHeading),
+}
+
+/// Ground speed along a ground track.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AircraftTrack {
+    /// Ground speed, m/s.
+    #[schema(example = 25.0)]
+    pub ground_speed_mps: f64,
+    /// Ground track, degrees true, [0, 360); omitted: into the wind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 90.0)]
+    pub track_deg: Option<f64>,
+    /// Vertical speed, positive up, m/s (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub vertical_speed_mps: f64,
+}
+
+/// Airspeed along a heading.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AircraftHeading {
+    /// True airspeed, m/s.
+    #[schema(example = 30.0)]
+    pub airspeed_mps: f64,
+    /// Heading, degrees true, [0, 360); omitted: into the wind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub heading_deg: Option<f64>,
+    /// Vertical speed, positive up, m/s (default 0).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub vertical_speed_mps: f64,
+}
+
+deserialize_forms!(
+    AircraftVelocityInput,
+    "the aircraft velocity",
+    [
+        ("the track form", ["ground_speed_mps", "track_deg"], AircraftVelocityInput::Track),
+        ("the heading form", ["airspeed_mps", "heading_deg"], AircraftVelocityInput::Heading),
+    ]
+);
+
+/// The aircraft at release.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AircraftInput {
+    /// Release height above the target's ground plane, m.
+    #[schema(example = 150.0)]
+    pub up_m: f64,
+    /// Speed and direction.
+    pub velocity: AircraftVelocityInput,
+}
+
+/// A target to hit and the aircraft that will drop on it.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "target": {"east_m": 1000, "north_m": 500},
+    "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
+    "current_position": {"east_m": 0, "north_m": 0},
+    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+    "wind": {"speed_mps": 6, "from_deg": 300}
+}))]
+pub struct ReleasePointRequest {
+    /// The point on the ground the cargo must hit.
+    pub target: GroundPointInput,
+    /// The aircraft at release.
+    pub aircraft: AircraftInput,
+    /// Where the aircraft is now, for the distance and time until release.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_position: Option<GroundPointInput>,
+    /// The cargo.
+    pub cargo: CargoInput,
+    /// Wind; omitted means calm (and then the track or heading must be given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindInput>,
+    /// Atmosphere; omitted means the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atmosphere: Option<AtmosphereInput>,
+    /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.0)]
+    pub ground_elevation_m: Option<f64>,
+    /// Gravitational acceleration, m/s^2 (default 9.80665).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 9.80665)]
+    pub gravity_mps2: Option<f64>,
+    /// Model used to plan and to verify (default `numerical`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelName>,
+}

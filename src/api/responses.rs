@@ -1,0 +1,299 @@
+//! Response bodies. Every number is finite: a result that is not is reported as our error.
+
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::requests::ModelName;
+
+/// A point in the local east-north-up frame, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct PositionOutput {
+    /// Metres east.
+    #[schema(example = 172.4)]
+    pub east_m: f64,
+    /// Metres north.
+    #[schema(example = 22.1)]
+    pub north_m: f64,
+    /// Metres above the ground plane.
+    #[schema(example = 0.0)]
+    pub up_m: f64,
+}
+
+/// A horizontal displacement, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct DisplacementOutput {
+    /// Metres east.
+    #[schema(example = -24.4)]
+    pub east_m: f64,
+    /// Metres north.
+    #[schema(example = 40.7)]
+    pub north_m: f64,
+}
+
+/// A ground velocity, m/s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct VelocityOutput {
+    /// East component, m/s.
+    #[schema(example = 0.2)]
+    pub east_mps: f64,
+    /// North component, m/s.
+    #[schema(example = 4.9)]
+    pub north_mps: f64,
+    /// Vertical component, positive up, m/s.
+    #[schema(example = -35.8)]
+    pub up_mps: f64,
+    /// Speed, m/s.
+    #[schema(example = 36.2)]
+    pub speed_mps: f64,
+}
+
+/// The wind at one height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct WindOutput {
+    /// East component of the air's velocity, m/s.
+    #[schema(example = 5.2)]
+    pub east_mps: f64,
+    /// North component of the air's velocity, m/s.
+    #[schema(example = -3.0)]
+    pub north_mps: f64,
+    /// Wind speed, m/s.
+    #[schema(example = 6.0)]
+    pub speed_mps: f64,
+    /// Direction the wind comes from, degrees true (0 in calm air).
+    #[schema(example = 300.0)]
+    pub from_deg: f64,
+}
+
+/// Work done by the integrator (zero for the closed-form models).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct SolverOutput {
+    /// Accepted steps.
+    #[schema(example = 25)]
+    pub steps: usize,
+    /// Rejected steps.
+    #[schema(example = 0)]
+    pub rejected_steps: usize,
+    /// Evaluations of the equations of motion.
+    #[schema(example = 159)]
+    pub evaluations: usize,
+}
+
+/// Where, when and how hard the cargo lands.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ImpactResponse {
+    /// The model that produced this answer.
+    pub model: ModelName,
+    /// Time from release to impact, s.
+    #[schema(example = 8.19)]
+    pub time_of_fall_s: f64,
+    /// Impact point on the ground plane.
+    pub impact: PositionOutput,
+    /// Ground velocity at impact.
+    pub impact_velocity: VelocityOutput,
+    /// Kinetic energy at impact, J.
+    #[schema(example = 6550.0)]
+    pub impact_energy_j: f64,
+    /// Angle of the impact velocity below the horizontal, degrees.
+    #[schema(example = 82.0)]
+    pub impact_angle_deg: f64,
+    /// Horizontal distance from the release point to the impact, m.
+    #[schema(example = 173.8)]
+    pub ground_distance_m: f64,
+    /// Straight-line distance from the release point to the impact (the paper's S), m.
+    #[schema(example = 264.5)]
+    pub total_distance_m: f64,
+    /// Length of the wind drift: the wind integrated along the fall, m.
+    #[schema(example = 47.5)]
+    pub drift_m: f64,
+    /// The wind drift as a displacement.
+    pub drift: DisplacementOutput,
+    /// Length of the forward throw: the displacement through the air, due to the release
+    /// velocity relative to the air, m.
+    #[schema(example = 196.9)]
+    pub forward_throw_m: f64,
+    /// The forward throw as a displacement.
+    pub forward_throw: DisplacementOutput,
+    /// Integrator statistics.
+    pub solver: SolverOutput,
+    /// Assumptions the model made for this request, in words.
+    pub notes: Vec<String>,
+}
+
+/// The time of fall of one model.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ModelTime {
+    /// The model.
+    pub model: ModelName,
+    /// Time of fall, s; absent when the model cannot describe this release.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 8.19)]
+    pub time_of_fall_s: Option<f64>,
+    /// The paper's T_t = t_fall / t0 for this model; absent with the time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.28)]
+    pub dimensionless_time: Option<f64>,
+    /// Why the model gave no answer, when it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unavailable: Option<String>,
+}
+
+/// Time to target, with the seed paper's non-dimensional analysis.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct TimeToTargetResponse {
+    /// The requested model.
+    pub model: ModelName,
+    /// Time of fall under the requested model, s.
+    #[schema(example = 8.19)]
+    pub time_of_fall_s: f64,
+    /// Vacuum fall time from rest, t0 = sqrt(2 h / g), s.
+    #[schema(example = 6.386)]
+    pub t0_s: f64,
+    /// The paper's B0 = Cd S rho h / (2 m), with the density at release height.
+    #[schema(example = 1.157625)]
+    pub b0: f64,
+    /// The paper's quality parameter Gr = 1 / (2 B0); absent without drag.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.4319)]
+    pub gr: Option<f64>,
+    /// T_t = t_fall / t0 under the requested model.
+    #[schema(example = 1.2825)]
+    pub dimensionless_time: f64,
+    /// Terminal speed at release density, sqrt(m g / k), m/s; absent without drag.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 41.16)]
+    pub terminal_speed_mps: Option<f64>,
+    /// Time of fall of every model.
+    pub models: Vec<ModelTime>,
+    /// (analytic - numerical) / numerical time of fall; absent when the analytic model cannot
+    /// describe this release.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = -0.0646)]
+    pub analytic_relative_error: Option<f64>,
+    /// Distance between the analytic and the numerical impact points, m: how far off the closed
+    /// form lands.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 84.4)]
+    pub analytic_impact_offset_m: Option<f64>,
+    /// Assumptions the requested model made, in words.
+    pub notes: Vec<String>,
+}
+
+/// A computed air release point.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ReleasePointResponse {
+    /// The model used to plan and to verify.
+    pub model: ModelName,
+    /// Where to release the cargo.
+    pub release_point: PositionOutput,
+    /// Ground track of the run-in, degrees true.
+    #[schema(example = 300.0)]
+    pub track_deg: f64,
+    /// Ground speed at release, m/s.
+    #[schema(example = 24.0)]
+    pub ground_speed_mps: f64,
+    /// Heading (direction of the velocity through the air) at release, degrees true.
+    #[schema(example = 300.0)]
+    pub heading_deg: f64,
+    /// Airspeed at release, m/s.
+    #[schema(example = 30.0)]
+    pub airspeed_mps: f64,
+    /// Ground velocity at release.
+    pub release_velocity: VelocityOutput,
+    /// Wind at release height.
+    pub wind_at_release: WindOutput,
+    /// Time from release to impact, s.
+    #[schema(example = 6.4)]
+    pub time_of_fall_s: f64,
+    /// Impact point of a forward simulation from the release point.
+    pub predicted_impact: PositionOutput,
+    /// Distance from the predicted impact to the target, m.
+    #[schema(example = 0.0)]
+    pub miss_distance_m: f64,
+    /// Ground velocity at impact.
+    pub impact_velocity: VelocityOutput,
+    /// Kinetic energy at impact, J.
+    #[schema(example = 3200.0)]
+    pub impact_energy_j: f64,
+    /// Length of the wind drift, m.
+    #[schema(example = 38.0)]
+    pub drift_m: f64,
+    /// Length of the forward throw, m.
+    #[schema(example = 120.0)]
+    pub forward_throw_m: f64,
+    /// Along-track distance from the current position to the release point, m; negative when
+    /// the release point is behind. Present with `current_position`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 950.0)]
+    pub distance_to_release_m: Option<f64>,
+    /// Time until release at the current ground speed, s; negative when the release point is
+    /// behind. Present with `current_position` and a non-zero ground speed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 39.6)]
+    pub time_to_release_s: Option<f64>,
+    /// Distance of the aircraft from the run-in line through the release point, positive to the
+    /// right of the track, m. Present with `current_position`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = -12.0)]
+    pub cross_track_error_m: Option<f64>,
+    /// Time until impact (time to release plus time of fall), s. Present with
+    /// `time_to_release_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 46.0)]
+    pub time_to_impact_s: Option<f64>,
+    /// Assumptions the model made, in words.
+    pub notes: Vec<String>,
+}
+
+/// One sample of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct SampleOutput {
+    /// Time since release, s.
+    #[schema(example = 0.0)]
+    pub t_s: f64,
+    /// Metres east.
+    #[schema(example = 0.0)]
+    pub east_m: f64,
+    /// Metres north.
+    #[schema(example = 0.0)]
+    pub north_m: f64,
+    /// Height above the ground plane, m.
+    #[schema(example = 200.0)]
+    pub up_m: f64,
+    /// Altitude above mean sea level (ground elevation + height), m.
+    #[schema(example = 200.0)]
+    pub altitude_msl_m: f64,
+    /// East ground velocity, m/s.
+    #[schema(example = 50.0)]
+    pub east_mps: f64,
+    /// North ground velocity, m/s.
+    #[schema(example = 0.0)]
+    pub north_mps: f64,
+    /// Vertical velocity, positive up, m/s.
+    #[schema(example = 0.0)]
+    pub up_mps: f64,
+    /// Speed, m/s.
+    #[schema(example = 50.0)]
+    pub speed_mps: f64,
+}
+
+/// A sampled trajectory and its impact.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct TrajectoryResponse {
+    /// The model that produced it.
+    pub model: ModelName,
+    /// The impact (the same as the last sample).
+    pub impact: ImpactResponse,
+    /// Samples from release to impact, both included.
+    pub samples: Vec<SampleOutput>,
+}
+
+/// Liveness.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct HealthResponse {
+    /// `ok`.
+    #[schema(example = "ok")]
+    pub status: String,
+    /// The service version.
+    #[schema(example = "0.1.0")]
+    pub version: String,
+}
