@@ -5,7 +5,7 @@ use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderMap, StatusCode, header};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
-use serde_json::error::Category;
+use serde_json::Value;
 use utoipa::IntoParams;
 
 use super::problem::{FieldProblem, Problem};
@@ -35,23 +35,14 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
 }
 
 /// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
-/// the wrong shape.
+/// the wrong shape. The syntax is checked first, so a truncated body is always a 400.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
-    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
-    let value = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
-        let pointer = pointer(error.path());
-        let inner = error.into_inner();
-        match inner.classify() {
-            Category::Data => Problem::invalid(vec![FieldProblem::new(pointer, inner.to_string())]),
-            Category::Syntax | Category::Eof | Category::Io => {
-                Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {inner}"))
-            }
-        }
-    })?;
-    deserializer
-        .end()
+    let value: Value = serde_json::from_slice(bytes)
         .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}")))?;
-    Ok(value)
+    serde_path_to_error::deserialize(value).map_err(|error| {
+        let pointer = pointer(error.path());
+        Problem::invalid(vec![FieldProblem::new(pointer, error.into_inner().to_string())])
+    })
 }
 
 fn is_json(headers: &HeaderMap) -> bool {

@@ -134,6 +134,7 @@ pub struct ModelTime {
     pub dimensionless_time: Option<f64>,
     /// Why the model gave no answer, when it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
     pub unavailable: Option<String>,
 }
 

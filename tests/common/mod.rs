@@ -1,0 +1,114 @@
+//! Helpers shared by the integration tests: requests through the real router.
+
+#![allow(dead_code)]
+
+use airdrop_planner::{Config, app};
+use axum::body::Body;
+use axum::http::{HeaderMap, Request, StatusCode, header};
+use http_body_util::BodyExt;
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+/// A response: status, headers and the body as text.
+pub struct Reply {
+    pub status: StatusCode,
+    pub headers: HeaderMap,
+    pub text: String,
+}
+
+impl Reply {
+    /// The body as JSON.
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.text).unwrap_or_else(|e| panic!("not JSON ({e}): {}", self.text))
+    }
+
+    /// The content type.
+    pub fn content_type(&self) -> &str {
+        self.headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or_default()
+    }
+
+    /// Asserts a problem+json answer with `status` and returns it.
+    pub fn problem(&self, status: u16) -> Value {
+        assert_eq!(self.status.as_u16(), status, "{}", self.text);
+        assert_eq!(self.content_type(), "application/problem+json");
+        let problem = self.json();
+        assert_eq!(problem["status"], status);
+        assert!(problem["title"].is_string() && problem["detail"].as_str().is_some_and(|d| !d.is_empty()));
+        problem
+    }
+
+    /// The pointers of a 422 problem's invalid fields.
+    pub fn pointers(&self) -> Vec<String> {
+        self.problem(422)["errors"]
+            .as_array()
+            .expect("errors")
+            .iter()
+            .map(|e| e["pointer"].as_str().expect("pointer").to_owned())
+            .collect()
+    }
+}
+
+/// Sends a request through the router of a default configuration.
+pub async fn send(request: Request<Body>) -> Reply {
+    send_with(&Config::default(), request).await
+}
+
+/// Sends a request through the router of `config`.
+pub async fn send_with(config: &Config, request: Request<Body>) -> Reply {
+    let response = app(config).oneshot(request).await.expect("the router is infallible");
+    let status = response.status();
+    let headers = response.headers().clone();
+    let bytes = response.into_body().collect().await.expect("body").to_bytes();
+    Reply { status, headers, text: String::from_utf8(bytes.to_vec()).expect("UTF-8 body") }
+}
+
+/// POSTs `body` as JSON to `uri`.
+pub async fn post(uri: &str, body: &Value) -> Reply {
+    send(
+        Request::post(uri)
+            .header(header::CONTENT_TYPE, "application/json")
+            .body(Body::from(body.to_string()))
+            .expect("request"),
+    )
+    .await
+}
+
+/// POSTs `body` and asserts a 200 JSON answer.
+pub async fn ok(uri: &str, body: &Value) -> Value {
+    let reply = post(uri, body).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", reply.text);
+    assert!(reply.content_type().starts_with("application/json"), "{}", reply.content_type());
+    reply.json()
+}
+
+/// The seed reference scenario: 10 kg, Cd 1.05, 0.09 m^2, 200 m, 50 m/s east, wind (-3, +5).
+pub fn reference() -> Value {
+    json!({
+        "release": {
+            "position": {"east_m": 0, "north_m": 0, "up_m": 200},
+            "velocity": {"east_mps": 50, "north_mps": 0, "up_mps": 0}
+        },
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"east_mps": -3, "north_mps": 5},
+        "atmosphere": {"density_kg_m3": 1.225},
+        "model": "numerical"
+    })
+}
+
+/// `value` with `pointer` replaced by `new`.
+pub fn with(mut value: Value, pointer: &str, new: Value) -> Value {
+    *value.pointer_mut(pointer).unwrap_or_else(|| panic!("no {pointer}")) = new;
+    value
+}
+
+/// The number at `pointer`.
+pub fn num(value: &Value, pointer: &str) -> f64 {
+    value.pointer(pointer).and_then(Value::as_f64).unwrap_or_else(|| panic!("no number at {pointer} in {value}"))
+}
+
+/// Distance between the impact points of two impact responses.
+pub fn impact_gap(a: &Value, b: &Value) -> f64 {
+    ((num(a, "/impact/east_m") - num(b, "/impact/east_m")).powi(2)
+        + (num(a, "/impact/north_m") - num(b, "/impact/north_m")).powi(2))
+    .sqrt()
+}
