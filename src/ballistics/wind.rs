@@ -10,8 +10,7 @@ use super::limits::{self, ParamError};
 /// The wind vector (air moving toward east, north) for a wind of `speed_mps` blowing from
 /// `from_deg` (degrees true, clockwise from north).
 pub fn vector_from(speed_mps: f64, from_deg: f64) -> Vector2<f64> {
-    let (sin, cos) = from_deg.to_radians().sin_cos();
-    Vector2::new(-speed_mps * sin, -speed_mps * cos)
+    -unit_toward(from_deg) * speed_mps
 }
 
 /// The direction a wind vector comes from, degrees true in `[0, 360)`; 0 for calm air.
@@ -26,10 +25,17 @@ pub fn bearing_deg(v: Vector2<f64>) -> f64 {
     if deg >= 360.0 { 0.0 } else { deg }
 }
 
-/// The unit vector pointing to a bearing in degrees true.
+/// The unit vector pointing to a bearing in degrees true (east, north); exact for the cardinal
+/// directions, so a wind from 270 has no north component at all.
 pub fn unit_toward(bearing_deg: f64) -> Vector2<f64> {
-    let (sin, cos) = bearing_deg.to_radians().sin_cos();
-    Vector2::new(sin, cos)
+    let quadrant = (bearing_deg / 90.0).floor();
+    let (sin, cos) = (bearing_deg - 90.0 * quadrant).to_radians().sin_cos();
+    match quadrant.rem_euclid(4.0) as u8 {
+        0 => Vector2::new(sin, cos),
+        1 => Vector2::new(cos, -sin),
+        2 => Vector2::new(-sin, -cos),
+        _ => Vector2::new(-cos, sin),
+    }
 }
 
 /// One measured wind layer of a profile.
@@ -216,6 +222,20 @@ mod tests {
 
     fn close(a: Vector2<f64>, b: Vector2<f64>) -> bool {
         (a - b).norm() < 1e-12
+    }
+
+    #[test]
+    fn cardinal_bearings_are_exact_and_others_are_unit_vectors() {
+        assert_eq!(unit_toward(0.0), Vector2::new(0.0, 1.0));
+        assert_eq!(unit_toward(90.0), Vector2::new(1.0, 0.0));
+        assert_eq!(unit_toward(180.0), Vector2::new(0.0, -1.0));
+        assert_eq!(unit_toward(270.0), Vector2::new(-1.0, 0.0));
+        for deg in [1.0, 45.0, 123.4, 200.0, 359.99] {
+            let u = unit_toward(deg);
+            let (sin, cos) = f64::to_radians(deg).sin_cos();
+            assert!((u - Vector2::new(sin, cos)).norm() < 1e-15, "{deg}");
+            assert!((bearing_deg(u) - deg).abs() < 1e-12, "{deg}");
+        }
     }
 
     #[test]

@@ -1,7 +1,5 @@
 //! `POST /v1/trajectory`: the path of the fall, as JSON or CSV.
 
-use std::fmt::Write;
-
 use axum::Json;
 use axum::extract::{RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, header};
@@ -83,11 +81,15 @@ pub async fn trajectory(
     })
 }
 
+/// One CSV row, numbers in the shortest form that reads back exactly (as in the JSON).
 fn csv_row(csv: &mut String, s: &SampleOutput) {
-    // Writing to a String cannot fail.
-    let _ = writeln!(
-        csv,
-        "{},{},{},{},{},{},{},{},{}",
-        s.t_s, s.east_m, s.north_m, s.up_m, s.altitude_msl_m, s.east_mps, s.north_mps, s.up_mps, s.speed_mps
-    );
+    let mut buffer = ryu::Buffer::new();
+    let values = [s.t_s, s.east_m, s.north_m, s.up_m, s.altitude_msl_m, s.east_mps, s.north_mps, s.up_mps, s.speed_mps];
+    for (i, value) in values.into_iter().enumerate() {
+        if i > 0 {
+            csv.push(',');
+        }
+        csv.push_str(buffer.format_finite(value));
+    }
+    csv.push('\n');
 }
