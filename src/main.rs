@@ -1,18 +1,71 @@
-//! The airdrop-planner binary: serve the API, or print its OpenAPI document.
+//! The airdrop-planner binary: wiring only. It reads the configuration, sets up logging, serves
+//! the app until SIGTERM or SIGINT, then drains; or prints the OpenAPI document; or checks the
+//! health of a running instance (the container's `HEALTHCHECK`).
 
-use std::net::SocketAddr;
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
+use std::process::ExitCode;
+use std::time::Duration;
 
+use airdrop_planner::config::{AllowedOrigins, Readiness, parse_duration, parse_duration_or_zero};
+use airdrop_planner::telemetry::{self, LogFormat};
 use airdrop_planner::{Config, api, app};
 use clap::{Parser, Subcommand};
-use tracing_subscriber::EnvFilter;
+use tokio::sync::oneshot;
 
 /// Mission planning for cargo drops from low-speed aircraft and UAVs, over HTTP/JSON.
+///
+/// Every option can also be set by the environment variable shown with it; an option on the
+/// command line wins.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(version, about, long_about = None)]
 struct Cli {
     /// Address and port to listen on.
-    #[arg(long, env = "AIRDROP_BIND", default_value = "0.0.0.0:8080")]
+    #[arg(long, env = "AIRDROP_BIND", default_value = "0.0.0.0:8080", global = true)]
     bind: SocketAddr,
+
+    /// What to log: a level (error, warn, info, debug, trace) or comma-separated `target=level`
+    /// directives, e.g. `info,tower_http=debug`.
+    #[arg(long, env = "AIRDROP_LOG_LEVEL", default_value = "info", value_parser = telemetry::parse_filter, global = true)]
+    log_level: String,
+
+    /// Log format: `text` for people, `json` (one object per line) for log collectors.
+    #[arg(long, env = "AIRDROP_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text, global = true)]
+    log_format: LogFormat,
+
+    /// Browser origins allowed to call the API (CORS): a comma-separated list such as
+    /// `https://map.example.org,http://localhost:3000`, `*` for any, empty (the default) for none.
+    #[arg(long, env = "AIRDROP_CORS_ALLOWED_ORIGINS", default_value = "", hide_default_value = true, global = true)]
+    cors_allowed_origins: AllowedOrigins,
+
+    /// Largest request body accepted, bytes (larger ones get 413).
+    #[arg(long, env = "AIRDROP_BODY_LIMIT_BYTES", default_value = "65536",
+          value_parser = clap::value_parser!(u32).range(1..), global = true)]
+    body_limit_bytes: u32,
+
+    /// Longest a request may take, upload included (slower ones get 408): e.g. 500ms, 10s, 1m.
+    #[arg(long, env = "AIRDROP_REQUEST_TIMEOUT", default_value = "10s", value_parser = parse_duration, global = true)]
+    request_timeout: Duration,
+
+    /// Most requests served at once; past it, requests get 503 with retry-after (health,
+    /// readiness and metrics are exempt).
+    #[arg(long, env = "AIRDROP_MAX_CONCURRENT_REQUESTS", default_value = "512",
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000), global = true)]
+    max_concurrent_requests: u32,
+
+    /// Most samples a trajectory may have.
+    #[arg(long, env = "AIRDROP_MAX_TRAJECTORY_POINTS", default_value = "10000",
+          value_parser = clap::value_parser!(u32).range(2..=1_000_000), global = true)]
+    max_trajectory_points: u32,
+
+    /// On SIGTERM/SIGINT, how long to keep accepting requests while /readyz answers 503, so that
+    /// load balancers stop sending traffic first (e.g. 5s in Kubernetes); 0s to stop at once.
+    #[arg(long, env = "AIRDROP_SHUTDOWN_DELAY", default_value = "0s", value_parser = parse_duration_or_zero, global = true)]
+    shutdown_delay: Duration,
+
+    /// After it stops accepting, how long to wait for the requests in flight before exiting anyway.
+    #[arg(long, env = "AIRDROP_SHUTDOWN_GRACE", default_value = "20s", value_parser = parse_duration, global = true)]
+    shutdown_grace: Duration,
+
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -23,29 +76,147 @@ enum Command {
     Serve,
     /// Print the OpenAPI document (`airdrop-planner openapi > openapi/openapi.json`).
     Openapi,
+    /// Check a running instance: exit 0 if its GET /healthz answers 200, else 1.
+    ///
+    /// It asks the bind address (loopback when that is all addresses): the container's
+    /// HEALTHCHECK, with no curl in the image.
+    Healthcheck {
+        /// How long to wait for the answer.
+        #[arg(long, default_value = "2s", value_parser = parse_duration)]
+        timeout: Duration,
+    },
 }
 
-#[tokio::main]
-async fn main() -> std::io::Result<()> {
-    let cli = Cli::parse();
-    if let Some(Command::Openapi) = cli.command {
-        let document = api::openapi().to_pretty_json().map_err(std::io::Error::other)?;
-        println!("{document}");
-        return Ok(());
+impl Cli {
+    /// The app's part of the configuration.
+    fn config(&self, readiness: Readiness) -> Config {
+        Config {
+            max_trajectory_points: self.max_trajectory_points as usize,
+            body_limit_bytes: self.body_limit_bytes as usize,
+            request_timeout: self.request_timeout,
+            max_concurrent_requests: self.max_concurrent_requests as usize,
+            cors_allowed_origins: self.cors_allowed_origins.clone(),
+            readiness,
+        }
     }
-    tracing_subscriber::fmt()
-        .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()))
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stdout()))
-        .init();
-    let listener = tokio::net::TcpListener::bind(cli.bind).await?;
-    tracing::info!(address = %listener.local_addr()?, "listening");
-    axum::serve(listener, app(&Config::default())).with_graceful_shutdown(shutdown_signal()).await
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Openapi) => match api::openapi().to_pretty_json() {
+            Ok(document) => {
+                println!("{document}");
+                ExitCode::SUCCESS
+            }
+            Err(error) => {
+                eprintln!("airdrop-planner: cannot write the OpenAPI document: {error}");
+                ExitCode::FAILURE
+            }
+        },
+        Some(Command::Healthcheck { timeout }) => healthcheck(loopback_for(cli.bind), timeout),
+        Some(Command::Serve) | None => serve(&cli),
+    }
+}
+
+/// Serves until a signal, then drains.
+fn serve(cli: &Cli) -> ExitCode {
+    if let Err(error) = telemetry::init(&cli.log_level, cli.log_format) {
+        eprintln!("airdrop-planner: cannot set up logging: {error}");
+        return ExitCode::FAILURE;
+    }
+    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+        Ok(runtime) => runtime,
+        Err(error) => {
+            eprintln!("airdrop-planner: cannot start the async runtime: {error}");
+            return ExitCode::FAILURE;
+        }
+    };
+    runtime.block_on(run(cli))
+}
+
+async fn run(cli: &Cli) -> ExitCode {
+    let readiness = Readiness::default();
+    let config = cli.config(readiness.clone());
+    let listener = match tokio::net::TcpListener::bind(cli.bind).await {
+        Ok(listener) => listener,
+        Err(error) => {
+            tracing::error!(address = %cli.bind, %error, "cannot listen");
+            eprintln!("airdrop-planner: cannot listen on {}: {error}", cli.bind);
+            return ExitCode::FAILURE;
+        }
+    };
+    let address = listener.local_addr().map_or_else(|_| cli.bind.to_string(), |a| a.to_string());
+    tracing::info!(
+        %address,
+        version = env!("CARGO_PKG_VERSION"),
+        body_limit_bytes = config.body_limit_bytes,
+        request_timeout_ms = config.request_timeout.as_millis() as u64,
+        max_concurrent_requests = config.max_concurrent_requests,
+        max_trajectory_points = config.max_trajectory_points,
+        cors = ?config.cors_allowed_origins,
+        "listening"
+    );
+
+    let (stop_accepting, stopped) = oneshot::channel::<()>();
+    let server = axum::serve(listener, app(&config)).with_graceful_shutdown(async move {
+        let _ = stopped.await;
+    });
+    let mut server = tokio::spawn(server.into_future());
+
+    tokio::select! {
+        result = &mut server => return served(result),
+        () = shutdown_signal() => {}
+    }
+    readiness.shut_down();
+    if !cli.shutdown_delay.is_zero() {
+        tracing::info!(delay_ms = cli.shutdown_delay.as_millis() as u64, "shutting down: not ready, still serving");
+        tokio::select! {
+            () = tokio::time::sleep(cli.shutdown_delay) => {}
+            () = shutdown_signal() => tracing::warn!("second signal: skipping the shutdown delay"),
+        }
+    }
+    tracing::info!(grace_ms = cli.shutdown_grace.as_millis() as u64, "shutting down: no new connections, draining");
+    let _ = stop_accepting.send(());
+    tokio::select! {
+        result = &mut server => {
+            let code = served(result);
+            tracing::info!("shut down");
+            code
+        }
+        () = tokio::time::sleep(cli.shutdown_grace) => {
+            tracing::warn!("shutdown grace elapsed with requests still in flight; exiting without them");
+            ExitCode::SUCCESS
+        }
+        () = shutdown_signal() => {
+            tracing::warn!("second signal: exiting without the requests in flight");
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+/// The exit code of the server task.
+fn served(result: Result<std::io::Result<()>, tokio::task::JoinError>) -> ExitCode {
+    match result {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(error)) => {
+            tracing::error!(%error, "the server failed");
+            ExitCode::FAILURE
+        }
+        Err(error) => {
+            tracing::error!(%error, "the server task failed");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 /// Resolves on SIGINT or SIGTERM.
 async fn shutdown_signal() {
     let interrupt = async {
-        let _ = tokio::signal::ctrl_c().await;
+        if let Err(error) = tokio::signal::ctrl_c().await {
+            tracing::error!(%error, "cannot listen for SIGINT");
+            std::future::pending::<()>().await;
+        }
     };
     #[cfg(unix)]
     let terminate = async {
@@ -62,8 +233,97 @@ async fn shutdown_signal() {
     #[cfg(not(unix))]
     let terminate = std::future::pending::<()>();
     tokio::select! {
-        () = interrupt => {},
-        () = terminate => {},
+        () = interrupt => tracing::info!(signal = "SIGINT", "signal received"),
+        () = terminate => tracing::info!(signal = "SIGTERM", "signal received"),
     }
-    tracing::info!("shutting down");
+}
+
+/// Where to reach an instance bound to `bind` from the same host.
+fn loopback_for(bind: SocketAddr) -> SocketAddr {
+    match bind.ip() {
+        IpAddr::V4(ip) if ip.is_unspecified() => SocketAddr::new(Ipv4Addr::LOCALHOST.into(), bind.port()),
+        IpAddr::V6(ip) if ip.is_unspecified() => SocketAddr::new(Ipv6Addr::LOCALHOST.into(), bind.port()),
+        _ => bind,
+    }
+}
+
+/// GET /healthz over plain HTTP/1.1 with std only: 0 on 200, 1 otherwise.
+fn healthcheck(address: SocketAddr, timeout: Duration) -> ExitCode {
+    match probe(address, timeout) {
+        Ok(status) if status == "200" => ExitCode::SUCCESS,
+        Ok(status) => {
+            eprintln!("airdrop-planner healthcheck: http://{address}/healthz answered {status}");
+            ExitCode::FAILURE
+        }
+        Err(error) => {
+            eprintln!("airdrop-planner healthcheck: http://{address}/healthz: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The status code of GET /healthz at `address`.
+fn probe(address: SocketAddr, timeout: Duration) -> std::io::Result<String> {
+    use std::io::{BufRead, BufReader, Write};
+    let mut stream = std::net::TcpStream::connect_timeout(&address, timeout)?;
+    stream.set_read_timeout(Some(timeout))?;
+    stream.set_write_timeout(Some(timeout))?;
+    write!(stream, "GET /healthz HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n")?;
+    let mut status_line = String::new();
+    BufReader::new(stream).read_line(&mut status_line)?;
+    match status_line.split_whitespace().collect::<Vec<_>>().as_slice() {
+        [version, status, ..] if version.starts_with("HTTP/1.") => Ok((*status).to_owned()),
+        _ => Err(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not an HTTP answer: {status_line:?}"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_cli_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn the_cli_defaults_are_the_library_defaults() {
+        let cli = Cli::try_parse_from(["airdrop-planner"]).expect("defaults parse");
+        let config = cli.config(Readiness::default());
+        let default = Config::default();
+        assert_eq!(config.max_trajectory_points, default.max_trajectory_points);
+        assert_eq!(config.body_limit_bytes, default.body_limit_bytes);
+        assert_eq!(config.request_timeout, default.request_timeout);
+        assert_eq!(config.max_concurrent_requests, default.max_concurrent_requests);
+        assert_eq!(config.cors_allowed_origins, default.cors_allowed_origins);
+        assert_eq!(cli.bind, "0.0.0.0:8080".parse().unwrap());
+        assert_eq!(cli.shutdown_grace, Duration::from_secs(20));
+    }
+
+    #[test]
+    fn bad_values_are_refused() {
+        for args in [
+            &["x", "--bind", "nowhere"][..],
+            &["x", "--log-level", "loud"],
+            &["x", "--log-format", "xml"],
+            &["x", "--body-limit-bytes", "0"],
+            &["x", "--request-timeout", "0s"],
+            &["x", "--max-concurrent-requests", "0"],
+            &["x", "--max-trajectory-points", "1"],
+            &["x", "--cors-allowed-origins", "example.org"],
+            &["x", "--shutdown-grace", "forever"],
+        ] {
+            assert!(Cli::try_parse_from(args).is_err(), "{args:?}");
+        }
+        let cli = Cli::try_parse_from(["x", "healthcheck", "--bind", "127.0.0.1:9"]).expect("global flag");
+        assert_eq!(cli.bind, "127.0.0.1:9".parse().unwrap());
+    }
+
+    #[test]
+    fn the_healthcheck_reaches_wildcard_binds_on_loopback() {
+        assert_eq!(loopback_for("0.0.0.0:8080".parse().unwrap()), "127.0.0.1:8080".parse().unwrap());
+        assert_eq!(loopback_for("[::]:8080".parse().unwrap()), "[::1]:8080".parse().unwrap());
+        assert_eq!(loopback_for("10.1.2.3:80".parse().unwrap()), "10.1.2.3:80".parse().unwrap());
+    }
 }

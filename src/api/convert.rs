@@ -3,10 +3,11 @@
 
 use nalgebra::{Vector2, Vector3};
 
+use super::geodesy::{GeoPoint, LocalFrame};
 use super::problem::FieldProblem;
 use super::requests::{
-    AircraftInput, AircraftVelocityInput, AtmosphereInput, CargoInput, GroundPointInput, ModelName,
-    ReleasePointRequest, ScenarioRequest, TrajectoryRequest, VelocityInput, WindInput,
+    AircraftInput, AircraftVelocityInput, AtmosphereInput, CargoInput, GroundPointInput, ModelName, OriginInput,
+    PositionInput, ReleaseInput, ReleasePointRequest, ScenarioRequest, TrajectoryRequest, VelocityInput, WindInput,
 };
 use crate::ballistics::limits::{self, ParamError};
 use crate::ballistics::{
@@ -170,7 +171,8 @@ fn release_velocity(input: &VelocityInput) -> ReleaseVelocity {
 
 /// The scenario fields that the impact, time-to-target and trajectory requests share.
 pub struct ScenarioFields<'a> {
-    request_release: &'a super::requests::ReleaseInput,
+    release: &'a ReleaseInput,
+    origin: Option<&'a OriginInput>,
     cargo: &'a CargoInput,
     wind: Option<&'a WindInput>,
     atmosphere: Option<&'a AtmosphereInput>,
@@ -182,7 +184,8 @@ pub struct ScenarioFields<'a> {
 impl<'a> From<&'a ScenarioRequest> for ScenarioFields<'a> {
     fn from(r: &'a ScenarioRequest) -> Self {
         Self {
-            request_release: &r.release,
+            release: &r.release,
+            origin: r.origin.as_ref(),
             cargo: &r.cargo,
             wind: r.wind.as_ref(),
             atmosphere: r.atmosphere.as_ref(),
@@ -196,7 +199,8 @@ impl<'a> From<&'a ScenarioRequest> for ScenarioFields<'a> {
 impl<'a> From<&'a TrajectoryRequest> for ScenarioFields<'a> {
     fn from(r: &'a TrajectoryRequest) -> Self {
         Self {
-            request_release: &r.release,
+            release: &r.release,
+            origin: r.origin.as_ref(),
             cargo: &r.cargo,
             wind: r.wind.as_ref(),
             atmosphere: r.atmosphere.as_ref(),
@@ -207,14 +211,123 @@ impl<'a> From<&'a TrajectoryRequest> for ScenarioFields<'a> {
     }
 }
 
-/// A checked scenario, its model and the ground elevation it was given.
+/// A checked scenario, its model and where its frame lies on the earth.
 pub struct CheckedScenario {
     /// The scenario.
     pub scenario: Scenario,
     /// The requested model.
     pub model: Model,
+    /// The frame's place on the earth.
+    pub placement: Placement,
+}
+
+/// Where a request's local frame lies: its geodetic origin, when the request gave one, and the
+/// elevation of its ground plane above mean sea level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// The local frame on WGS84; `None` when every position was local and no origin was given.
+    pub frame: Option<LocalFrame>,
     /// Elevation of the ground plane above mean sea level, m.
     pub ground_elevation_m: f64,
+}
+
+/// A horizontal position as the request gave it.
+enum Horizontal {
+    Local(Vector2<f64>),
+    Geodetic(GeoPoint),
+}
+
+/// The horizontal part of a position at `pointer`, in exactly one of its two forms.
+fn horizontal(
+    pointer: &str,
+    local: (Option<f64>, Option<f64>),
+    geodetic: (Option<f64>, Option<f64>),
+) -> Result<Horizontal, FieldProblems> {
+    match (local, geodetic) {
+        ((None, None), (Some(lat), Some(lon))) => GeoPoint::new(lat, lon)
+            .map(Horizontal::Geodetic)
+            .map_err(|errors| errors.into_iter().map(at(pointer)).collect()),
+        ((east, north), (None, None)) => Ok(Horizontal::Local(Vector2::new(east.unwrap_or(0.0), north.unwrap_or(0.0)))),
+        ((None, None), _) => {
+            Err(vec![FieldProblem::new(pointer, "lat_deg and lon_deg go together: give both or neither")])
+        }
+        _ => Err(vec![FieldProblem::new(
+            pointer,
+            "mixes the local frame (east_m, north_m) with geodetic coordinates (lat_deg, lon_deg): give one form",
+        )]),
+    }
+}
+
+/// A height above the ground plane from `up_m` or `altitude_msl_m` (exactly one) at `pointer`.
+fn height(
+    pointer: &str,
+    up_m: Option<f64>,
+    altitude_msl_m: Option<f64>,
+    ground_elevation_m: f64,
+) -> Result<f64, FieldProblems> {
+    match (up_m, altitude_msl_m) {
+        (Some(up), None) => Ok(up),
+        (None, Some(altitude)) => Ok(altitude - ground_elevation_m),
+        (None, None) => Err(vec![FieldProblem::new(pointer, "needs a height: up_m or altitude_msl_m")]),
+        (Some(_), Some(_)) => {
+            Err(vec![FieldProblem::new(pointer, "gives both up_m and altitude_msl_m: give one height")])
+        }
+    }
+}
+
+/// The local frame: at `origin` when given, else at `fallback` (the request's reference point)
+/// when that was given geodetically.
+fn frame(
+    origin: Option<&OriginInput>,
+    fallback: Option<&Horizontal>,
+    ground_elevation_m: f64,
+) -> Result<Option<LocalFrame>, FieldProblems> {
+    let origin = match (origin, fallback) {
+        (Some(origin), _) => Some(
+            GeoPoint::new(origin.lat_deg, origin.lon_deg)
+                .map_err(|errors| errors.into_iter().map(at("/origin")).collect::<FieldProblems>())?,
+        ),
+        (None, Some(Horizontal::Geodetic(point))) => Some(*point),
+        (None, _) => None,
+    };
+    Ok(origin.map(|origin| LocalFrame::new(origin, ground_elevation_m)))
+}
+
+/// East and north of `position` in `frame`.
+fn locate(pointer: &str, position: &Horizontal, frame: Option<&LocalFrame>) -> Result<Vector2<f64>, FieldProblems> {
+    match (position, frame) {
+        (Horizontal::Local(local), _) => Ok(*local),
+        (Horizontal::Geodetic(point), Some(frame)) => {
+            let (east, north) = frame.to_local(*point);
+            Ok(Vector2::new(east, north))
+        }
+        (Horizontal::Geodetic(_), None) => Err(vec![FieldProblem::new(
+            pointer,
+            "a geodetic position needs a geodetic frame: give the reference point geodetically, or an origin",
+        )]),
+    }
+}
+
+fn ground_point(pointer: &str, input: &GroundPointInput) -> Result<Horizontal, FieldProblems> {
+    horizontal(pointer, (input.east_m, input.north_m), (input.lat_deg, input.lon_deg))
+}
+
+/// The release position in the local frame, and that frame.
+fn release_position(
+    position: &PositionInput,
+    origin: Option<&OriginInput>,
+    ground_elevation_m: f64,
+) -> Result<(Vector3<f64>, Option<LocalFrame>), FieldProblems> {
+    let pointer = "/release/position";
+    let horizontal = horizontal(pointer, (position.east_m, position.north_m), (position.lat_deg, position.lon_deg));
+    let up = height(pointer, position.up_m, position.altitude_msl_m, ground_elevation_m);
+    let (horizontal, up) = match (horizontal, up) {
+        (Ok(horizontal), Ok(up)) => (horizontal, up),
+        (horizontal, up) => return Err([horizontal.err(), up.err()].into_iter().flatten().flatten().collect()),
+    };
+    let frame = frame(origin, Some(&horizontal), ground_elevation_m)?;
+    let local = locate(pointer, &horizontal, frame.as_ref())?;
+    Ok((Vector3::new(local.x, local.y, up), frame))
 }
 
 impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
@@ -227,30 +340,23 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
             &mut problems,
             environment(fields.wind, fields.atmosphere, fields.ground_elevation_m, fields.gravity_mps2),
         );
-        let (Some(cargo), Some(environment)) = (cargo, environment) else {
+        let ground_elevation_m = fields.ground_elevation_m.unwrap_or(0.0);
+        let position =
+            collect(&mut problems, release_position(&fields.release.position, fields.origin, ground_elevation_m));
+        let (Some(cargo), Some(environment), Some((position, frame))) = (cargo, environment, position) else {
             return Err(problems);
         };
-        let position = &fields.request_release.position;
-        let scenario = Scenario::new(
-            cargo,
-            Vector3::new(position.east_m, position.north_m, position.up_m),
-            release_velocity(&fields.request_release.velocity),
-            environment,
-        )
-        .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
+        let scenario = Scenario::new(cargo, position, release_velocity(&fields.release.velocity), environment)
+            .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
         Ok(Self {
             scenario,
             model: fields.model.unwrap_or_default().into(),
-            ground_elevation_m: fields.ground_elevation_m.unwrap_or(0.0),
+            placement: Placement { frame, ground_elevation_m },
         })
     }
 }
 
-fn point(input: &GroundPointInput) -> Vector2<f64> {
-    Vector2::new(input.east_m, input.north_m)
-}
-
-fn aircraft(input: &AircraftInput) -> Aircraft {
+fn aircraft(input: &AircraftInput, up_m: f64) -> Aircraft {
     let (approach, vertical_speed_mps) = match &input.velocity {
         AircraftVelocityInput::Track(v) => {
             (Approach::Track { ground_speed_mps: v.ground_speed_mps, track_deg: v.track_deg }, v.vertical_speed_mps)
@@ -259,10 +365,18 @@ fn aircraft(input: &AircraftInput) -> Aircraft {
             (Approach::Heading { airspeed_mps: v.airspeed_mps, heading_deg: v.heading_deg }, v.vertical_speed_mps)
         }
     };
-    Aircraft { up_m: input.up_m, approach, vertical_speed_mps }
+    Aircraft { up_m, approach, vertical_speed_mps }
 }
 
-impl TryFrom<&ReleasePointRequest> for PlanRequest {
+/// A checked release-point request and where its frame lies on the earth.
+pub struct CheckedPlan {
+    /// What the planner is asked.
+    pub request: PlanRequest,
+    /// The frame's place on the earth.
+    pub placement: Placement,
+}
+
+impl TryFrom<&ReleasePointRequest> for CheckedPlan {
     type Error = FieldProblems;
 
     fn try_from(request: &ReleasePointRequest) -> Result<Self, FieldProblems> {
@@ -277,14 +391,31 @@ impl TryFrom<&ReleasePointRequest> for PlanRequest {
                 request.gravity_mps2,
             ),
         );
-        match (cargo, environment) {
-            (Some(cargo), Some(environment)) if problems.is_empty() => Ok(PlanRequest {
-                target: point(&request.target),
-                aircraft: aircraft(&request.aircraft),
-                cargo,
-                environment,
-                model: request.model.unwrap_or_default().into(),
-                current_position: request.current_position.as_ref().map(point),
+        let ground_elevation_m = request.ground_elevation_m.unwrap_or(0.0);
+        let aircraft = &request.aircraft;
+        let up_m =
+            collect(&mut problems, height("/aircraft", aircraft.up_m, aircraft.altitude_msl_m, ground_elevation_m));
+        let target = collect(&mut problems, ground_point("/target", &request.target));
+        let current = request
+            .current_position
+            .as_ref()
+            .and_then(|current| collect(&mut problems, ground_point("/current_position", current)));
+        let frame =
+            collect(&mut problems, frame(request.origin.as_ref(), target.as_ref(), ground_elevation_m)).flatten();
+        let target = target.and_then(|target| collect(&mut problems, locate("/target", &target, frame.as_ref())));
+        let current =
+            current.and_then(|current| collect(&mut problems, locate("/current_position", &current, frame.as_ref())));
+        match (cargo, environment, up_m, target) {
+            (Some(cargo), Some(environment), Some(up_m), Some(target)) if problems.is_empty() => Ok(Self {
+                request: PlanRequest {
+                    target,
+                    aircraft: self::aircraft(aircraft, up_m),
+                    cargo,
+                    environment,
+                    model: request.model.unwrap_or_default().into(),
+                    current_position: current,
+                },
+                placement: Placement { frame, ground_elevation_m },
             }),
             _ => Err(problems),
         }

@@ -66,14 +66,16 @@ fn pointer(path: &serde_path_to_error::Path) -> String {
         .fold(String::new(), |pointer, segment| pointer + "/" + &segment)
 }
 
-/// Formats a trajectory can be sent in.
+/// Formats a response can be sent in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Format {
     /// `application/json`.
     Json,
-    /// `text/csv` with a header row.
+    /// `text/csv` with a header row (trajectories).
     Csv,
+    /// `application/geo+json`, RFC 7946.
+    Geojson,
 }
 
 /// The `format` query parameter, which overrides the `Accept` header.
@@ -85,27 +87,43 @@ pub struct FormatQuery {
 }
 
 impl Format {
-    /// The format asked for by the query string, else by the `Accept` header.
-    pub fn negotiate(query: Option<&str>, headers: &HeaderMap) -> Result<Self, Problem> {
+    /// The media type of this format.
+    pub fn media_type(self) -> &'static str {
+        match self {
+            Self::Json => "application/json",
+            Self::Csv => "text/csv",
+            Self::Geojson => super::geojson::GEO_JSON,
+        }
+    }
+
+    /// The format asked for by the query string, else by the `Accept` header, among `offered`
+    /// (the first of which is the default).
+    pub fn negotiate(query: Option<&str>, headers: &HeaderMap, offered: &[Self]) -> Result<Self, Problem> {
+        let names = || offered.iter().map(|f| f.media_type()).collect::<Vec<_>>().join(", ");
         let query: FormatQuery = serde_urlencoded::from_str(query.unwrap_or_default())
             .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("invalid query string: {error}")))?;
         if let Some(format) = query.format {
-            return Ok(format);
+            return if offered.contains(&format) {
+                Ok(format)
+            } else {
+                Err(Problem::new(StatusCode::BAD_REQUEST, format!("this operation answers in {} only", names())))
+            };
         }
         let Some(accept) = headers.get(header::ACCEPT) else {
-            return Ok(Self::Json);
+            return Ok(offered[0]);
         };
         let accept = accept.to_str().unwrap_or_default();
-        Self::from_accept(accept).ok_or_else(|| {
+        Self::from_accept(accept, offered).ok_or_else(|| {
             Problem::new(
                 StatusCode::NOT_ACCEPTABLE,
-                format!("cannot answer in `{accept}`: this operation answers in application/json or text/csv"),
+                format!("cannot answer in `{accept}`: this operation answers in {}", names()),
             )
         })
     }
 
-    /// The best of our formats in an `Accept` header, honouring q-values; `None` if none fits.
-    fn from_accept(accept: &str) -> Option<Self> {
+    /// The best of `offered` in an `Accept` header, honouring q-values; wildcards pick the
+    /// first offered that fits; `None` if none fits.
+    fn from_accept(accept: &str, offered: &[Self]) -> Option<Self> {
         let mut best: Option<(f32, Self)> = None;
         for range in accept.split(',') {
             let mut parts = range.split(';');
@@ -114,13 +132,15 @@ impl Format {
                 .filter_map(|p| p.trim().strip_prefix("q=").and_then(|q| q.trim().parse::<f32>().ok()))
                 .next()
                 .unwrap_or(1.0);
-            let format = match media.as_str() {
-                "application/json" | "application/*" | "*/*" => Self::Json,
-                "text/csv" | "text/*" => Self::Csv,
-                _ => continue,
+            let fits = |format: &&Self| {
+                let (kind, _) = format.media_type().split_once('/').unwrap_or_default();
+                media == "*/*" || media == format.media_type() || media == format!("{kind}/*")
+            };
+            let Some(format) = offered.iter().find(fits) else {
+                continue;
             };
             if q > 0.0 && best.is_none_or(|(best_q, _)| q > best_q) {
-                best = Some((q, format));
+                best = Some((q, *format));
             }
         }
         best.map(|(_, format)| format)
@@ -133,12 +153,17 @@ mod tests {
 
     #[test]
     fn accept_headers_pick_the_preferred_format() {
-        assert_eq!(Format::from_accept("text/csv"), Some(Format::Csv));
-        assert_eq!(Format::from_accept("application/json, text/csv"), Some(Format::Json));
-        assert_eq!(Format::from_accept("application/json;q=0.5, text/csv"), Some(Format::Csv));
-        assert_eq!(Format::from_accept("*/*"), Some(Format::Json));
-        assert_eq!(Format::from_accept("text/csv;q=0"), None);
-        assert_eq!(Format::from_accept("application/xml"), None);
+        let all = [Format::Json, Format::Csv, Format::Geojson];
+        assert_eq!(Format::from_accept("text/csv", &all), Some(Format::Csv));
+        assert_eq!(Format::from_accept("application/json, text/csv", &all), Some(Format::Json));
+        assert_eq!(Format::from_accept("application/json;q=0.5, text/csv", &all), Some(Format::Csv));
+        assert_eq!(Format::from_accept("application/geo+json", &all), Some(Format::Geojson));
+        assert_eq!(Format::from_accept("*/*", &all), Some(Format::Json));
+        assert_eq!(Format::from_accept("application/*", &all), Some(Format::Json));
+        assert_eq!(Format::from_accept("text/*", &all), Some(Format::Csv));
+        assert_eq!(Format::from_accept("text/csv;q=0", &all), None);
+        assert_eq!(Format::from_accept("application/xml", &all), None);
+        assert_eq!(Format::from_accept("text/csv", &[Format::Json, Format::Geojson]), None);
     }
 
     #[test]

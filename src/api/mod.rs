@@ -4,7 +4,11 @@
 pub mod convert;
 pub mod extract;
 pub(crate) mod forms;
+pub mod geodesy;
+pub mod geojson;
 pub mod handlers;
+pub mod layers;
+pub mod metrics;
 pub mod present;
 pub mod problem;
 pub mod requests;
@@ -56,6 +60,8 @@ fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
         .routes(routes!(handlers::release_point::release_point))
         .routes(routes!(handlers::trajectory::trajectory))
         .routes(routes!(handlers::health::healthz))
+        .routes(routes!(handlers::health::readyz))
+        .routes(routes!(handlers::metrics::metrics))
         .with_state(state)
         .split_for_parts()
 }
@@ -65,14 +71,20 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
     routes(&Config::default()).1
 }
 
-/// The service's router: the API, `/openapi.json`, Swagger UI at `/docs`, and problem+json
-/// answers for unknown routes and methods.
+/// The service's router: the API, `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
+/// at `/docs`, and problem+json answers for unknown routes and methods, all behind the
+/// middleware of [`layers`] (request ids, logs, metrics, limits, compression, CORS).
 pub fn router(config: &Config) -> Router {
     let (api, document) = routes(config);
-    api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+    let metrics = std::sync::Arc::new(metrics::Metrics::new());
+    let app = api
+        .merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .fallback(|| async { Problem::new(StatusCode::NOT_FOUND, "no such route; see /docs for the API") })
         .method_not_allowed_fallback(|| async {
             Problem::new(StatusCode::METHOD_NOT_ALLOWED, "this method is not allowed on this path; see /docs")
         })
         .layer(DefaultBodyLimit::max(config.body_limit_bytes))
+        .layer(axum::Extension(config.readiness.clone()))
+        .layer(axum::Extension(metrics.clone()));
+    layers::apply(app, config, metrics)
 }

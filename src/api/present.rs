@@ -2,13 +2,14 @@
 
 use nalgebra::{Vector2, Vector3};
 
+use super::convert::Placement;
 use super::problem::{FieldProblem, Problem};
 use super::responses::{
-    DisplacementOutput, ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput,
+    DisplacementOutput, FrameOutput, ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput,
     VelocityOutput, WindOutput,
 };
 use crate::ballistics::integrator::IntegrationError;
-use crate::ballistics::{Impact, Model, ReleasePlan, Sample, Scenario, SolveError, wind};
+use crate::ballistics::{Impact, Model, PlanRequest, ReleasePlan, Sample, Scenario, SolveError, wind};
 
 impl From<SolveError> for Problem {
     fn from(error: SolveError) -> Self {
@@ -26,9 +27,46 @@ impl From<SolveError> for Problem {
     }
 }
 
-/// A position output.
-pub fn position(p: Vector3<f64>) -> PositionOutput {
-    PositionOutput { east_m: p.x, north_m: p.y, up_m: p.z }
+impl Placement {
+    /// A local position in both forms.
+    pub fn position(&self, p: Vector3<f64>) -> PositionOutput {
+        let geodetic = self.frame.map(|frame| frame.to_geodetic(p.x, p.y));
+        PositionOutput {
+            east_m: p.x,
+            north_m: p.y,
+            up_m: p.z,
+            altitude_msl_m: self.ground_elevation_m + p.z,
+            lat_deg: geodetic.map(|g| g.lat_deg),
+            lon_deg: geodetic.map(|g| g.lon_deg),
+        }
+    }
+
+    /// The frame's geodetic origin, when it has one.
+    pub fn frame_output(&self) -> Option<FrameOutput> {
+        self.frame.map(|frame| FrameOutput {
+            lat_deg: frame.origin().lat_deg,
+            lon_deg: frame.origin().lon_deg,
+            ground_elevation_m: self.ground_elevation_m,
+        })
+    }
+
+    /// One trajectory sample.
+    pub fn sample(&self, s: &Sample) -> SampleOutput {
+        let position = self.position(s.position);
+        SampleOutput {
+            t_s: s.t,
+            east_m: s.position.x,
+            north_m: s.position.y,
+            up_m: s.position.z,
+            altitude_msl_m: position.altitude_msl_m,
+            east_mps: s.velocity.x,
+            north_mps: s.velocity.y,
+            up_mps: s.velocity.z,
+            speed_mps: s.velocity.norm(),
+            lat_deg: position.lat_deg,
+            lon_deg: position.lon_deg,
+        }
+    }
 }
 
 /// A velocity output.
@@ -78,13 +116,13 @@ pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
 }
 
 /// The impact response of `impact`, released as in `scenario`.
-pub fn impact(impact: &Impact, scenario: &Scenario) -> ImpactResponse {
+pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement) -> ImpactResponse {
     let offset = impact.at.position - scenario.position();
     let v = impact.at.velocity;
     ImpactResponse {
         model: impact.model.into(),
         time_of_fall_s: impact.time_of_fall_s(),
-        impact: position(impact.at.position),
+        impact: placement.position(impact.at.position),
         impact_velocity: velocity(v),
         impact_energy_j: impact.energy_j(),
         impact_angle_deg: (-v.z).atan2(v.xy().norm()).to_degrees(),
@@ -99,31 +137,21 @@ pub fn impact(impact: &Impact, scenario: &Scenario) -> ImpactResponse {
             rejected_steps: impact.stats.rejected,
             evaluations: impact.stats.evaluations,
         },
+        frame: placement.frame_output(),
         notes: notes(scenario, impact.model),
     }
 }
 
-/// One trajectory sample; `ground_elevation_m` gives the altitude above mean sea level.
-pub fn sample(s: &Sample, ground_elevation_m: f64) -> SampleOutput {
-    SampleOutput {
-        t_s: s.t,
-        east_m: s.position.x,
-        north_m: s.position.y,
-        up_m: s.position.z,
-        altitude_msl_m: ground_elevation_m + s.position.z,
-        east_mps: s.velocity.x,
-        north_mps: s.velocity.y,
-        up_mps: s.velocity.z,
-        speed_mps: s.velocity.norm(),
-    }
-}
-
-/// The release-point response of `plan`.
-pub fn release_point(plan: &ReleasePlan) -> Result<ReleasePointResponse, Problem> {
+/// The release-point response of `plan` for `request`.
+pub fn release_point(
+    plan: &ReleasePlan,
+    request: &PlanRequest,
+    placement: &Placement,
+) -> Result<ReleasePointResponse, Problem> {
     let run_in = plan.run_in;
     let response = ReleasePointResponse {
         model: plan.impact.model.into(),
-        release_point: position(plan.release_point),
+        release_point: placement.position(plan.release_point),
         track_deg: plan.track_deg,
         ground_speed_mps: plan.ground_speed_mps,
         heading_deg: plan.heading_deg,
@@ -131,12 +159,17 @@ pub fn release_point(plan: &ReleasePlan) -> Result<ReleasePointResponse, Problem
         release_velocity: velocity(plan.velocity),
         wind_at_release: wind_output(plan.release_wind),
         time_of_fall_s: plan.impact.time_of_fall_s(),
-        predicted_impact: position(plan.impact.at.position),
+        predicted_impact: placement.position(plan.impact.at.position),
         miss_distance_m: plan.miss_distance_m,
         impact_velocity: velocity(plan.impact.at.velocity),
         impact_energy_j: plan.impact.energy_j(),
         drift_m: plan.impact.drift.norm(),
         forward_throw_m: plan.impact.forward_throw.norm(),
+        target: placement.position(Vector3::new(request.target.x, request.target.y, 0.0)),
+        current_position: request
+            .current_position
+            .map(|c| placement.position(Vector3::new(c.x, c.y, request.aircraft.up_m))),
+        frame: placement.frame_output(),
         distance_to_release_m: run_in.map(|r| r.distance_to_release_m),
         time_to_release_s: run_in.and_then(|r| r.time_to_release_s),
         cross_track_error_m: run_in.map(|r| r.cross_track_error_m),

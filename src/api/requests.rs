@@ -22,33 +22,71 @@ pub enum ModelName {
     Vacuum,
 }
 
-/// A point in the local east-north-up frame; `up_m = 0` is the ground plane.
-#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+/// A position: horizontally either in the local frame (`east_m`, `north_m`, default 0) or
+/// geodetically on WGS84 (`lat_deg`, `lon_deg`); its height either above the ground plane
+/// (`up_m`) or above mean sea level (`altitude_msl_m` = `ground_elevation_m` + `up_m`).
+#[derive(Debug, Clone, Default, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PositionInput {
-    /// Metres east of the frame's origin (default 0).
-    #[serde(default)]
+    /// Metres east of the frame's origin (local form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.0)]
-    pub east_m: f64,
-    /// Metres north of the frame's origin (default 0).
-    #[serde(default)]
+    pub east_m: Option<f64>,
+    /// Metres north of the frame's origin (local form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.0)]
-    pub north_m: f64,
-    /// Height above the ground plane, m; must be positive.
+    pub north_m: Option<f64>,
+    /// Latitude on WGS84, degrees north, [-90, 90] (geodetic form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lat_deg: Option<f64>,
+    /// Longitude on WGS84, degrees east, [-180, 180] (geodetic form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lon_deg: Option<f64>,
+    /// Height above the ground plane, m; must be positive. Give this or `altitude_msl_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 200.0)]
-    pub up_m: f64,
+    pub up_m: Option<f64>,
+    /// Altitude above mean sea level, m. Give this or `up_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub altitude_msl_m: Option<f64>,
 }
 
-/// A point on the ground plane in the local frame.
-#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+/// A point on the ground: in the local frame (`east_m`, `north_m`, default 0) or geodetically
+/// on WGS84 (`lat_deg`, `lon_deg`).
+#[derive(Debug, Clone, Default, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GroundPointInput {
-    /// Metres east of the frame's origin.
+    /// Metres east of the frame's origin (local form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 1000.0)]
-    pub east_m: f64,
-    /// Metres north of the frame's origin.
+    pub east_m: Option<f64>,
+    /// Metres north of the frame's origin (local form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 500.0)]
-    pub north_m: f64,
+    pub north_m: Option<f64>,
+    /// Latitude on WGS84, degrees north, [-90, 90] (geodetic form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lat_deg: Option<f64>,
+    /// Longitude on WGS84, degrees east, [-180, 180] (geodetic form).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lon_deg: Option<f64>,
+}
+
+/// A geodetic point on WGS84: the origin of a request's local frame.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OriginInput {
+    /// Latitude, degrees north, [-90, 90].
+    #[schema(example = 47.3769)]
+    pub lat_deg: f64,
+    /// Longitude, degrees east, [-180, 180].
+    #[schema(example = 8.5417)]
+    pub lon_deg: f64,
 }
 
 /// Ground velocity as a vector, m/s.
@@ -362,6 +400,11 @@ pub struct ScenarioRequest {
     /// Model (default `numerical`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ModelName>,
+    /// The geodetic point of the local frame's origin (on the ground plane). Local positions
+    /// are relative to it, and every position in the response is then also given as latitude
+    /// and longitude. Without it, the frame's origin is the release point's ground projection when that is given geodetically.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<OriginInput>,
 }
 
 /// Samples every `interval_s` seconds from release, then the impact.
@@ -435,6 +478,11 @@ pub struct TrajectoryRequest {
     /// Model (default `numerical`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ModelName>,
+    /// The geodetic point of the local frame's origin (on the ground plane). Local positions
+    /// are relative to it, and every position in the response is then also given as latitude
+    /// and longitude. Without it, the frame's origin is the release point's ground projection when that is given geodetically.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<OriginInput>,
     /// Sampling (default 100 points).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampling: Option<SamplingInput>,
@@ -498,9 +546,14 @@ deserialize_forms!(
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftInput {
-    /// Release height above the target's ground plane, m.
+    /// Release height above the target's ground plane, m. Give this or `altitude_msl_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 150.0)]
-    pub up_m: f64,
+    pub up_m: Option<f64>,
+    /// Release altitude above mean sea level, m. Give this or `up_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub altitude_msl_m: Option<f64>,
     /// Speed and direction.
     pub velocity: AircraftVelocityInput,
 }
@@ -542,4 +595,9 @@ pub struct ReleasePointRequest {
     /// Model used to plan and to verify (default `numerical`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ModelName>,
+    /// The geodetic point of the local frame's origin (on the ground plane). Local positions
+    /// are relative to it, and every position in the response is then also given as latitude
+    /// and longitude. Without it, the frame's origin is the target when that is given geodetically.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<OriginInput>,
 }

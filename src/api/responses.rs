@@ -5,18 +5,44 @@ use utoipa::ToSchema;
 
 use super::requests::ModelName;
 
-/// A point in the local east-north-up frame, m.
+/// A position in the local east-north-up frame and, when the request placed the frame on the
+/// earth, geodetically on WGS84.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct PositionOutput {
-    /// Metres east.
+    /// Metres east of the frame's origin.
     #[schema(example = 172.4)]
     pub east_m: f64,
-    /// Metres north.
+    /// Metres north of the frame's origin.
     #[schema(example = 22.1)]
     pub north_m: f64,
     /// Metres above the ground plane.
     #[schema(example = 0.0)]
     pub up_m: f64,
+    /// Altitude above mean sea level (ground elevation + height), m.
+    #[schema(example = 0.0)]
+    pub altitude_msl_m: f64,
+    /// Latitude on WGS84, degrees north; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 47.3771)]
+    pub lat_deg: Option<f64>,
+    /// Longitude on WGS84, degrees east; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 8.5440)]
+    pub lon_deg: Option<f64>,
+}
+
+/// The geodetic origin of a request's local frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct FrameOutput {
+    /// Latitude of the origin on WGS84, degrees north.
+    #[schema(example = 47.3769)]
+    pub lat_deg: f64,
+    /// Longitude of the origin on WGS84, degrees east.
+    #[schema(example = 8.5417)]
+    pub lon_deg: f64,
+    /// Elevation of the ground plane above mean sea level, m.
+    #[schema(example = 408.0)]
+    pub ground_elevation_m: f64,
 }
 
 /// A horizontal displacement, m.
@@ -115,6 +141,9 @@ pub struct ImpactResponse {
     pub forward_throw: DisplacementOutput,
     /// Integrator statistics.
     pub solver: SolverOutput,
+    /// The geodetic origin of the local frame, when the request gave one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameOutput>,
     /// Assumptions the model made for this request, in words.
     pub notes: Vec<String>,
 }
@@ -221,6 +250,14 @@ pub struct ReleasePointResponse {
     /// Length of the forward throw, m.
     #[schema(example = 120.0)]
     pub forward_throw_m: f64,
+    /// The target.
+    pub target: PositionOutput,
+    /// The aircraft's current position, when the request gave it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub current_position: Option<PositionOutput>,
+    /// The geodetic origin of the local frame, when the request gave one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameOutput>,
     /// Along-track distance from the current position to the release point, m; negative when
     /// the release point is behind. Present with `current_position`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -275,6 +312,14 @@ pub struct SampleOutput {
     /// Speed, m/s.
     #[schema(example = 50.0)]
     pub speed_mps: f64,
+    /// Latitude on WGS84, degrees north; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lat_deg: Option<f64>,
+    /// Longitude on WGS84, degrees east; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lon_deg: Option<f64>,
 }
 
 /// A sampled trajectory and its impact.

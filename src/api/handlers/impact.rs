@@ -21,5 +21,5 @@ use crate::ballistics::simulate;
 pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json<ImpactResponse>, Problem> {
     let checked = CheckedScenario::try_from(ScenarioFields::from(&request)).map_err(Problem::invalid)?;
     let impact = simulate(&checked.scenario, checked.model)?;
-    Ok(Json(present::impact(&impact, &checked.scenario)))
+    Ok(Json(present::impact(&impact, &checked.scenario, &checked.placement)))
 }

@@ -8,8 +8,9 @@ use axum::response::{IntoResponse, Response};
 use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, ScenarioFields};
 use crate::api::extract::{Format, FormatQuery, JsonBody};
+use crate::api::geojson::{self, FeatureCollection};
 use crate::api::present;
-use crate::api::problem::{FieldProblem, Problem, Problems};
+use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{SamplingInput, TrajectoryRequest};
 use crate::api::responses::{SampleOutput, TrajectoryResponse};
 use crate::ballistics::{Sampling, trajectory as sample_path};
@@ -17,11 +18,16 @@ use crate::ballistics::{Sampling, trajectory as sample_path};
 /// Points when the request gives no sampling.
 const DEFAULT_POINTS: usize = 100;
 
-/// The CSV header, in the order of [`csv_row`].
-const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps\n";
+/// The formats this operation answers in, the default first.
+const FORMATS: [Format; 3] = [Format::Json, Format::Csv, Format::Geojson];
 
-/// The trajectory sampled in time from release to impact, as JSON (default) or as CSV with a
-/// header row (`Accept: text/csv` or `?format=csv`).
+/// The CSV header, in the order of [`csv_row`]; `lat_deg,lon_deg` follow when the frame is on the earth.
+const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps";
+
+/// The trajectory sampled in time from release to impact, as JSON (default), as CSV with a
+/// header row (`Accept: text/csv` or `?format=csv`), or as GeoJSON (`Accept:
+/// application/geo+json` or `?format=geojson`; positions on the earth needed): the path as a
+/// LineString of [lon, lat, altitude] and the release and impact points.
 #[utoipa::path(
     post,
     path = "/v1/trajectory",
@@ -31,9 +37,10 @@ const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_
     responses(
         (status = 200, description = "The trajectory", content(
             (TrajectoryResponse = "application/json"),
-            (String = "text/csv", example = json!("t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps\n0,0,0,200,200,50,0,0,50\n"))
+            (String = "text/csv", example = json!("t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps\n0.0,0.0,0.0,200.0,200.0,50.0,0.0,0.0,50.0\n")),
+            (FeatureCollection = "application/geo+json")
         )),
-        (status = 406, description = "Neither JSON nor CSV is acceptable to the client", body = crate::api::problem::ProblemDocument, content_type = "application/problem+json"),
+        (status = 406, description = "Neither JSON, CSV nor GeoJSON is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
         Problems
     )
 )]
@@ -43,9 +50,28 @@ pub async fn trajectory(
     headers: HeaderMap,
     JsonBody(request): JsonBody<TrajectoryRequest>,
 ) -> Result<Response, Problem> {
-    let format = Format::negotiate(query.as_deref(), &headers)?;
-    let limit = state.max_trajectory_points;
-    let checked = CheckedScenario::try_from(ScenarioFields::from(&request));
+    let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
+    let (response, geodetic) = answer(&request, state.max_trajectory_points)?;
+    Ok(match format {
+        Format::Json => Json(response).into_response(),
+        Format::Csv => {
+            let mut csv = String::with_capacity(CSV_HEADER.len() + response.samples.len() * 160);
+            csv.push_str(CSV_HEADER);
+            csv.push_str(if geodetic { ",lat_deg,lon_deg\n" } else { "\n" });
+            response.samples.iter().for_each(|s| csv_row(&mut csv, s));
+            ([(header::CONTENT_TYPE, HeaderValue::from_static("text/csv; charset=utf-8"))], csv).into_response()
+        }
+        Format::Geojson => {
+            let collection = geojson::trajectory(&response.samples, &response.impact)?;
+            ([(header::CONTENT_TYPE, HeaderValue::from_static(geojson::GEO_JSON))], Json(collection)).into_response()
+        }
+    })
+}
+
+/// The JSON answer to a trajectory request with at most `limit` samples, and whether its
+/// samples have latitudes and longitudes.
+pub fn answer(request: &TrajectoryRequest, limit: usize) -> Result<(TrajectoryResponse, bool), Problem> {
+    let checked = CheckedScenario::try_from(ScenarioFields::from(request));
     let sampling = match &request.sampling {
         None => Ok(Sampling::Points(DEFAULT_POINTS.min(limit))),
         Some(SamplingInput::Interval(s)) => {
@@ -63,29 +89,21 @@ pub async fn trajectory(
         }
     };
     let path = sample_path(&checked.scenario, checked.model, sampling, limit)?;
-    let samples: Vec<SampleOutput> =
-        path.samples.iter().map(|s| present::sample(s, checked.ground_elevation_m)).collect();
-    Ok(match format {
-        Format::Json => Json(TrajectoryResponse {
-            model: checked.model.into(),
-            impact: present::impact(&path.impact, &checked.scenario),
-            samples,
-        })
-        .into_response(),
-        Format::Csv => {
-            let mut csv = String::with_capacity(CSV_HEADER.len() + samples.len() * 120);
-            csv.push_str(CSV_HEADER);
-            samples.iter().for_each(|s| csv_row(&mut csv, s));
-            ([(header::CONTENT_TYPE, HeaderValue::from_static("text/csv; charset=utf-8"))], csv).into_response()
-        }
-    })
+    let placement = checked.placement;
+    let response = TrajectoryResponse {
+        model: checked.model.into(),
+        impact: present::impact(&path.impact, &checked.scenario, &placement),
+        samples: path.samples.iter().map(|s| placement.sample(s)).collect(),
+    };
+    Ok((response, placement.frame.is_some()))
 }
 
 /// One CSV row, numbers in the shortest form that reads back exactly (as in the JSON).
 fn csv_row(csv: &mut String, s: &SampleOutput) {
     let mut buffer = ryu::Buffer::new();
     let values = [s.t_s, s.east_m, s.north_m, s.up_m, s.altitude_msl_m, s.east_mps, s.north_mps, s.up_mps, s.speed_mps];
-    for (i, value) in values.into_iter().enumerate() {
+    let geodetic = s.lat_deg.into_iter().chain(s.lon_deg);
+    for (i, value) in values.into_iter().chain(geodetic).enumerate() {
         if i > 0 {
             csv.push(',');
         }

@@ -1,0 +1,177 @@
+//! GeoJSON (RFC 7946) views of a trajectory and of a release plan, for map frontends.
+//!
+//! Positions are `[longitude, latitude, altitude above mean sea level]`, longitude first as the
+//! RFC says. Features carry simplestyle properties (`marker-color`, `stroke`) that geojson.io
+//! and many viewers draw.
+
+use axum::http::StatusCode;
+use serde::Serialize;
+use serde_json::{Map, Value, json};
+use utoipa::ToSchema;
+
+use super::problem::{FieldProblem, Problem};
+use super::responses::{ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput};
+
+/// The media type of GeoJSON.
+pub const GEO_JSON: &str = "application/geo+json";
+
+/// `FeatureCollection`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+pub enum FeatureCollectionType {
+    /// The only value.
+    FeatureCollection,
+}
+
+/// `Feature`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+pub enum FeatureType {
+    /// The only value.
+    Feature,
+}
+
+/// A GeoJSON geometry: positions are [longitude, latitude, altitude above mean sea level].
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[serde(tag = "type")]
+pub enum Geometry {
+    /// One position.
+    Point {
+        /// [longitude deg, latitude deg, altitude m].
+        #[schema(example = json!([8.5417, 47.3769, 608.0]))]
+        coordinates: [f64; 3],
+    },
+    /// A line through positions.
+    LineString {
+        /// [longitude deg, latitude deg, altitude m] positions.
+        #[schema(example = json!([[8.5417, 47.3769, 608.0], [8.5440, 47.3771, 408.0]]))]
+        coordinates: Vec<[f64; 3]>,
+    },
+}
+
+/// A GeoJSON feature.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[schema(example = json!({
+    "type": "Feature",
+    "geometry": {"type": "Point", "coordinates": [8.5440, 47.3771, 408.0]},
+    "properties": {"kind": "impact", "model": "numerical", "time_of_fall_s": 8.19, "marker-color": "#d62728"}
+}))]
+pub struct Feature {
+    /// `Feature`.
+    #[serde(rename = "type")]
+    pub kind: FeatureType,
+    /// Where it is.
+    pub geometry: Geometry,
+    /// What it is: `kind` (release, impact, trajectory, target, release_point, predicted_impact,
+    /// run_in) and the figures that go with it, in the units of the JSON responses.
+    #[schema(value_type = Object)]
+    pub properties: Map<String, Value>,
+}
+
+/// A GeoJSON feature collection.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct FeatureCollection {
+    /// `FeatureCollection`.
+    #[serde(rename = "type")]
+    pub kind: FeatureCollectionType,
+    /// The features.
+    pub features: Vec<Feature>,
+}
+
+fn no_geodetic_frame() -> Problem {
+    Problem::invalid(vec![FieldProblem::new(
+        "/origin",
+        "GeoJSON needs positions on the earth: give the reference point as lat_deg/lon_deg, or an origin",
+    )])
+}
+
+fn position(p: &PositionOutput) -> Result<[f64; 3], Problem> {
+    match (p.lon_deg, p.lat_deg) {
+        (Some(lon), Some(lat)) => Ok([lon, lat, p.altitude_msl_m]),
+        _ => Err(no_geodetic_frame()),
+    }
+}
+
+fn feature(geometry: Geometry, properties: Value) -> Feature {
+    let properties = match properties {
+        Value::Object(map) => map,
+        _ => Map::new(),
+    };
+    Feature { kind: FeatureType::Feature, geometry, properties }
+}
+
+fn point(p: &PositionOutput, properties: Value) -> Result<Feature, Problem> {
+    Ok(feature(Geometry::Point { coordinates: position(p)? }, properties))
+}
+
+/// The trajectory as a line, with the release and impact points.
+pub fn trajectory(samples: &[SampleOutput], impact: &ImpactResponse) -> Result<FeatureCollection, Problem> {
+    let coordinates = samples
+        .iter()
+        .map(|s| match (s.lon_deg, s.lat_deg) {
+            (Some(lon), Some(lat)) => Ok([lon, lat, s.altitude_msl_m]),
+            _ => Err(no_geodetic_frame()),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let (Some(first), Some(release)) = (coordinates.first().copied(), samples.first()) else {
+        return Err(Problem::new(StatusCode::INTERNAL_SERVER_ERROR, "a trajectory without samples"));
+    };
+    let times: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
+    let line = feature(
+        Geometry::LineString { coordinates },
+        json!({
+            "kind": "trajectory", "model": impact.model, "time_of_fall_s": impact.time_of_fall_s,
+            "times_s": times, "stroke": "#d62728", "stroke-width": 3
+        }),
+    );
+    let release = feature(
+        Geometry::Point { coordinates: first },
+        json!({
+            "kind": "release", "model": impact.model, "up_m": release.up_m, "speed_mps": release.speed_mps,
+            "marker-color": "#1f77b4", "marker-symbol": "airport"
+        }),
+    );
+    let landing = point(
+        &impact.impact,
+        json!({
+            "kind": "impact", "model": impact.model, "time_of_fall_s": impact.time_of_fall_s,
+            "impact_speed_mps": impact.impact_velocity.speed_mps, "impact_energy_j": impact.impact_energy_j,
+            "impact_angle_deg": impact.impact_angle_deg, "marker-color": "#d62728", "marker-symbol": "cross"
+        }),
+    )?;
+    Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features: vec![line, release, landing] })
+}
+
+/// The target, the release point, the predicted impact and the run-in from the current
+/// position (when given) to the release point.
+pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, Problem> {
+    let mut features = vec![
+        point(&plan.target, json!({"kind": "target", "marker-color": "#2ca02c", "marker-symbol": "star"}))?,
+        point(
+            &plan.release_point,
+            json!({
+                "kind": "release_point", "model": plan.model, "track_deg": plan.track_deg,
+                "ground_speed_mps": plan.ground_speed_mps, "heading_deg": plan.heading_deg,
+                "airspeed_mps": plan.airspeed_mps, "time_of_fall_s": plan.time_of_fall_s,
+                "marker-color": "#1f77b4", "marker-symbol": "airport"
+            }),
+        )?,
+        point(
+            &plan.predicted_impact,
+            json!({
+                "kind": "predicted_impact", "miss_distance_m": plan.miss_distance_m,
+                "impact_speed_mps": plan.impact_velocity.speed_mps, "impact_energy_j": plan.impact_energy_j,
+                "marker-color": "#d62728", "marker-symbol": "cross"
+            }),
+        )?,
+    ];
+    if let Some(current) = &plan.current_position {
+        features.push(feature(
+            Geometry::LineString { coordinates: vec![position(current)?, position(&plan.release_point)?] },
+            json!({
+                "kind": "run_in", "distance_to_release_m": plan.distance_to_release_m,
+                "time_to_release_s": plan.time_to_release_s, "cross_track_error_m": plan.cross_track_error_m,
+                "stroke": "#1f77b4", "stroke-dasharray": "4"
+            }),
+        ));
+    }
+    Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features })
+}

@@ -1,0 +1,230 @@
+//! The middleware every route runs behind: request ids, one log line per request, metrics,
+//! compression, CORS, caught panics, load shedding and the request timeout. Every error a layer
+//! produces is RFC 9457 problem+json, like the handlers' own.
+//!
+//! Outermost first, a request passes:
+//!
+//! 1. `x-request-id`: an acceptable incoming id is kept, otherwise a UUID is made; the response
+//!    echoes it and the request's tracing span carries it, so every log line of the request has it.
+//! 2. the trace layer: a span per request and one line when the response is ready (method,
+//!    matched route, status, latency);
+//! 3. metrics by matched route and status ([`super::metrics`]);
+//! 4. gzip compression of responses over 1 KiB when the client accepts it;
+//! 5. CORS, when origins are configured;
+//! 6. problem+json for the bodiless error responses of the layers below (the timeout's);
+//! 7. panics caught and answered 500;
+//! 8. load shedding: past the concurrency limit, 503 with `retry-after`;
+//! 9. the request timeout: 408.
+
+use std::any::Any;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::Router;
+use axum::body::Body;
+use axum::extract::{MatchedPath, Request, State};
+use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use tokio::sync::Semaphore;
+use tower::util::option_layer;
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::compression::CompressionLayer;
+use tower_http::compression::predicate::{DefaultPredicate, Predicate, SizeAbove};
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::{MakeSpan, OnResponse, TraceLayer};
+use tracing::Span;
+
+use super::metrics::{self as http_metrics, Metrics, UNMATCHED_ROUTE};
+use super::problem::Problem;
+use crate::config::{AllowedOrigins, Config};
+
+/// The request id header.
+pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
+
+/// Longest incoming request id kept; a longer or odd one is replaced by a fresh UUID.
+const MAX_REQUEST_ID_LEN: usize = 128;
+
+/// Responses smaller than this are sent uncompressed.
+const COMPRESS_ABOVE_BYTES: u64 = 1024;
+
+/// Seconds a shed client is told to wait.
+const RETRY_AFTER_S: u64 = 1;
+
+/// Routes that are never shed: probes and scrapes must answer when the API is saturated.
+const OPERATIONAL_ROUTES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
+
+/// Wraps every route of `router` (and its fallbacks) in the service's middleware.
+pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
+    let limit = ConcurrencyLimit {
+        permits: Arc::new(Semaphore::new(config.max_concurrent_requests)),
+        max: config.max_concurrent_requests,
+    };
+    let timeout = config.request_timeout;
+    // `Router::layer` wraps what is already there, so the innermost layer comes first.
+    router
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout))
+        .layer(middleware::from_fn_with_state(limit, shed_load))
+        .layer(CatchPanicLayer::custom(answer_panic))
+        .layer(middleware::map_response_with_state(timeout, problem_for_bare_errors))
+        .layer(option_layer(cors(&config.cors_allowed_origins)))
+        .layer(
+            CompressionLayer::new()
+                .gzip(true)
+                .compress_when(DefaultPredicate::new().and(SizeAbove::new(COMPRESS_ABOVE_BYTES))),
+        )
+        .layer(middleware::from_fn_with_state(metrics, http_metrics::record))
+        .layer(PropagateRequestIdLayer::new(REQUEST_ID))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(RequestSpan)
+                .on_request(())
+                .on_response(LogResponse)
+                .on_body_chunk(())
+                .on_eos(())
+                .on_failure(()),
+        )
+        .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
+        .layer(middleware::map_request(drop_unusable_request_id))
+}
+
+/// Removes an `x-request-id` that is too long or not printable ASCII, so that one is made.
+async fn drop_unusable_request_id(mut request: Request) -> Request {
+    let usable = request.headers().get(&REQUEST_ID).is_some_and(|id| {
+        let bytes = id.as_bytes();
+        !bytes.is_empty() && bytes.len() <= MAX_REQUEST_ID_LEN && bytes.iter().all(|b| b.is_ascii_graphic())
+    });
+    if !usable {
+        request.headers_mut().remove(&REQUEST_ID);
+    }
+    request
+}
+
+/// The span of one request: its id, method, matched route and path.
+#[derive(Debug, Clone, Copy)]
+struct RequestSpan;
+
+impl<B> MakeSpan<B> for RequestSpan {
+    fn make_span(&mut self, request: &axum::http::Request<B>) -> Span {
+        let id = request.headers().get(&REQUEST_ID).and_then(|id| id.to_str().ok()).unwrap_or_default();
+        let route = request.extensions().get::<MatchedPath>().map_or(UNMATCHED_ROUTE, MatchedPath::as_str);
+        // At the error level so that the span, and with it the request id, is on every line that
+        // is logged at all, whatever the configured level.
+        tracing::error_span!("request", request_id = %id, method = %request.method(), route = %route, path = %request.uri().path())
+    }
+}
+
+/// The one line logged per request, when its response is ready.
+#[derive(Debug, Clone, Copy)]
+struct LogResponse;
+
+impl<B> OnResponse<B> for LogResponse {
+    fn on_response(self, response: &axum::http::Response<B>, latency: Duration, _span: &Span) {
+        let status = response.status().as_u16();
+        // Whole microseconds, as milliseconds.
+        let latency_ms = latency.as_micros() as f64 / 1000.0;
+        if response.status().is_server_error() {
+            tracing::error!(status, latency_ms, "request answered");
+        } else {
+            tracing::info!(status, latency_ms, "request answered");
+        }
+    }
+}
+
+/// The CORS layer for `origins`, none when no origin is allowed.
+fn cors(origins: &AllowedOrigins) -> Option<CorsLayer> {
+    let allow_origin = match origins {
+        AllowedOrigins::None => return None,
+        AllowedOrigins::Any => AllowOrigin::any(),
+        AllowedOrigins::List(list) => AllowOrigin::list(list.iter().cloned()),
+    };
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow_origin)
+            .allow_methods([Method::GET, Method::POST, Method::HEAD, Method::OPTIONS])
+            .allow_headers([header::CONTENT_TYPE, header::ACCEPT, REQUEST_ID])
+            .expose_headers([REQUEST_ID, header::RETRY_AFTER])
+            .max_age(Duration::from_secs(3600)),
+    )
+}
+
+/// Turns an error response without a body (from a layer, such as the timeout's) into problem+json.
+async fn problem_for_bare_errors(State(timeout): State<Duration>, response: Response) -> Response {
+    let status = response.status();
+    if !(status.is_client_error() || status.is_server_error()) || response.headers().contains_key(header::CONTENT_TYPE)
+    {
+        return response;
+    }
+    let detail = if status == StatusCode::REQUEST_TIMEOUT {
+        format!("the request was not completed within the server's limit of {}", humane(timeout))
+    } else {
+        format!("the request failed: {}", status.canonical_reason().unwrap_or("error"))
+    };
+    let (parts, _) = response.into_parts();
+    let mut problem = Problem::new(status, detail).into_response();
+    for (name, value) in &parts.headers {
+        if name != header::CONTENT_LENGTH {
+            problem.headers_mut().append(name, value.clone());
+        }
+    }
+    problem
+}
+
+/// A duration for a person: `10 s`, `250 ms`.
+fn humane(duration: Duration) -> String {
+    if duration.subsec_millis() == 0 && duration.as_secs() > 0 {
+        format!("{} s", duration.as_secs())
+    } else {
+        format!("{} ms", duration.as_millis())
+    }
+}
+
+/// Answers a panic with a problem+json 500 and logs it (inside the request's span, so with its id).
+fn answer_panic(panic: Box<dyn Any + Send + 'static>) -> Response<Body> {
+    let message = panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_owned());
+    tracing::error!(panic = %message, "a handler panicked");
+    Problem::new(StatusCode::INTERNAL_SERVER_ERROR, "the service failed while answering; this is our bug")
+        .into_response()
+}
+
+/// The shared limit on requests served at once.
+#[derive(Debug, Clone)]
+struct ConcurrencyLimit {
+    permits: Arc<Semaphore>,
+    max: usize,
+}
+
+/// Serves the request if a permit is free, else answers 503 with `retry-after` at once.
+async fn shed_load(State(limit): State<ConcurrencyLimit>, request: Request, next: Next) -> Response {
+    let route = request.extensions().get::<MatchedPath>().map(MatchedPath::as_str);
+    if route.is_some_and(|route| OPERATIONAL_ROUTES.contains(&route)) {
+        return next.run(request).await;
+    }
+    let Ok(_permit) = limit.permits.clone().try_acquire_owned() else {
+        tracing::warn!(limit = limit.max, "concurrency limit reached; shedding the request");
+        let detail =
+            format!("the server is answering its limit of {} requests at once; retry in {RETRY_AFTER_S} s", limit.max);
+        let mut response = Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).into_response();
+        response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_S));
+        return response;
+    };
+    next.run(request).await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_well() {
+        assert_eq!(humane(Duration::from_secs(10)), "10 s");
+        assert_eq!(humane(Duration::from_millis(250)), "250 ms");
+        assert_eq!(humane(Duration::from_millis(1500)), "1500 ms");
+    }
+}

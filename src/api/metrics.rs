@@ -1,0 +1,296 @@
+//! Prometheus metrics of one app: requests by route and status, their latency, requests in
+//! flight, and figures of the process. The registry belongs to the app (no process-global
+//! recorder), so every router built by [`crate::app`] counts on its own and tests can build as
+//! many as they like.
+
+use std::fs;
+use std::time::Instant;
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::http::Method;
+use axum::middleware::Next;
+use axum::response::Response;
+use prometheus_client::collector::Collector;
+use prometheus_client::encoding::{DescriptorEncoder, EncodeLabelSet, EncodeMetric, prometheus_text};
+use prometheus_client::metrics::counter::{ConstCounter, Counter};
+use prometheus_client::metrics::family::Family;
+use prometheus_client::metrics::gauge::{ConstGauge, Gauge};
+use prometheus_client::metrics::histogram::Histogram;
+use prometheus_client::registry::{Registry, Unit};
+
+/// The `Content-Type` of `/metrics`: the Prometheus text format, version 0.0.4.
+pub const CONTENT_TYPE: &str = prometheus_text::CONTENT_TYPE;
+
+/// The `route` label of requests that matched no route: one series for all unknown paths, so
+/// that scanning random URLs cannot create new series.
+pub const UNMATCHED_ROUTE: &str = "unmatched";
+
+/// Upper bounds of the latency histogram's buckets, seconds: 100 µs to 10 s.
+const LATENCY_BUCKETS_S: [f64; 14] =
+    [0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 1.0, 2.5, 10.0];
+
+/// The labels of one request series.
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RequestLabels {
+    /// The method, or `other` for extension methods.
+    method: &'static str,
+    /// The matched route template (`/v1/impact`), or [`UNMATCHED_ROUTE`].
+    route: String,
+    /// The response status code.
+    status: u16,
+}
+
+type LatencyFamily = Family<RequestLabels, Histogram, fn() -> Histogram>;
+
+/// The metrics of one app and the registry they are exposed from.
+#[derive(Debug)]
+pub struct Metrics {
+    registry: Registry,
+    requests: Family<RequestLabels, Counter>,
+    latency: LatencyFamily,
+    in_flight: Gauge,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Metrics {
+    /// A registry with the HTTP metrics and, on Linux, the process metrics.
+    pub fn new() -> Self {
+        let mut registry = Registry::default();
+        let requests = Family::<RequestLabels, Counter>::default();
+        let latency: LatencyFamily = Family::new_with_constructor(|| Histogram::new(LATENCY_BUCKETS_S));
+        let in_flight = Gauge::default();
+        registry.register(
+            "http_requests",
+            "HTTP requests answered, by method, matched route and status",
+            requests.clone(),
+        );
+        registry.register_with_unit(
+            "http_request_duration",
+            "Time from receiving a request to having its response ready, by method, matched route and status",
+            Unit::Seconds,
+            latency.clone(),
+        );
+        registry.register("http_requests_in_flight", "HTTP requests being served now", in_flight.clone());
+        registry.register_collector(Box::new(ProcessCollector::new()));
+        Self { registry, requests, latency, in_flight }
+    }
+
+    /// Every metric in the Prometheus text format.
+    pub fn render(&self) -> String {
+        let mut text = String::with_capacity(8 * 1024);
+        // Writing to a String cannot fail; an error here would come from a metric's own encoder.
+        if let Err(error) = prometheus_text::encode(&mut text, &self.registry) {
+            tracing::error!(%error, "cannot encode the metrics");
+        }
+        text
+    }
+
+    fn observe(&self, labels: &RequestLabels, seconds: f64) {
+        self.requests.get_or_create(labels).inc();
+        self.latency.get_or_create(labels).observe(seconds);
+    }
+}
+
+/// Middleware: counts and times every request under its matched route.
+pub async fn record(State(metrics): State<std::sync::Arc<Metrics>>, request: Request, next: Next) -> Response {
+    let started = Instant::now();
+    let method = method_label(request.method());
+    let route = request.extensions().get::<MatchedPath>().map_or(UNMATCHED_ROUTE, MatchedPath::as_str).to_owned();
+    metrics.in_flight.inc();
+    let response = next.run(request).await;
+    metrics.in_flight.dec();
+    let labels = RequestLabels { method, route, status: response.status().as_u16() };
+    metrics.observe(&labels, started.elapsed().as_secs_f64());
+    response
+}
+
+/// The method as a label value from a fixed set.
+fn method_label(method: &Method) -> &'static str {
+    match *method {
+        Method::GET => "GET",
+        Method::POST => "POST",
+        Method::HEAD => "HEAD",
+        Method::OPTIONS => "OPTIONS",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::PATCH => "PATCH",
+        Method::TRACE => "TRACE",
+        Method::CONNECT => "CONNECT",
+        _ => "other",
+    }
+}
+
+/// Figures of this process, read from `/proc/self` at each scrape (Linux; elsewhere none).
+#[derive(Debug)]
+struct ProcessCollector {
+    /// Clock ticks per second of `/proc/self/stat` (`USER_HZ`, 100 on every Linux platform we
+    /// build for; the Prometheus Go client assumes the same).
+    ticks_per_second: f64,
+}
+
+impl ProcessCollector {
+    fn new() -> Self {
+        Self { ticks_per_second: 100.0 }
+    }
+}
+
+/// What one scrape reads about the process.
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+struct ProcessFigures {
+    cpu_seconds: Option<f64>,
+    resident_bytes: Option<f64>,
+    virtual_bytes: Option<f64>,
+    start_time_seconds: Option<f64>,
+    threads: Option<i64>,
+    open_fds: Option<i64>,
+    max_fds: Option<i64>,
+}
+
+impl ProcessCollector {
+    fn read(&self) -> ProcessFigures {
+        let mut figures = ProcessFigures::default();
+        if let Ok(stat) = fs::read_to_string("/proc/self/stat") {
+            let boot_time = fs::read_to_string("/proc/stat").ok().and_then(|s| boot_time_seconds(&s));
+            parse_stat(&stat, self.ticks_per_second, boot_time, &mut figures);
+        }
+        if let Ok(status) = fs::read_to_string("/proc/self/status") {
+            figures.resident_bytes = status_kib(&status, "VmRSS:").map(|kib| kib * 1024.0);
+            figures.virtual_bytes = status_kib(&status, "VmSize:").map(|kib| kib * 1024.0);
+        }
+        if let Ok(entries) = fs::read_dir("/proc/self/fd") {
+            figures.open_fds = i64::try_from(entries.count()).ok();
+        }
+        if let Ok(limits) = fs::read_to_string("/proc/self/limits") {
+            figures.max_fds = max_open_files(&limits);
+        }
+        figures
+    }
+}
+
+/// Fills CPU time, threads and start time from `/proc/self/stat`.
+fn parse_stat(stat: &str, ticks_per_second: f64, boot_time: Option<f64>, figures: &mut ProcessFigures) {
+    // The command name (field 2) is in parentheses and may hold spaces: fields count from after it.
+    let Some(after_name) = stat.rfind(')').map(|i| &stat[i + 1..]) else {
+        return;
+    };
+    let fields: Vec<&str> = after_name.split_whitespace().collect();
+    // after_name starts at field 3 (state), so field n is fields[n - 3].
+    let field = |n: usize| fields.get(n - 3).and_then(|f| f.parse::<f64>().ok());
+    if let (Some(user), Some(system)) = (field(14), field(15)) {
+        figures.cpu_seconds = Some((user + system) / ticks_per_second);
+    }
+    figures.threads = fields.get(20 - 3).and_then(|f| f.parse().ok());
+    if let (Some(start), Some(boot)) = (field(22), boot_time) {
+        figures.start_time_seconds = Some(boot + start / ticks_per_second);
+    }
+}
+
+/// The `btime` line of `/proc/stat`: when the machine booted, seconds since the Unix epoch.
+fn boot_time_seconds(stat: &str) -> Option<f64> {
+    stat.lines().find_map(|line| line.strip_prefix("btime")).and_then(|v| v.trim().parse().ok())
+}
+
+/// A `Key:   123 kB` line of `/proc/self/status`, in KiB.
+fn status_kib(status: &str, key: &str) -> Option<f64> {
+    let line = status.lines().find_map(|line| line.strip_prefix(key))?;
+    line.split_whitespace().next()?.parse().ok()
+}
+
+/// The soft limit of `Max open files` in `/proc/self/limits` (none when `unlimited`).
+fn max_open_files(limits: &str) -> Option<i64> {
+    let line = limits.lines().find_map(|line| line.strip_prefix("Max open files"))?;
+    line.split_whitespace().next()?.parse().ok()
+}
+
+impl Collector for ProcessCollector {
+    fn encode(&self, mut encoder: DescriptorEncoder) -> Result<(), std::fmt::Error> {
+        let figures = self.read();
+        if let Some(value) = figures.cpu_seconds {
+            let counter = ConstCounter::new(value);
+            let metric = encoder.encode_descriptor(
+                "process_cpu",
+                "User and system CPU time spent",
+                Some(&Unit::Seconds),
+                counter.metric_type(),
+            )?;
+            counter.encode(metric)?;
+        }
+        let measures = [
+            ("process_resident_memory", "Resident memory size", Unit::Bytes, figures.resident_bytes),
+            ("process_virtual_memory", "Virtual memory size", Unit::Bytes, figures.virtual_bytes),
+            (
+                "process_start_time",
+                "Start time of the process since the Unix epoch",
+                Unit::Seconds,
+                figures.start_time_seconds,
+            ),
+        ];
+        for (name, help, unit, value) in measures {
+            if let Some(value) = value {
+                let gauge = ConstGauge::new(value);
+                let metric = encoder.encode_descriptor(name, help, Some(&unit), gauge.metric_type())?;
+                gauge.encode(metric)?;
+            }
+        }
+        let counts = [
+            ("process_threads", "Operating system threads in the process", figures.threads),
+            ("process_open_fds", "Open file descriptors", figures.open_fds),
+            ("process_max_fds", "Most open file descriptors allowed", figures.max_fds),
+        ];
+        for (name, help, value) in counts {
+            if let Some(value) = value {
+                let gauge = ConstGauge::new(value);
+                let metric = encoder.encode_descriptor(name, help, None, gauge.metric_type())?;
+                gauge.encode(metric)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn proc_files_are_parsed() {
+        let stat = "4242 (tokio (runtime) x) S 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0 7 0 1000 123456 789";
+        let mut figures = ProcessFigures::default();
+        parse_stat(stat, 100.0, Some(1_700_000_000.0), &mut figures);
+        assert_eq!(figures.cpu_seconds, Some(3.0));
+        assert_eq!(figures.threads, Some(7));
+        assert_eq!(figures.start_time_seconds, Some(1_700_000_010.0));
+        assert_eq!(boot_time_seconds("cpu 1 2 3\nbtime 1700000000\nprocesses 9\n"), Some(1_700_000_000.0));
+        assert_eq!(status_kib("Name:\tx\nVmSize:\t  20000 kB\nVmRSS:\t   5120 kB\n", "VmRSS:"), Some(5120.0));
+        let limits = "Limit                     Soft Limit           Hard Limit           Units\n\
+                      Max open files            1024                 524288               files\n";
+        assert_eq!(max_open_files(limits), Some(1024));
+    }
+
+    #[test]
+    fn methods_map_to_a_fixed_set() {
+        assert_eq!(method_label(&Method::POST), "POST");
+        assert_eq!(method_label(&Method::from_bytes(b"BREW").unwrap()), "other");
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_process_figures_are_read_on_linux() {
+        let text = Metrics::new().render();
+        for name in [
+            "process_cpu_seconds_total",
+            "process_resident_memory_bytes",
+            "process_start_time_seconds",
+            "process_open_fds",
+            "process_max_fds",
+            "process_threads",
+        ] {
+            assert!(text.lines().any(|line| line.starts_with(&format!("{name} "))), "{name} missing from\n{text}");
+        }
+    }
+}
