@@ -16,6 +16,8 @@ pub struct Config {
     pub max_trajectory_points: usize,
     /// Largest request body accepted, bytes; a larger one is answered 413.
     pub body_limit_bytes: usize,
+    /// Largest body of `POST /v1/batch`, bytes (up to 1,000 requests in one body).
+    pub batch_body_limit_bytes: usize,
     /// Longest a request may take, body upload included; a slower one is answered 408.
     pub request_timeout: Duration,
     /// Most requests served at once; one more is answered 503 with `retry-after` (the health,
@@ -32,6 +34,7 @@ impl Default for Config {
         Self {
             max_trajectory_points: 10_000,
             body_limit_bytes: 64 * 1024,
+            batch_body_limit_bytes: 4 * 1024 * 1024,
             request_timeout: Duration::from_secs(10),
             max_concurrent_requests: 512,
             cors_allowed_origins: AllowedOrigins::None,

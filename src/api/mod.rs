@@ -59,11 +59,18 @@ fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
         .routes(routes!(handlers::time_to_target::time_to_target))
         .routes(routes!(handlers::release_point::release_point))
         .routes(routes!(handlers::trajectory::trajectory))
+        .routes(batch_route(config))
         .routes(routes!(handlers::health::healthz))
         .routes(routes!(handlers::health::readyz))
         .routes(routes!(handlers::metrics::metrics))
         .with_state(state)
         .split_for_parts()
+}
+
+/// `POST /v1/batch`, with a body limit of its own: many requests in one body.
+fn batch_route(config: &Config) -> utoipa_axum::router::UtoipaMethodRouter<AppState> {
+    let (schemas, paths, method_router) = routes!(handlers::batch::batch);
+    (schemas, paths, method_router.layer(DefaultBodyLimit::max(config.batch_body_limit_bytes)))
 }
 
 /// The OpenAPI document of the service.

@@ -79,6 +79,15 @@ impl Problem {
         Self::new(StatusCode::INTERNAL_SERVER_ERROR, "the service failed to compute a valid answer; this is our bug")
     }
 
+    /// The same problem with every field pointer put under `prefix` (`/items/3/request`).
+    pub fn within(mut self, prefix: &str) -> Self {
+        self.errors.iter_mut().for_each(|e| e.pointer = format!("{prefix}{}", e.pointer));
+        if let [one] = self.errors.as_slice() {
+            self.detail = format!("invalid field {}: {}", display_pointer(&one.pointer), one.detail);
+        }
+        self
+    }
+
     /// The status.
     pub fn status(&self) -> StatusCode {
         self.status

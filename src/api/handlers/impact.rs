@@ -19,7 +19,12 @@ use crate::ballistics::simulate;
     responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
 )]
 pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json<ImpactResponse>, Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(&request)).map_err(Problem::invalid)?;
+    answer(&request).map(Json)
+}
+
+/// The answer to an impact request.
+pub fn answer(request: &ScenarioRequest) -> Result<ImpactResponse, Problem> {
+    let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
     let impact = simulate(&checked.scenario, checked.model)?;
-    Ok(Json(present::impact(&impact, &checked.scenario, &checked.placement)))
+    Ok(present::impact(&impact, &checked.scenario, &checked.placement))
 }

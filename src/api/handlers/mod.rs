@@ -1,5 +1,6 @@
 //! One file per endpoint.
 
+pub mod batch;
 pub mod health;
 pub mod impact;
 pub mod metrics;

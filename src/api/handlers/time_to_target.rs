@@ -22,7 +22,12 @@ use crate::ballistics::{Model, SolveError, paper_analysis, simulate};
 pub async fn time_to_target(
     JsonBody(request): JsonBody<ScenarioRequest>,
 ) -> Result<Json<TimeToTargetResponse>, Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(&request)).map_err(Problem::invalid)?;
+    answer(&request).map(Json)
+}
+
+/// The answer to a time-to-target request.
+pub fn answer(request: &ScenarioRequest) -> Result<TimeToTargetResponse, Problem> {
+    let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
     let scenario = &checked.scenario;
     let requested = simulate(scenario, checked.model)?;
     let analysis = paper_analysis(scenario, requested.time_of_fall_s());
@@ -46,7 +51,7 @@ pub async fn time_to_target(
         }
     };
     let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
-    Ok(Json(TimeToTargetResponse {
+    Ok(TimeToTargetResponse {
         model: checked.model.into(),
         time_of_fall_s: requested.time_of_fall_s(),
         t0_s: analysis.t0_s,
@@ -65,5 +70,5 @@ pub async fn time_to_target(
             .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
         analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
         notes: present::notes(scenario, checked.model),
-    }))
+    })
 }

@@ -1,0 +1,39 @@
+//! Benchmarks of request handling through the real router: `cargo bench --bench api`.
+
+use std::hint::black_box;
+
+use airdrop_planner::{Config, app};
+use axum::body::Body;
+use axum::http::{Request, header};
+use criterion::{Criterion, criterion_group, criterion_main};
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+fn scenario() -> Value {
+    json!({
+        "release": {"position": {"up_m": 200}, "velocity": {"east_mps": 50}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"east_mps": 0, "north_mps": 5}
+    })
+}
+
+fn post(uri: &str, body: &str) -> Request<Body> {
+    Request::post(uri).header(header::CONTENT_TYPE, "application/json").body(Body::from(body.to_owned())).unwrap()
+}
+
+fn benches(c: &mut Criterion) {
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
+    let router = app(&Config::default());
+    let impact = scenario().to_string();
+    c.bench_function("api/impact", |b| {
+        b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&impact)))).unwrap())
+    });
+    let items: Vec<Value> = (0..1000).map(|_| json!({"kind": "impact", "request": scenario()})).collect();
+    let batch = json!({ "items": items }).to_string();
+    c.bench_function("api/batch_1000_impacts", |b| {
+        b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/batch", black_box(&batch)))).unwrap())
+    });
+}
+
+criterion_group!(api, benches);
+criterion_main!(api);
