@@ -19,7 +19,11 @@ fn request() -> Value {
 fn impact_of(plan: &Value, request: &Value) -> Value {
     json!({
         "release": {
-            "position": plan["release_point"],
+            "position": {
+                "east_m": plan["release_point"]["east_m"],
+                "north_m": plan["release_point"]["north_m"],
+                "up_m": plan["release_point"]["up_m"]
+            },
             "velocity": {
                 "east_mps": plan["release_velocity"]["east_mps"],
                 "north_mps": plan["release_velocity"]["north_mps"],

@@ -3,7 +3,9 @@
 //! State (8 components): position east, north, up (m); ground velocity east, north, up (m/s);
 //! and the wind drift so far, east and north (m), the integral of the wind along the path.
 //!
-//!     r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho Cd S / 2
+//! ```text
+//! r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho Cd S / 2
+//! ```
 
 use nalgebra::{SVector, Vector2, Vector3};
 

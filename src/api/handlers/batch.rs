@@ -80,13 +80,13 @@ pub struct BatchRequest {
 #[serde(untagged)]
 pub enum BatchOutput {
     /// An impact.
-    Impact(ImpactResponse),
+    Impact(Box<ImpactResponse>),
     /// A time to target.
-    TimeToTarget(TimeToTargetResponse),
+    TimeToTarget(Box<TimeToTargetResponse>),
     /// A release point.
-    ReleasePoint(ReleasePointResponse),
+    ReleasePoint(Box<ReleasePointResponse>),
     /// A trajectory.
-    Trajectory(TrajectoryResponse),
+    Trajectory(Box<TrajectoryResponse>),
 }
 
 /// The result of one item: its answer or its problem.
@@ -162,20 +162,21 @@ fn answer(index: usize, item: Value, limit: usize) -> BatchResult {
     let outcome = parsed.and_then(|item| {
         let within = |problem: Problem| problem.within(&format!("{prefix}/request"));
         match item.kind {
-            BatchKind::Impact => {
-                from_value(item.request).and_then(|r| impact::answer(&r)).map(BatchOutput::Impact).map_err(within)
-            }
+            BatchKind::Impact => from_value(item.request)
+                .and_then(|r| impact::answer(&r))
+                .map(|r| BatchOutput::Impact(Box::new(r)))
+                .map_err(within),
             BatchKind::TimeToTarget => from_value(item.request)
                 .and_then(|r| time_to_target::answer(&r))
-                .map(BatchOutput::TimeToTarget)
+                .map(|r| BatchOutput::TimeToTarget(Box::new(r)))
                 .map_err(within),
             BatchKind::ReleasePoint => from_value(item.request)
                 .and_then(|r| release_point::answer(&r))
-                .map(BatchOutput::ReleasePoint)
+                .map(|r| BatchOutput::ReleasePoint(Box::new(r)))
                 .map_err(within),
             BatchKind::Trajectory => from_value(item.request)
                 .and_then(|r| trajectory::answer(&r, limit))
-                .map(|(response, _)| BatchOutput::Trajectory(response))
+                .map(|(response, _)| BatchOutput::Trajectory(Box::new(response)))
                 .map_err(within),
         }
     });
