@@ -89,3 +89,36 @@ fn request_bodies_refuse_unknown_fields() {
         assert_eq!(document["components"]["schemas"][name]["additionalProperties"], false, "{name}");
     }
 }
+
+#[tokio::test]
+async fn every_request_example_is_answered_200() {
+    let document = generated();
+    let mut count = 0;
+    for (path, operations) in document["paths"].as_object().unwrap() {
+        let Some(body) =
+            operations.get("post").and_then(|post| post["requestBody"]["content"]["application/json"].as_object())
+        else {
+            continue;
+        };
+        let mut examples: Vec<Value> = body.get("example").into_iter().cloned().collect();
+        if let Some(named) = body.get("examples").and_then(Value::as_object) {
+            examples.extend(named.values().map(|example| example["value"].clone()));
+        }
+        assert!(!examples.is_empty(), "{path} has no request example");
+        for example in examples {
+            let reply = post(path, &example).await;
+            assert_eq!(reply.status, 200, "{path}: {}", reply.text);
+            count += 1;
+        }
+    }
+    assert!(count >= 9, "{count} examples");
+}
+
+#[test]
+fn every_position_endpoint_has_a_geodetic_example() {
+    let document = generated();
+    for path in ["/v1/impact", "/v1/time-to-target", "/v1/trajectory", "/v1/release-point"] {
+        let examples = &document["paths"][path]["post"]["requestBody"]["content"]["application/json"]["examples"];
+        assert!(examples["Geodetic"]["value"].to_string().contains("lat_deg"), "{path}");
+    }
+}

@@ -77,6 +77,9 @@ impl LocalFrame {
     /// The ground point (at the ground elevation) whose tangent-plane east and north are
     /// `(east_m, north_m)`: the inverse of [`LocalFrame::to_local`].
     pub fn to_geodetic(&self, east_m: f64, north_m: f64) -> GeoPoint {
+        if east_m == 0.0 && north_m == 0.0 {
+            return self.origin;
+        }
         // The ground lies below the tangent plane by about d^2 / 2R; a few Newton steps on the
         // height (whose derivative along the plane's up axis is about 1) find it exactly.
         let mut up = -(east_m * east_m + north_m * north_m) / (2.0 * MEAN_EARTH_RADIUS_M);

@@ -2,6 +2,7 @@
 //! error type and the OpenAPI document.
 
 pub mod convert;
+pub mod examples;
 pub mod extract;
 pub(crate) mod forms;
 pub mod geodesy;

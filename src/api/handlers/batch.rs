@@ -130,7 +130,7 @@ pub struct BatchResponse {
     post,
     path = "/v1/batch",
     tag = "ballistics",
-    request_body = BatchRequest,
+    request_body(content = BatchRequest, example = json!(crate::api::examples::batch())),
     responses((status = 200, description = "One result per item", body = BatchResponse), Problems)
 )]
 pub async fn batch(

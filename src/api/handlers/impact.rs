@@ -15,7 +15,10 @@ use crate::ballistics::simulate;
     post,
     path = "/v1/impact",
     tag = "ballistics",
-    request_body = ScenarioRequest,
+    request_body(content = ScenarioRequest, examples(
+        ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::scenario_local()))),
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic())))
+    )),
     responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
 )]
 pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json<ImpactResponse>, Problem> {

@@ -26,7 +26,10 @@ const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
     path = "/v1/release-point",
     tag = "ballistics",
     params(FormatQuery),
-    request_body = ReleasePointRequest,
+    request_body(content = ReleasePointRequest, examples(
+        ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::release_point_local()))),
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::release_point_geodetic())))
+    )),
     responses(
         (status = 200, description = "The release point", content(
             (ReleasePointResponse = "application/json"),

@@ -16,7 +16,10 @@ use crate::ballistics::{Model, SolveError, paper_analysis, simulate};
     post,
     path = "/v1/time-to-target",
     tag = "ballistics",
-    request_body = ScenarioRequest,
+    request_body(content = ScenarioRequest, examples(
+        ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::scenario_local()))),
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic())))
+    )),
     responses((status = 200, description = "The time to target", body = TimeToTargetResponse), Problems)
 )]
 pub async fn time_to_target(

@@ -33,7 +33,10 @@ const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_
     path = "/v1/trajectory",
     tag = "ballistics",
     params(FormatQuery),
-    request_body = TrajectoryRequest,
+    request_body(content = TrajectoryRequest, examples(
+        ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::trajectory_local()))),
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::trajectory_geodetic())))
+    )),
     responses(
         (status = 200, description = "The trajectory", content(
             (TrajectoryResponse = "application/json"),

@@ -1,0 +1,87 @@
+//! Request examples for the OpenAPI document: each endpoint in the local frame and on the earth.
+
+use serde_json::{Value, json};
+
+/// The seed paper's reference drop in the local frame.
+pub fn scenario_local() -> Value {
+    json!({
+        "release": {
+            "position": {"east_m": 0, "north_m": 0, "up_m": 200},
+            "velocity": {"east_mps": 50, "north_mps": 0, "up_mps": 0}
+        },
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"east_mps": -3, "north_mps": 5},
+        "atmosphere": {"density_kg_m3": 1.225},
+        "model": "numerical"
+    })
+}
+
+/// A drop over Zurich given geodetically, with a measured wind profile and the ISA.
+pub fn scenario_geodetic() -> Value {
+    json!({
+        "release": {
+            "position": {"lat_deg": 47.3769, "lon_deg": 8.5417, "altitude_msl_m": 608},
+            "velocity": {"airspeed_mps": 35, "heading_deg": 250}
+        },
+        "cargo": {"mass_kg": 5, "ballistic_coefficient_kg_m2": 60},
+        "wind": {"layers": [
+            {"up_m": 10, "speed_mps": 3, "from_deg": 240},
+            {"up_m": 200, "speed_mps": 7, "from_deg": 255}
+        ]},
+        "atmosphere": {"model": "isa", "temperature_deviation_k": 5},
+        "ground_elevation_m": 408
+    })
+}
+
+/// [`scenario_local`] with a sampling.
+pub fn trajectory_local() -> Value {
+    with_sampling(scenario_local(), json!({"interval_s": 0.5}))
+}
+
+/// [`scenario_geodetic`] with a sampling.
+pub fn trajectory_geodetic() -> Value {
+    with_sampling(scenario_geodetic(), json!({"points": 20}))
+}
+
+fn with_sampling(mut scenario: Value, sampling: Value) -> Value {
+    if let Some(object) = scenario.as_object_mut() {
+        object.insert("sampling".into(), sampling);
+    }
+    scenario
+}
+
+/// A release point in the local frame, flying into the wind.
+pub fn release_point_local() -> Value {
+    json!({
+        "target": {"east_m": 1000, "north_m": 500},
+        "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
+        "current_position": {"east_m": 2000, "north_m": 0},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"speed_mps": 6, "from_deg": 300}
+    })
+}
+
+/// A release point for a target given geodetically, with the aircraft's position.
+pub fn release_point_geodetic() -> Value {
+    json!({
+        "target": {"lat_deg": 47.3769, "lon_deg": 8.5417},
+        "aircraft": {"altitude_msl_m": 558, "velocity": {"ground_speed_mps": 25, "track_deg": 270}},
+        "current_position": {"lat_deg": 47.3775, "lon_deg": 8.5700},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"speed_mps": 6, "from_deg": 300},
+        "ground_elevation_m": 408
+    })
+}
+
+/// A batch mixing the kinds and a bad item.
+pub fn batch() -> Value {
+    json!({"items": [
+        {"kind": "impact", "id": "local", "request": scenario_local()},
+        {"kind": "time_to_target", "id": "geodetic", "request": scenario_geodetic()},
+        {"kind": "release_point", "id": "plan", "request": release_point_geodetic()},
+        {"kind": "impact", "id": "bad", "request": {
+            "release": {"position": {"up_m": 200}, "velocity": {"east_mps": 50}},
+            "cargo": {"mass_kg": -10, "drag_coefficient": 1.05, "reference_area_m2": 0.09}
+        }}
+    ]})
+}
