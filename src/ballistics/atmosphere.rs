@@ -17,8 +17,8 @@ const EARTH_RADIUS_M: f64 = 6_356_766.0;
 /// Pressure exponent g0 / (R L) of the troposphere.
 const PRESSURE_EXPONENT: f64 = G0 / (R_AIR * LAPSE_K_PER_M);
 
-/// Sea-level density of the ISA, kg/m^3.
-pub const ISA_SEA_LEVEL_DENSITY: f64 = P0_PA / (R_AIR * T0_K);
+/// Chebyshev terms of a [`DensityProfile`].
+const PROFILE_TERMS: usize = 16;
 
 /// The air the cargo falls through: its density as a function of altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,6 +86,14 @@ impl Atmosphere {
         }
     }
 
+    /// The density from `lo_m` to `hi_m` above the ground plane, prepared for fast evaluation.
+    pub fn profile(&self, lo_m: f64, hi_m: f64) -> DensityProfile {
+        match *self {
+            Self::Constant { density_kg_m3 } => DensityProfile::Constant(density_kg_m3),
+            Self::Isa(isa) => DensityProfile::interpolate(isa, lo_m, hi_m),
+        }
+    }
+
     /// Whether the density changes with height.
     pub fn varies_with_height(&self) -> bool {
         matches!(self, Self::Isa(_))
@@ -104,6 +112,59 @@ impl Atmosphere {
         match self {
             Self::Constant { .. } => None,
             Self::Isa(isa) => Some(isa.ground_elevation_m),
+        }
+    }
+}
+
+/// The density over a band of heights, fast to evaluate inside the integrator: a constant, or a
+/// Chebyshev interpolant of the ISA on the band (16 terms: relative error below 1e-13 even over
+/// the whole troposphere, tested) with the exact formula outside it. It saves the logarithm and
+/// exponential of every evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DensityProfile {
+    /// The same density everywhere, kg/m^3.
+    Constant(f64),
+    /// The ISA, interpolated on `[center - half_width, center + half_width]` above the ground.
+    Interpolated { isa: Isa, center: f64, inverse_half_width: f64, coefficients: [f64; PROFILE_TERMS] },
+}
+
+impl DensityProfile {
+    /// The Chebyshev interpolant of `isa` on `[lo_m, hi_m]` above the ground plane.
+    fn interpolate(isa: Isa, lo_m: f64, hi_m: f64) -> Self {
+        let (center, half_width) = (0.5 * (lo_m + hi_m), (0.5 * (hi_m - lo_m)).max(1.0));
+        let n = PROFILE_TERMS as f64;
+        let mut coefficients = [0.0; PROFILE_TERMS];
+        for k in 0..PROFILE_TERMS {
+            let x = (std::f64::consts::PI * (k as f64 + 0.5) / n).cos();
+            let value = isa.density(isa.ground_elevation_m + center + half_width * x);
+            // T_j(x) by the three-term recurrence.
+            let (mut previous, mut current) = (1.0, x);
+            coefficients[0] += value / n;
+            for coefficient in coefficients.iter_mut().skip(1) {
+                *coefficient += 2.0 * value * current / n;
+                (previous, current) = (current, 2.0 * x * current - previous);
+            }
+        }
+        Self::Interpolated { isa, center, inverse_half_width: 1.0 / half_width, coefficients }
+    }
+
+    /// Density at `up_m` above the ground plane, kg/m^3.
+    #[inline(always)]
+    pub fn density(&self, up_m: f64) -> f64 {
+        match self {
+            Self::Constant(density) => *density,
+            Self::Interpolated { isa, center, inverse_half_width, coefficients } => {
+                let x = (up_m - center) * inverse_half_width;
+                if x.abs() > 1.0 {
+                    return isa.density(isa.ground_elevation_m + up_m);
+                }
+                // Clenshaw's recurrence.
+                let (mut b1, mut b2) = (0.0, 0.0);
+                for coefficient in coefficients[1..].iter().rev() {
+                    (b1, b2) = (coefficient + 2.0 * x * b1 - b2, b1);
+                }
+                coefficients[0] + x * b1 - b2
+            }
         }
     }
 }
@@ -137,6 +198,28 @@ mod tests {
         assert!(warm < isa(500.0));
         let sea_level_warm = Atmosphere::isa(0.0, 20.0).unwrap().density(0.0);
         assert!((sea_level_warm - P0_PA / (R_AIR * (T0_K + 20.0))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn profiles_match_the_exact_density_inside_and_outside_their_band() {
+        for (elevation, deviation, lo, hi) in [
+            (0.0, 0.0, -40.0, 240.0),
+            (-1000.0, -80.0, -2000.0, 12_000.0),
+            (9000.0, 60.0, -500.0, 2000.0),
+            (408.0, 5.0, 0.0, 1.0),
+        ] {
+            let atmosphere = Atmosphere::isa(elevation, deviation).unwrap();
+            let profile = atmosphere.profile(lo, hi);
+            for i in 0..=1000 {
+                let up = lo - 0.1 * (hi - lo) + 1.2 * (hi - lo) * f64::from(i) / 1000.0;
+                let (exact, fast) = (atmosphere.density(up), profile.density(up));
+                assert!(
+                    ((fast - exact) / exact).abs() < 1e-13,
+                    "{elevation} {deviation} [{lo}, {hi}] at {up}: {fast} vs {exact}"
+                );
+            }
+        }
+        assert_eq!(Atmosphere::constant(1.1).unwrap().profile(0.0, 100.0).density(50.0), 1.1);
     }
 
     #[test]

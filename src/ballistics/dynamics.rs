@@ -9,7 +9,7 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
-use super::atmosphere::Atmosphere;
+use super::atmosphere::DensityProfile;
 use super::integrator::System;
 use super::scenario::Scenario;
 use super::wind::Wind;
@@ -25,7 +25,7 @@ pub type State = SVector<f64, STATE_LEN>;
 /// The full model of one scenario as an ODE system.
 pub struct Dynamics<'a> {
     scenario: &'a Scenario,
-    atmosphere: &'a Atmosphere,
+    density: DensityProfile,
     wind: &'a Wind,
     gravity: f64,
     /// Cd S / (2 m): times the density, the drag factor k / m.
@@ -36,9 +36,14 @@ impl<'a> Dynamics<'a> {
     /// The equations of motion of `scenario`.
     pub fn new(scenario: &'a Scenario) -> Self {
         let environment = scenario.environment();
+        // The heights the fall covers, with a margin for the integrator's overshoot of the
+        // ground and of the apex; outside it the density is still exact, only slower.
+        let (height, climb) = (scenario.height_m(), scenario.velocity().z.max(0.0));
+        let apex = height + climb * climb / (2.0 * environment.gravity_mps2());
+        let margin = (0.2 * apex).max(50.0);
         Self {
             scenario,
-            atmosphere: environment.atmosphere(),
+            density: environment.atmosphere().profile(-margin, apex + margin),
             wind: environment.wind(),
             gravity: environment.gravity_mps2(),
             drag_per_density: scenario.cargo().drag_per_mass(1.0),
@@ -63,7 +68,7 @@ impl System<STATE_LEN> for Dynamics<'_> {
         let up = y[UP];
         let wind = self.wind.at(up);
         let relative = Vector3::new(y[3] - wind.x, y[4] - wind.y, y[5]);
-        let drag = self.drag_per_density * self.atmosphere.density(up) * relative.norm();
+        let drag = self.drag_per_density * self.density.density(up) * relative.norm();
         let acceleration = -relative * drag - Vector3::new(0.0, 0.0, self.gravity);
         State::from([y[3], y[4], y[5], acceleration.x, acceleration.y, acceleration.z, wind.x, wind.y])
     }

@@ -162,7 +162,7 @@ impl Wind {
     }
 
     /// The wind vector at `up_m` above the ground plane, m/s.
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, up_m: f64) -> Vector2<f64> {
         match self {
             Self::Calm => Vector2::zeros(),
@@ -183,7 +183,7 @@ impl Wind {
 }
 
 /// The ratio `w(up_m) / w(reference_up_m)` of a shear law.
-#[inline]
+#[inline(never)]
 fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
     match law {
         ShearLaw::Power { exponent } => {
@@ -203,7 +203,7 @@ fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
     }
 }
 
-#[inline]
+#[inline(never)]
 fn interpolate(layers: &[Layer], up_m: f64) -> Vector2<f64> {
     let upper = layers.partition_point(|layer| layer.up_m < up_m);
     match (upper.checked_sub(1).and_then(|i| layers.get(i)), layers.get(upper)) {
