@@ -6,13 +6,7 @@ use common::*;
 use serde_json::{Value, json};
 
 fn request() -> Value {
-    json!({
-        "target": {"east_m": 1000, "north_m": 500},
-        "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
-        "current_position": {"east_m": 0, "north_m": 0},
-        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-        "wind": {"speed_mps": 6, "from_deg": 300}
-    })
+    with(airdrop_planner::api::examples::release_point_local(), "/current_position", json!({"east_m": 0, "north_m": 0}))
 }
 
 /// The impact request that releases as the plan says.

@@ -368,16 +368,7 @@ deserialize_forms!(
 /// A drop scenario: the release, the cargo and what it falls through.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({
-    "release": {
-        "position": {"east_m": 0, "north_m": 0, "up_m": 200},
-        "velocity": {"east_mps": 50, "north_mps": 0, "up_mps": 0}
-    },
-    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-    "wind": {"east_mps": -3, "north_mps": 5},
-    "atmosphere": {"density_kg_m3": 1.225},
-    "model": "numerical"
-}))]
+#[schema(example = json!(crate::api::examples::scenario_local()))]
 pub struct ScenarioRequest {
     /// Release position and velocity.
     pub release: ReleaseInput,
@@ -447,15 +438,7 @@ deserialize_forms!(
 /// A drop scenario and how to sample its path.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({
-    "release": {
-        "position": {"east_m": 0, "north_m": 0, "up_m": 200},
-        "velocity": {"ground_speed_mps": 50, "track_deg": 90}
-    },
-    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-    "wind": {"speed_mps": 6, "from_deg": 270},
-    "sampling": {"points": 5}
-}))]
+#[schema(example = json!(crate::api::examples::trajectory_local()))]
 pub struct TrajectoryRequest {
     /// Release position and velocity.
     pub release: ReleaseInput,
@@ -561,13 +544,7 @@ pub struct AircraftInput {
 /// A target to hit and the aircraft that will drop on it.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({
-    "target": {"east_m": 1000, "north_m": 500},
-    "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
-    "current_position": {"east_m": 0, "north_m": 0},
-    "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-    "wind": {"speed_mps": 6, "from_deg": 300}
-}))]
+#[schema(example = json!(crate::api::examples::release_point_local()))]
 pub struct ReleasePointRequest {
     /// The point on the ground the cargo must hit.
     pub target: GroundPointInput,

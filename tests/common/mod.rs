@@ -6,7 +6,7 @@ use airdrop_planner::{Config, app};
 use axum::body::Body;
 use axum::http::{HeaderMap, Request, StatusCode, header};
 use http_body_util::BodyExt;
-use serde_json::{Value, json};
+use serde_json::Value;
 use tower::ServiceExt;
 
 /// A response: status, headers and the body as text.
@@ -81,18 +81,10 @@ pub async fn ok(uri: &str, body: &Value) -> Value {
     reply.json()
 }
 
-/// The seed reference scenario: 10 kg, Cd 1.05, 0.09 m^2, 200 m, 50 m/s east, wind (-3, +5).
+/// The seed reference scenario: 10 kg, Cd 1.05, 0.09 m^2, 200 m, 50 m/s east, wind (-3, +5),
+/// the same as the OpenAPI document's example.
 pub fn reference() -> Value {
-    json!({
-        "release": {
-            "position": {"east_m": 0, "north_m": 0, "up_m": 200},
-            "velocity": {"east_mps": 50, "north_mps": 0, "up_mps": 0}
-        },
-        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-        "wind": {"east_mps": -3, "north_mps": 5},
-        "atmosphere": {"density_kg_m3": 1.225},
-        "model": "numerical"
-    })
+    airdrop_planner::api::examples::scenario_local()
 }
 
 /// `value` with `pointer` replaced by `new`.

@@ -60,14 +60,7 @@ pub struct BatchItem {
 /// Up to 1,000 items, answered in the same order; one bad item does not fail the others.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"items": [
-    {"kind": "impact", "id": "a", "request": {
-        "release": {"position": {"up_m": 200}, "velocity": {"east_mps": 50}},
-        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09}}},
-    {"kind": "impact", "id": "b", "request": {
-        "release": {"position": {"up_m": 200}, "velocity": {"east_mps": 50}},
-        "cargo": {"mass_kg": -10, "drag_coefficient": 1.05, "reference_area_m2": 0.09}}}
-]}))]
+#[schema(example = json!(crate::api::examples::batch()))]
 pub struct BatchRequest {
     /// The items, 1 to 1,000 of them. Each is checked on its own: an item that is not an object
     /// with a valid `kind` and `request` gets its own problem.
