@@ -127,6 +127,19 @@ fn parse_origin(origin: &str) -> Result<HeaderValue, ConfigError> {
 /// Parses a duration written as a number and a unit: `250ms`, `10s`, `2m`; a bare number is
 /// seconds. Fractions are allowed (`1.5s`); the result must be positive and at most a day.
 pub fn parse_duration(text: &str) -> Result<Duration, ConfigError> {
+    match seconds(text)? {
+        0.0 => Err(ConfigError(format!("invalid duration `{}`: must be more than 0", text.trim()))),
+        seconds => Ok(Duration::from_secs_f64(seconds)),
+    }
+}
+
+/// Parses a duration that may be zero (`0s` means none); otherwise as [`parse_duration`].
+pub fn parse_duration_or_zero(text: &str) -> Result<Duration, ConfigError> {
+    seconds(text).map(Duration::from_secs_f64)
+}
+
+/// The seconds of a duration in [0, one day].
+fn seconds(text: &str) -> Result<f64, ConfigError> {
     let text = text.trim();
     let bad = || ConfigError(format!("invalid duration `{text}`: expected e.g. 250ms, 10s or 2m"));
     let split = text.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(text.len());
@@ -138,18 +151,10 @@ pub fn parse_duration(text: &str) -> Result<Duration, ConfigError> {
         "m" | "min" => number * 60.0,
         _ => return Err(bad()),
     };
-    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0) {
-        return Err(ConfigError(format!("invalid duration `{text}`: must be more than 0 and at most a day")));
+    if !(seconds.is_finite() && (0.0..=86_400.0).contains(&seconds)) {
+        return Err(ConfigError(format!("invalid duration `{text}`: must be at most a day")));
     }
-    Ok(Duration::from_secs_f64(seconds))
-}
-
-/// Parses a duration that may be zero (`0s` means no delay); otherwise as [`parse_duration`].
-pub fn parse_duration_or_zero(text: &str) -> Result<Duration, ConfigError> {
-    match text.trim().trim_end_matches(|c: char| c.is_ascii_alphabetic()).parse::<f64>() {
-        Ok(zero) if zero == 0.0 => Ok(Duration::ZERO),
-        _ => parse_duration(text),
-    }
+    Ok(seconds)
 }
 
 #[cfg(test)]
@@ -170,6 +175,7 @@ mod tests {
         assert_eq!(parse_duration_or_zero("0"), Ok(Duration::ZERO));
         assert_eq!(parse_duration_or_zero("5s"), Ok(Duration::from_secs(5)));
         assert!(parse_duration_or_zero("-1s").is_err());
+        assert!(parse_duration_or_zero("0x").is_err());
     }
 
     #[test]

@@ -42,6 +42,11 @@ struct Cli {
           value_parser = clap::value_parser!(u32).range(1..), global = true)]
     body_limit_bytes: u32,
 
+    /// Largest body of POST /v1/batch, bytes (it carries many requests in one body).
+    #[arg(long, env = "AIRDROP_BATCH_BODY_LIMIT_BYTES", default_value = "4194304",
+          value_parser = clap::value_parser!(u32).range(1..), global = true)]
+    batch_body_limit_bytes: u32,
+
     /// Longest a request may take, upload included (slower ones get 408): e.g. 500ms, 10s, 1m.
     #[arg(long, env = "AIRDROP_REQUEST_TIMEOUT", default_value = "10s", value_parser = parse_duration, global = true)]
     request_timeout: Duration,
@@ -93,6 +98,7 @@ impl Cli {
         Config {
             max_trajectory_points: self.max_trajectory_points as usize,
             body_limit_bytes: self.body_limit_bytes as usize,
+            batch_body_limit_bytes: self.batch_body_limit_bytes as usize,
             request_timeout: self.request_timeout,
             max_concurrent_requests: self.max_concurrent_requests as usize,
             cors_allowed_origins: self.cors_allowed_origins.clone(),
@@ -138,6 +144,13 @@ fn serve(cli: &Cli) -> ExitCode {
 async fn run(cli: &Cli) -> ExitCode {
     let readiness = Readiness::default();
     let config = cli.config(readiness.clone());
+    let mut signals = match Signals::new() {
+        Ok(signals) => signals,
+        Err(error) => {
+            eprintln!("airdrop-planner: cannot listen for signals: {error}");
+            return ExitCode::FAILURE;
+        }
+    };
     let listener = match tokio::net::TcpListener::bind(cli.bind).await {
         Ok(listener) => listener,
         Err(error) => {
@@ -166,14 +179,14 @@ async fn run(cli: &Cli) -> ExitCode {
 
     tokio::select! {
         result = &mut server => return served(result),
-        () = shutdown_signal() => {}
+        () = signals.recv() => {}
     }
     readiness.shut_down();
     if !cli.shutdown_delay.is_zero() {
         tracing::info!(delay_ms = cli.shutdown_delay.as_millis() as u64, "shutting down: not ready, still serving");
         tokio::select! {
             () = tokio::time::sleep(cli.shutdown_delay) => {}
-            () = shutdown_signal() => tracing::warn!("second signal: skipping the shutdown delay"),
+            () = signals.recv() => tracing::warn!("second signal: skipping the shutdown delay"),
         }
     }
     tracing::info!(grace_ms = cli.shutdown_grace.as_millis() as u64, "shutting down: no new connections, draining");
@@ -188,7 +201,7 @@ async fn run(cli: &Cli) -> ExitCode {
             tracing::warn!("shutdown grace elapsed with requests still in flight; exiting without them");
             ExitCode::SUCCESS
         }
-        () = shutdown_signal() => {
+        () = signals.recv() => {
             tracing::warn!("second signal: exiting without the requests in flight");
             ExitCode::SUCCESS
         }
@@ -210,31 +223,44 @@ fn served(result: Result<std::io::Result<()>, tokio::task::JoinError>) -> ExitCo
     }
 }
 
-/// Resolves on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let interrupt = async {
-        if let Err(error) = tokio::signal::ctrl_c().await {
-            tracing::error!(%error, "cannot listen for SIGINT");
+/// SIGTERM and SIGINT, listened for from creation on (so that a signal that comes right after
+/// the `listening` line is not missed and does not kill the process by its default action).
+struct Signals {
+    #[cfg(unix)]
+    terminate: tokio::signal::unix::Signal,
+    #[cfg(unix)]
+    interrupt: tokio::signal::unix::Signal,
+}
+
+impl Signals {
+    #[cfg(unix)]
+    fn new() -> std::io::Result<Self> {
+        use tokio::signal::unix::{SignalKind, signal};
+        Ok(Self { terminate: signal(SignalKind::terminate())?, interrupt: signal(SignalKind::interrupt())? })
+    }
+
+    #[cfg(not(unix))]
+    fn new() -> std::io::Result<Self> {
+        Ok(Self {})
+    }
+
+    /// Resolves on the next SIGTERM or SIGINT.
+    #[cfg(unix)]
+    async fn recv(&mut self) {
+        let name = tokio::select! {
+            _ = self.terminate.recv() => "SIGTERM",
+            _ = self.interrupt.recv() => "SIGINT",
+        };
+        tracing::info!(signal = name, "signal received");
+    }
+
+    /// Resolves on the next Ctrl-C.
+    #[cfg(not(unix))]
+    async fn recv(&mut self) {
+        if tokio::signal::ctrl_c().await.is_err() {
             std::future::pending::<()>().await;
         }
-    };
-    #[cfg(unix)]
-    let terminate = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut signal) => {
-                signal.recv().await;
-            }
-            Err(error) => {
-                tracing::error!(%error, "cannot listen for SIGTERM");
-                std::future::pending::<()>().await;
-            }
-        }
-    };
-    #[cfg(not(unix))]
-    let terminate = std::future::pending::<()>();
-    tokio::select! {
-        () = interrupt => tracing::info!(signal = "SIGINT", "signal received"),
-        () = terminate => tracing::info!(signal = "SIGTERM", "signal received"),
+        tracing::info!(signal = "ctrl-c", "signal received");
     }
 }
 
@@ -268,7 +294,8 @@ fn probe(address: SocketAddr, timeout: Duration) -> std::io::Result<String> {
     let mut stream = std::net::TcpStream::connect_timeout(&address, timeout)?;
     stream.set_read_timeout(Some(timeout))?;
     stream.set_write_timeout(Some(timeout))?;
-    write!(stream, "GET /healthz HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n")?;
+    // One write: a server may answer (and close) as soon as it has the request line.
+    stream.write_all(format!("GET /healthz HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n").as_bytes())?;
     let mut status_line = String::new();
     BufReader::new(stream).read_line(&mut status_line)?;
     match status_line.split_whitespace().collect::<Vec<_>>().as_slice() {
@@ -294,6 +321,7 @@ mod tests {
         let default = Config::default();
         assert_eq!(config.max_trajectory_points, default.max_trajectory_points);
         assert_eq!(config.body_limit_bytes, default.body_limit_bytes);
+        assert_eq!(config.batch_body_limit_bytes, default.batch_body_limit_bytes);
         assert_eq!(config.request_timeout, default.request_timeout);
         assert_eq!(config.max_concurrent_requests, default.max_concurrent_requests);
         assert_eq!(config.cors_allowed_origins, default.cors_allowed_origins);
@@ -308,6 +336,7 @@ mod tests {
             &["x", "--log-level", "loud"],
             &["x", "--log-format", "xml"],
             &["x", "--body-limit-bytes", "0"],
+            &["x", "--batch-body-limit-bytes", "-1"],
             &["x", "--request-timeout", "0s"],
             &["x", "--max-concurrent-requests", "0"],
             &["x", "--max-trajectory-points", "1"],

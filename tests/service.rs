@@ -324,13 +324,17 @@ async fn cors_answers_configured_origins_only() {
     assert_eq!(closed.header("access-control-allow-origin"), None);
 }
 
+async fn boom() -> &'static str {
+    panic!("the test route panics")
+}
+
 #[tokio::test]
 async fn a_panic_is_caught_logged_with_the_request_id_and_answered_with_a_500_problem() {
     let (logs, _guard) = Logs::capture();
     let metrics = Arc::new(Metrics::new());
     // No route of the service panics (tests/no_panic.rs tries); this test-only route does.
     let routes = Router::new()
-        .route("/boom", get(|| async { panic!("the test route panics") }))
+        .route("/boom", get(boom))
         .route("/metrics", get(airdrop_planner::api::handlers::metrics::metrics))
         .layer(axum::Extension(metrics.clone()));
     let router = layers::apply(routes, &Config::default(), metrics);
