@@ -15,7 +15,7 @@ pub struct FieldProblem {
     #[schema(example = "/cargo/mass_kg")]
     pub pointer: String,
     /// What is wrong with it.
-    #[schema(example = "must be a finite number in (0, 100000], got -1")]
+    #[schema(example = "must be a finite number in [0.001, 100000], got -1")]
     pub detail: String,
 }
 
@@ -33,7 +33,7 @@ impl FieldProblem {
     "title": "Unprocessable Entity",
     "status": 422,
     "detail": "1 invalid field",
-    "errors": [{"pointer": "/cargo/mass_kg", "detail": "must be a finite number in (0, 100000], got -1"}]
+    "errors": [{"pointer": "/cargo/mass_kg", "detail": "must be a finite number in [0.001, 100000], got -1"}]
 }))]
 pub struct ProblemDocument {
     /// Problem type URI; `about:blank` means the HTTP status says it all.

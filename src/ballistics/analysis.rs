@@ -9,7 +9,8 @@ pub struct PaperAnalysis {
     pub t0_s: f64,
     /// B0 = k h / m = Cd S rho h / (2 m), with the density at release height.
     pub b0: f64,
-    /// The "quality" parameter Gr = 1 / (2 B0); `None` without drag.
+    /// The "quality" parameter Gr = 1 / (2 B0); `None` without drag (or with so little that it
+    /// overflows).
     pub gr: Option<f64>,
     /// T_t = t_fall / t0.
     pub dimensionless_time: f64,
@@ -20,5 +21,10 @@ pub fn paper_analysis(scenario: &Scenario, time_of_fall_s: f64) -> PaperAnalysis
     let h = scenario.height_m();
     let t0_s = (2.0 * h / scenario.environment().gravity_mps2()).sqrt();
     let b0 = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3()) * h;
-    PaperAnalysis { t0_s, b0, gr: (b0 > 0.0).then(|| 0.5 / b0), dimensionless_time: time_of_fall_s / t0_s }
+    PaperAnalysis {
+        t0_s,
+        b0,
+        gr: Some(0.5 / b0).filter(|gr| gr.is_finite()),
+        dimensionless_time: time_of_fall_s / t0_s,
+    }
 }

@@ -39,7 +39,7 @@ pub struct Fall {
     wind: Vector2<f64>,
     /// Horizontal velocity through the air at release, m/s.
     relative: Vector2<f64>,
-    /// Drag-free fall, used when the air has no density.
+    /// Drag-free fall, used when the drag is negligible (no air, or next to none).
     vacuum: Option<vacuum::Fall>,
     height: f64,
     mass_kg: f64,
@@ -75,7 +75,9 @@ impl Fall {
             position: scenario.position(),
             wind,
             relative: velocity.xy() - wind,
-            vacuum: (drag == 0.0).then(|| vacuum::Fall::new(scenario)),
+            // With B0 = h k / m below 1e-15 the drag changes the fall by less than the last bit
+            // of a double, and the closed form's V_T and tau would overflow.
+            vacuum: (scenario.height_m() * drag < 1e-15 * gravity).then(|| vacuum::Fall::new(scenario)),
             height: scenario.height_m(),
             mass_kg: scenario.cargo().mass_kg(),
         })

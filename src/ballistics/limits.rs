@@ -1,7 +1,9 @@
 //! The physical ranges the model accepts, and the error that names a value outside them.
 //!
 //! Every core value is built through a constructor that checks its inputs against these limits,
-//! so a value that exists is valid and the equations need no defensive checks.
+//! so a value that exists is valid and the equations need no defensive checks. The lower bounds
+//! are physical (a gram, a square millimetre, a drag coefficient of 0.01, a tenth of a m/s^2 of
+//! gravity), not just "positive": a subnormal input would overflow the closed forms.
 
 use std::fmt;
 
@@ -82,15 +84,15 @@ pub fn check_all(checks: &[(Limit, f64)]) -> Result<(), Vec<ParamError>> {
 }
 
 /// Cargo mass.
-pub const MASS_KG: Limit = Limit::open("mass_kg", 0.0, 100_000.0);
+pub const MASS_KG: Limit = Limit::closed("mass_kg", 0.001, 100_000.0);
 /// Drag coefficient of the cargo, referred to its reference area.
-pub const DRAG_COEFFICIENT: Limit = Limit::open("drag_coefficient", 0.0, 10.0);
+pub const DRAG_COEFFICIENT: Limit = Limit::closed("drag_coefficient", 0.01, 10.0);
 /// Reference (frontal, midsection) area of the cargo.
-pub const REFERENCE_AREA_M2: Limit = Limit::open("reference_area_m2", 0.0, 1_000.0);
+pub const REFERENCE_AREA_M2: Limit = Limit::closed("reference_area_m2", 1e-6, 1_000.0);
 /// Ballistic coefficient m / (Cd S).
-pub const BALLISTIC_COEFFICIENT_KG_M2: Limit = Limit::open("ballistic_coefficient_kg_m2", 0.0, 1.0e6);
+pub const BALLISTIC_COEFFICIENT_KG_M2: Limit = Limit::closed("ballistic_coefficient_kg_m2", 0.01, 1.0e6);
 /// Gravitational acceleration.
-pub const GRAVITY_MPS2: Limit = Limit::open("gravity_mps2", 0.0, 30.0);
+pub const GRAVITY_MPS2: Limit = Limit::closed("gravity_mps2", 0.1, 30.0);
 /// Constant air density.
 pub const DENSITY_KG_M3: Limit = Limit::closed("density_kg_m3", 0.0, 2.0);
 /// ISA temperature deviation.

@@ -91,6 +91,21 @@ fn a_release_faster_than_terminal_speed_slows_down_to_it() {
 }
 
 #[test]
+fn next_to_no_air_is_a_vacuum_for_every_model_and_stays_finite() {
+    let v = Vector3::new(30.0, 0.0, -1.0);
+    for density in [1e-300, 5e-324, 1e-12] {
+        let s = scenario(Cargo::new(0.001, 0.01, 1e-6).unwrap(), 100.0, v, environment(density, Wind::Calm));
+        let vacuum = simulate(&s, Model::Vacuum).unwrap();
+        for model in Model::ALL {
+            let impact = simulate(&s, model).unwrap();
+            assert!(relative(impact.time_of_fall_s(), vacuum.time_of_fall_s()) < 1e-9, "{model:?} at {density}");
+            let analysis = paper_analysis(&s, impact.time_of_fall_s());
+            assert!(analysis.gr.is_none_or(f64::is_finite) && analysis.b0.is_finite());
+        }
+    }
+}
+
+#[test]
 fn vacuum_is_the_exact_parabola() {
     let v = Vector3::new(30.0, -10.0, 5.0);
     let s = scenario(
