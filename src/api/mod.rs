@@ -45,6 +45,8 @@ wind from 270 blows toward the east). Unknown fields are refused. Every error, u
 RFC 9457 `application/problem+json`.",
         license(name = "MIT OR Apache-2.0")
     ),
+    // The `format` query parameter refers to it; parameters do not register their schemas.
+    components(schemas(extract::Format)),
     tags(
         (name = "ballistics", description = "Drop planning"),
         (name = "service", description = "Operations")
