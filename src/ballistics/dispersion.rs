@@ -1,0 +1,456 @@
+//! Landing dispersion: where the cargo lands when the inputs are uncertain.
+//!
+//! Two methods describe the distribution of the impact point under an [`Uncertainty`], both with
+//! the full numerical model:
+//!
+//! - [`monte_carlo`] simulates up to [`MAX_SAMPLES`] random draws of the input errors, in
+//!   parallel on the current rayon thread pool. Sample `i` draws its errors from a ChaCha8
+//!   generator keyed by the seed and set to stream `i` (counter-based), and the samples are
+//!   reduced in index order, so a seed gives the same answer bit for bit on any number of
+//!   threads. Statistics are the sample mean, the sample covariance (divisor `n - 1`) and the
+//!   empirical quantiles of the distance to the mean and to the target.
+//! - [`linearized`] differentiates the impact point with respect to each input by central
+//!   differences of the numerical model ([`step`] gives the step of each input) and propagates
+//!   the standard deviations to a covariance, `C = sum_i sigma_i^2 J_i J_i^T`. The mean is the
+//!   nominal impact, and the CEPs are those of the normal distribution with that covariance. The
+//!   per-input terms are the error budget. It costs 2 simulations per input (24 in all).
+//!
+//! The `target` of a dispersion is the point the drop aims at; `None` means the nominal impact
+//! point (the impact with exact inputs), which is the target when the scenario is a planned
+//! release.
+
+use std::fmt;
+
+use chacha20::ChaCha8Rng;
+use chacha20::rand_core::SeedableRng;
+use nalgebra::{Matrix2, Vector2};
+use rayon::prelude::*;
+
+use super::impact::{Impact, Model, SolveError, simulate};
+use super::limits::{self, ParamError};
+use super::normal2d::{self, Ellipse, Principal};
+use super::planner::PlanError;
+use super::scenario::Scenario;
+use super::uncertainty::{Errors, Input, Uncertainty, perturb};
+
+/// Most samples a Monte Carlo run may take.
+pub const MAX_SAMPLES: usize = 100_000;
+/// Fewest samples a Monte Carlo run may take.
+pub const MIN_SAMPLES: usize = 10;
+/// Most sampled impact points a Monte Carlo run keeps for plotting.
+pub const MAX_KEPT_POINTS: usize = 10_000;
+
+/// Why no dispersion came out.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DispersionError {
+    /// Inputs outside the model's range, or an uncertainty that does not fit the scenario.
+    Invalid(Vec<ParamError>),
+    /// The numerical model could not solve one of the falls.
+    Solve(SolveError),
+}
+
+impl fmt::Display for DispersionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Invalid(errors) => {
+                let parts: Vec<String> = errors.iter().map(ToString::to_string).collect();
+                f.write_str(&parts.join("; "))
+            }
+            Self::Solve(error) => error.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for DispersionError {}
+
+impl From<SolveError> for DispersionError {
+    fn from(error: SolveError) -> Self {
+        Self::Solve(error)
+    }
+}
+
+impl From<PlanError> for DispersionError {
+    fn from(error: PlanError) -> Self {
+        match error {
+            PlanError::Invalid(errors) => Self::Invalid(errors),
+            PlanError::Solve(error) => Self::Solve(error),
+        }
+    }
+}
+
+impl From<ParamError> for DispersionError {
+    fn from(error: ParamError) -> Self {
+        Self::Invalid(vec![error])
+    }
+}
+
+/// The size and seed of a Monte Carlo run, checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MonteCarloOptions {
+    samples: usize,
+    seed: u64,
+    keep_points: usize,
+}
+
+impl MonteCarloOptions {
+    /// `samples` in [[`MIN_SAMPLES`], [`MAX_SAMPLES`]], any `seed`, and up to
+    /// [`MAX_KEPT_POINTS`] impact points to keep (the first `keep_points` samples, which are a
+    /// random subset like any other). Errors name `samples` and `keep_points`.
+    pub fn new(samples: usize, seed: u64, keep_points: usize) -> Result<Self, Vec<ParamError>> {
+        let mut errors = Vec::new();
+        if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&samples) {
+            errors.push(ParamError::new(
+                "samples",
+                format!("must be an integer in [{MIN_SAMPLES}, {MAX_SAMPLES}], got {samples}"),
+            ));
+        }
+        if keep_points > MAX_KEPT_POINTS {
+            errors.push(ParamError::new(
+                "keep_points",
+                format!("must be an integer in [0, {MAX_KEPT_POINTS}], got {keep_points}"),
+            ));
+        }
+        if errors.is_empty() { Ok(Self { samples, seed, keep_points }) } else { Err(errors) }
+    }
+
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// How many impact points to keep.
+    pub fn keep_points(&self) -> usize {
+        self.keep_points
+    }
+}
+
+/// How a dispersion was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Random sampling with the full model.
+    MonteCarlo {
+        /// Number of samples.
+        samples: usize,
+        /// The seed.
+        seed: u64,
+    },
+    /// First-order propagation of the standard deviations through finite-difference
+    /// sensitivities.
+    Linearized,
+}
+
+/// Circular error probable: radii around a point that hold 50 % and 90 % of the impacts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cep {
+    /// Radius holding half of the impacts, m.
+    pub cep50_m: f64,
+    /// Radius holding 90 % of the impacts, m.
+    pub cep90_m: f64,
+}
+
+/// One input's share of the linearized error budget.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contribution {
+    /// The input.
+    pub input: Input,
+    /// Its standard deviation, in its unit ([`Input::unit`]).
+    pub sigma: f64,
+    /// How far the impact moves (east, north) per unit of error in this input, m per unit
+    /// (m per unit relative change for the drag coefficient and mass: divide by 100 for m per %).
+    pub sensitivity: Vector2<f64>,
+    /// The impact's displacement for a one-sigma error, `sigma * sensitivity`, m.
+    pub one_sigma_m: Vector2<f64>,
+    /// This input's contribution to the total variance (trace of the covariance), m^2.
+    pub variance_m2: f64,
+    /// That contribution as a fraction of the total variance (0 when there is none).
+    pub fraction: f64,
+}
+
+/// The distribution of the impact point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dispersion {
+    /// How it was computed.
+    pub method: Method,
+    /// The impact with exact inputs (numerical model).
+    pub nominal: Impact,
+    /// The point aimed at (east, north), m.
+    pub target: Vector2<f64>,
+    /// Mean impact point (east, north), m.
+    pub mean: Vector2<f64>,
+    /// Covariance of the impact point, m^2, rows and columns (east, north).
+    pub covariance: Matrix2<f64>,
+    /// The 1-sigma error ellipse around the mean (39.3 % of a normal distribution).
+    pub ellipse_1sigma: Ellipse,
+    /// The 2-sigma error ellipse around the mean (86.5 % of a normal distribution).
+    pub ellipse_2sigma: Ellipse,
+    /// CEP around the mean impact point.
+    pub cep_around_mean: Cep,
+    /// CEP around the target.
+    pub cep_around_target: Cep,
+    /// Error budget (linearized only): one entry per input, in the order of [`Input::ALL`].
+    pub budget: Vec<Contribution>,
+    /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
+    pub points: Vec<Vector2<f64>>,
+}
+
+impl Dispersion {
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        let vectors = [self.target, self.mean];
+        let ellipses = [self.ellipse_1sigma, self.ellipse_2sigma];
+        let ceps = [self.cep_around_mean, self.cep_around_target];
+        self.nominal.is_finite()
+            && vectors.iter().chain(&self.points).all(|v| v.iter().all(|x| x.is_finite()))
+            && self.covariance.iter().all(|x| x.is_finite())
+            && ellipses
+                .iter()
+                .all(|e| [e.semi_major_m, e.semi_minor_m, e.orientation_deg].iter().all(|x| x.is_finite()))
+            && ceps.iter().all(|c| c.cep50_m.is_finite() && c.cep90_m.is_finite())
+            && self
+                .budget
+                .iter()
+                .all(|c| [c.sigma, c.variance_m2, c.fraction].iter().chain(c.sensitivity.iter()).all(|x| x.is_finite()))
+    }
+
+    /// Standard deviations of the impact point east and north, m.
+    pub fn sigma_m(&self) -> Vector2<f64> {
+        Vector2::new(self.covariance[(0, 0)].max(0.0).sqrt(), self.covariance[(1, 1)].max(0.0).sqrt())
+    }
+}
+
+/// The finite-difference step of `input` for `scenario`, in the input's unit: 0.1 m/s of wind or
+/// velocity, 0.1 degree, 0.01 s, 1 m horizontally, 0.1 m vertically, 0.1 % of mass or drag. The
+/// model is smooth, and its integration error (about 1e-9 relative) divided by these steps stays
+/// far below the sensitivities. Steps that move the height are kept under a quarter of it.
+pub fn step(input: Input, scenario: &Scenario) -> f64 {
+    let quarter_height = 0.25 * scenario.height_m();
+    match input {
+        Input::WindEast | Input::WindNorth | Input::VelocityEast | Input::VelocityNorth | Input::VelocityUp => 0.1,
+        Input::WindDirection => 0.1,
+        Input::ReleaseTiming => {
+            let up_mps = scenario.velocity().z.abs();
+            if up_mps * 0.01 > quarter_height { quarter_height / up_mps } else { 0.01 }
+        }
+        Input::ReleaseEast | Input::ReleaseNorth => 1.0,
+        Input::ReleaseUp => quarter_height.min(0.1),
+        Input::DragCoefficient | Input::Mass => 1e-3,
+    }
+}
+
+/// The dispersion of `scenario`'s impact under `uncertainty` by Monte Carlo sampling of the full
+/// numerical model, around `target` (`None`: the nominal impact point).
+pub fn monte_carlo(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+    options: &MonteCarloOptions,
+    target: Option<Vector2<f64>>,
+) -> Result<Dispersion, DispersionError> {
+    uncertainty.check_against(scenario)?;
+    let nominal = simulate(scenario, Model::Numerical)?;
+    let target = checked_target(target, &nominal)?;
+    let origin = nominal.at.position.xy();
+    // The ChaCha key of the seed (rand_core's portable expansion of a u64).
+    let key = ChaCha8Rng::seed_from_u64(options.seed).get_seed();
+    // Deviations from the nominal impact, in index order whatever the scheduling.
+    let results: Vec<Result<Vector2<f64>, DispersionError>> = (0..options.samples)
+        .into_par_iter()
+        .map(|index| {
+            let mut rng = ChaCha8Rng::from_seed(key);
+            rng.set_stream(index as u64);
+            let errors = uncertainty.draw(&mut rng);
+            Ok(sample_impact(scenario, &errors)? - origin)
+        })
+        .collect();
+    let mut deviations = Vec::with_capacity(results.len());
+    for result in results {
+        deviations.push(result?);
+    }
+    let n = deviations.len() as f64;
+    let mean_deviation = deviations.iter().fold(Vector2::zeros(), |sum, d| sum + d) / n;
+    let covariance = deviations.iter().fold(Matrix2::zeros(), |sum, d| {
+        let c = d - mean_deviation;
+        sum + c * c.transpose()
+    }) / (n - 1.0);
+    let target_deviation = target - origin;
+    let cep_around_mean = empirical_cep(deviations.iter().map(|d| (d - mean_deviation).norm()).collect());
+    let cep_around_target = empirical_cep(deviations.iter().map(|d| (d - target_deviation).norm()).collect());
+    let points = deviations.iter().take(options.keep_points).map(|d| origin + d).collect();
+    let principal = Principal::of(&covariance);
+    finish(Dispersion {
+        method: Method::MonteCarlo { samples: options.samples, seed: options.seed },
+        mean: origin + mean_deviation,
+        nominal,
+        target,
+        covariance,
+        ellipse_1sigma: principal.ellipse(1.0),
+        ellipse_2sigma: principal.ellipse(2.0),
+        cep_around_mean,
+        cep_around_target,
+        budget: Vec::new(),
+        points,
+    })
+}
+
+/// The dispersion of `scenario`'s impact under `uncertainty` by linearization of the full
+/// numerical model, around `target` (`None`: the nominal impact point). The budget has every
+/// input, the exact ones included (with their sensitivity and a zero contribution).
+pub fn linearized(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+    target: Option<Vector2<f64>>,
+) -> Result<Dispersion, DispersionError> {
+    uncertainty.check_against(scenario)?;
+    let nominal = simulate(scenario, Model::Numerical)?;
+    let target = checked_target(target, &nominal)?;
+    let mut budget = Vec::with_capacity(Input::COUNT);
+    for input in Input::ALL {
+        let sigma = uncertainty.sigma(input);
+        let sensitivity = sensitivity(scenario, input)?;
+        let one_sigma_m = sensitivity * sigma;
+        budget.push(Contribution {
+            input,
+            sigma,
+            sensitivity,
+            one_sigma_m,
+            variance_m2: one_sigma_m.norm_squared(),
+            fraction: 0.0,
+        });
+    }
+    let covariance = budget.iter().fold(Matrix2::zeros(), |sum, c| sum + c.one_sigma_m * c.one_sigma_m.transpose());
+    let total: f64 = budget.iter().map(|c| c.variance_m2).sum();
+    if total > 0.0 {
+        budget.iter_mut().for_each(|c| c.fraction = c.variance_m2 / total);
+    }
+    let mean = nominal.at.position.xy();
+    let principal = Principal::of(&covariance);
+    let cep = |center: Vector2<f64>| Cep {
+        cep50_m: normal2d::circular_error_probable(mean, &covariance, center, 0.5),
+        cep90_m: normal2d::circular_error_probable(mean, &covariance, center, 0.9),
+    };
+    finish(Dispersion {
+        method: Method::Linearized,
+        cep_around_mean: cep(mean),
+        cep_around_target: cep(target),
+        nominal,
+        target,
+        mean,
+        covariance,
+        ellipse_1sigma: principal.ellipse(1.0),
+        ellipse_2sigma: principal.ellipse(2.0),
+        budget,
+        points: Vec::new(),
+    })
+}
+
+/// CEP90 around `target` of the linearized dispersion, differentiating only the uncertain
+/// inputs: the objective of the heading search.
+pub(crate) fn linearized_cep90(
+    scenario: &Scenario,
+    nominal: &Impact,
+    uncertainty: &Uncertainty,
+    target: Vector2<f64>,
+) -> Result<f64, DispersionError> {
+    let covariance = linearized_covariance(scenario, uncertainty)?;
+    Ok(normal2d::circular_error_probable(nominal.at.position.xy(), &covariance, target, 0.9))
+}
+
+/// The linearized covariance of the impact point, from the uncertain inputs only.
+pub(crate) fn linearized_covariance(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+) -> Result<Matrix2<f64>, DispersionError> {
+    uncertainty.check_against(scenario)?;
+    let mut covariance = Matrix2::zeros();
+    for input in Input::ALL {
+        let sigma = uncertainty.sigma(input);
+        if sigma > 0.0 {
+            let one_sigma = sensitivity(scenario, input)? * sigma;
+            covariance += one_sigma * one_sigma.transpose();
+        }
+    }
+    Ok(covariance)
+}
+
+/// d(impact east, north) / d(input) by a central difference, m per unit.
+fn sensitivity(scenario: &Scenario, input: Input) -> Result<Vector2<f64>, DispersionError> {
+    let h = step(input, scenario);
+    let plus = sample_impact(scenario, &Errors::only(input, h))?;
+    let minus = sample_impact(scenario, &Errors::only(input, -h))?;
+    Ok((plus - minus) / (2.0 * h))
+}
+
+/// The impact point (east, north) of `scenario` with `errors` applied.
+fn sample_impact(scenario: &Scenario, errors: &Errors) -> Result<Vector2<f64>, DispersionError> {
+    let perturbed = perturb(scenario, errors).map_err(|errors| {
+        DispersionError::Invalid(
+            errors
+                .into_iter()
+                .map(|e| {
+                    ParamError::new(
+                        "uncertainty",
+                        format!("a draw of the input errors leaves the model's range ({}: {})", e.param, e.message),
+                    )
+                })
+                .collect(),
+        )
+    })?;
+    Ok(simulate(&perturbed, Model::Numerical)?.at.position.xy())
+}
+
+/// The target, checked, or the nominal impact point.
+pub(crate) fn checked_target(target: Option<Vector2<f64>>, nominal: &Impact) -> Result<Vector2<f64>, DispersionError> {
+    let Some(target) = target else {
+        return Ok(nominal.at.position.xy());
+    };
+    let errors: Vec<ParamError> = [("east_m", target.x), ("north_m", target.y)]
+        .into_iter()
+        .filter_map(|(param, value)| limits::HORIZONTAL_M.named(param).check(value).err().map(|e| e.within("target")))
+        .collect();
+    if errors.is_empty() { Ok(target) } else { Err(DispersionError::Invalid(errors)) }
+}
+
+/// CEP50 and CEP90 as empirical quantiles of the distances.
+fn empirical_cep(mut distances: Vec<f64>) -> Cep {
+    distances.sort_unstable_by(f64::total_cmp);
+    Cep { cep50_m: quantile(&distances, 0.5), cep90_m: quantile(&distances, 0.9) }
+}
+
+/// The `p` quantile of sorted, non-empty `values`, interpolating linearly between order
+/// statistics (Hyndman and Fan type 7, the default of R and NumPy).
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let position = p * (sorted.len() - 1) as f64;
+    let below = position.floor() as usize;
+    let above = (below + 1).min(sorted.len() - 1);
+    sorted[below] + (position - below as f64) * (sorted[above] - sorted[below])
+}
+
+fn finish(dispersion: Dispersion) -> Result<Dispersion, DispersionError> {
+    if dispersion.is_finite() { Ok(dispersion) } else { Err(SolveError::NotFinite(Model::Numerical).into()) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let values = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&values, 0.5), 3.0);
+        assert!((quantile(&values, 0.9) - 4.6).abs() < 1e-12);
+        assert_eq!(quantile(&[7.0], 0.9), 7.0);
+    }
+
+    #[test]
+    fn options_are_checked() {
+        let errors = MonteCarloOptions::new(MAX_SAMPLES + 1, 1, MAX_KEPT_POINTS + 1).unwrap_err();
+        let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
+        assert_eq!(params, ["samples", "keep_points"]);
+        assert!(MonteCarloOptions::new(5, 1, 0).is_err());
+        assert!(MonteCarloOptions::new(MAX_SAMPLES, u64::MAX, MAX_KEPT_POINTS).is_ok());
+    }
+}

@@ -1,0 +1,239 @@
+//! The release heading that minimises the landing dispersion.
+//!
+//! The aircraft can fly any heading at a given airspeed. For each heading, [`plan`] computes
+//! the release point onto the target, and the objective is the CEP90 around the target of the
+//! linearized dispersion of that release (see [`super::dispersion`]). The search scans the
+//! allowed headings every [`COARSE_STEP_DEG`] at most (in parallel), then refines around the
+//! best by golden-section search to [`TOLERANCE_DEG`]. Headings the planner refuses (a ground
+//! speed beyond the model's range, say) are skipped; if every heading is refused, the first
+//! heading's error is returned.
+//!
+//! The timing error moves the impact by the ground velocity times the delay, so when it
+//! dominates, the best heading is the one with the lowest ground speed: into the wind.
+
+use rayon::prelude::*;
+
+use super::dispersion::{self, Dispersion, DispersionError};
+use super::impact::{Impact, Model, simulate};
+use super::limits::{self, ParamError};
+use super::planner::{Approach, PlanRequest, ReleasePlan, plan};
+use super::uncertainty::Uncertainty;
+use super::wind;
+
+/// Largest spacing of the coarse scan, degrees.
+pub const COARSE_STEP_DEG: f64 = 10.0;
+/// Width of the final bracket of the refinement, degrees.
+pub const TOLERANCE_DEG: f64 = 0.01;
+/// Below this wind speed at release height there is no into-the-wind heading, m/s.
+const CALM_MPS: f64 = 1e-6;
+
+/// A clockwise arc of headings, from `from_deg` to `to_deg` inclusive (it may wrap through
+/// north; equal ends allow that heading alone).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingRange {
+    from_deg: f64,
+    to_deg: f64,
+}
+
+impl HeadingRange {
+    /// The arc from `from_deg` clockwise to `to_deg`, both bearings in `[0, 360)`. Errors name
+    /// `from_deg` and `to_deg`.
+    pub fn new(from_deg: f64, to_deg: f64) -> Result<Self, Vec<ParamError>> {
+        let errors: Vec<ParamError> =
+            [limits::check_bearing("from_deg", from_deg), limits::check_bearing("to_deg", to_deg)]
+                .into_iter()
+                .filter_map(Result::err)
+                .collect();
+        if errors.is_empty() { Ok(Self { from_deg, to_deg }) } else { Err(errors) }
+    }
+
+    /// Start of the arc, degrees true.
+    pub fn from_deg(&self) -> f64 {
+        self.from_deg
+    }
+
+    /// End of the arc, degrees true.
+    pub fn to_deg(&self) -> f64 {
+        self.to_deg
+    }
+
+    /// Width of the arc, degrees in `[0, 360)`.
+    pub fn width_deg(&self) -> f64 {
+        (self.to_deg - self.from_deg).rem_euclid(360.0)
+    }
+
+    /// Whether `heading_deg` lies on the arc.
+    pub fn contains(&self, heading_deg: f64) -> bool {
+        (heading_deg - self.from_deg).rem_euclid(360.0) <= self.width_deg()
+    }
+}
+
+/// The CEP90 of one heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingCep {
+    /// Heading, degrees true.
+    pub heading_deg: f64,
+    /// CEP90 around the target of the linearized dispersion, m.
+    pub cep90_m: f64,
+}
+
+/// The heading with the smallest dispersion, its plan, and the into-the-wind heading's figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimalRelease {
+    /// The best heading, degrees true.
+    pub heading_deg: f64,
+    /// The release plan flown on that heading.
+    pub plan: ReleasePlan,
+    /// Its linearized dispersion around the target, with the full error budget.
+    pub dispersion: Dispersion,
+    /// The into-the-wind heading (from the wind at release height) and its CEP90, for
+    /// comparison, whether or not it is in the allowed range; `None` in calm air or when the
+    /// planner refuses that heading.
+    pub into_wind: Option<HeadingCep>,
+    /// How many headings were evaluated.
+    pub headings_evaluated: usize,
+}
+
+/// Searches the headings of `request` (its approach must be [`Approach::Heading`]; the heading
+/// there is ignored) within `range` (`None`: all) for the release that minimises CEP90 around
+/// `request.target` under `uncertainty`. The plans use `request.model`; the dispersion always
+/// uses the numerical model.
+pub fn optimal_heading(
+    request: &PlanRequest,
+    uncertainty: &Uncertainty,
+    range: Option<HeadingRange>,
+) -> Result<OptimalRelease, DispersionError> {
+    let Approach::Heading { airspeed_mps, .. } = request.aircraft.approach else {
+        return Err(ParamError::new(
+            "aircraft/velocity",
+            "optimizing the heading needs an airspeed and heading, not a ground speed and track",
+        )
+        .into());
+    };
+    let (start, width) = match range {
+        Some(range) => (range.from_deg, range.width_deg()),
+        None => (0.0, 360.0),
+    };
+    let full_circle = range.is_none();
+    let heading_at = |offset: f64| (start + offset).rem_euclid(360.0);
+    let objective = |heading_deg: f64| evaluate(request, airspeed_mps, heading_deg, uncertainty);
+
+    // Coarse scan: offsets from the start of the arc.
+    let intervals = (width / COARSE_STEP_DEG).ceil().max(if width > 0.0 { 2.0 } else { 0.0 }) as usize;
+    let step = if intervals > 0 { width / intervals as f64 } else { 0.0 };
+    let count = if full_circle { intervals } else { intervals + 1 };
+    let offsets: Vec<f64> = (0..count).map(|i| i as f64 * step).collect();
+    let scan: Vec<Result<f64, DispersionError>> = offsets.par_iter().map(|&o| objective(heading_at(o))).collect();
+    let mut evaluated = scan.len();
+    let mut best: Option<(f64, f64)> = None;
+    let mut first_error = None;
+    for (offset, result) in offsets.iter().zip(scan) {
+        match result {
+            Ok(cep) if best.is_none_or(|(_, b)| cep < b) => best = Some((*offset, cep)),
+            Ok(_) => {}
+            Err(error @ DispersionError::Invalid(_)) => {
+                first_error.get_or_insert(error);
+            }
+            Err(error) => return Err(error),
+        }
+    }
+    let Some((best_offset, best_cep)) = best else {
+        return Err(first_error.unwrap_or_else(|| ParamError::new("aircraft/velocity", "no heading to search").into()));
+    };
+
+    // Golden-section refinement inside the neighbouring scan points (clipped to the arc).
+    let (mut lo, mut hi) = if full_circle {
+        (best_offset - step, best_offset + step)
+    } else {
+        ((best_offset - step).max(0.0), (best_offset + step).min(width))
+    };
+    let mut best = (best_offset, best_cep);
+    let mut f = |offset: f64| -> Result<f64, DispersionError> {
+        evaluated += 1;
+        match objective(heading_at(offset)) {
+            Ok(cep) => {
+                if cep < best.1 {
+                    best = (offset, cep);
+                }
+                Ok(cep)
+            }
+            Err(DispersionError::Invalid(_)) => Ok(f64::INFINITY),
+            Err(error) => Err(error),
+        }
+    };
+    if hi - lo > TOLERANCE_DEG {
+        let ratio = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+        let (mut f1, mut f2) = (f(x1)?, f(x2)?);
+        while hi - lo > TOLERANCE_DEG {
+            if f1 <= f2 {
+                (hi, x2, f2) = (x2, x1, f1);
+                x1 = hi - ratio * (hi - lo);
+                f1 = f(x1)?;
+            } else {
+                (lo, x1, f1) = (x1, x2, f2);
+                x2 = lo + ratio * (hi - lo);
+                f2 = f(x2)?;
+            }
+        }
+    }
+    let heading_deg = heading_at(best.0);
+
+    let release = plan(&with_heading(request, airspeed_mps, heading_deg))?;
+    let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target))?;
+    let release_wind = request.environment.wind().at(request.aircraft.up_m);
+    let into_wind = if release_wind.norm() > CALM_MPS {
+        let heading = wind::from_direction_deg(release_wind);
+        evaluated += 1;
+        match evaluate(request, airspeed_mps, heading, uncertainty) {
+            Ok(cep90_m) => Some(HeadingCep { heading_deg: heading, cep90_m }),
+            Err(DispersionError::Invalid(_)) => None,
+            Err(error) => return Err(error),
+        }
+    } else {
+        None
+    };
+    Ok(OptimalRelease { heading_deg, plan: release, dispersion, into_wind, headings_evaluated: evaluated })
+}
+
+/// CEP90 around the target of the release planned on `heading_deg`.
+fn evaluate(
+    request: &PlanRequest,
+    airspeed_mps: f64,
+    heading_deg: f64,
+    uncertainty: &Uncertainty,
+) -> Result<f64, DispersionError> {
+    let release = plan(&with_heading(request, airspeed_mps, heading_deg))?;
+    dispersion::linearized_cep90(&release.scenario, &numerical_impact(&release)?, uncertainty, request.target)
+}
+
+fn with_heading(request: &PlanRequest, airspeed_mps: f64, heading_deg: f64) -> PlanRequest {
+    let mut request = request.clone();
+    request.aircraft.approach = Approach::Heading { airspeed_mps, heading_deg: Some(heading_deg) };
+    request
+}
+
+/// The plan's impact under the numerical model (simulated again if it was planned otherwise).
+fn numerical_impact(release: &ReleasePlan) -> Result<Impact, DispersionError> {
+    if release.impact.model == Model::Numerical {
+        Ok(release.impact.clone())
+    } else {
+        Ok(simulate(&release.scenario, Model::Numerical)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_wrap_through_north() {
+        let range = HeadingRange::new(350.0, 20.0).unwrap();
+        assert_eq!(range.width_deg(), 30.0);
+        assert!(range.contains(355.0) && range.contains(0.0) && range.contains(20.0));
+        assert!(!range.contains(21.0) && !range.contains(349.0));
+        let errors = HeadingRange::new(360.0, -1.0).unwrap_err();
+        assert_eq!(errors.len(), 2);
+        assert_eq!(HeadingRange::new(90.0, 90.0).unwrap().width_deg(), 0.0);
+    }
+}

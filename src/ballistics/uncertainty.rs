@@ -1,0 +1,467 @@
+//! How well the inputs of a drop are known, and how an error in each one changes the drop.
+//!
+//! An [`Uncertainty`] holds one standard deviation per kind of input error (zero means exact).
+//! An [`Errors`] value is one realisation of those errors, in the inputs' own units, and
+//! [`perturb`] applies it to a [`Scenario`]. The Monte Carlo method draws `Errors` at random;
+//! the linearized method perturbs one input at a time by a small step. Both go through the same
+//! [`perturb`], so they describe the same model of the errors:
+//!
+//! | input | unit | how the error changes the scenario |
+//! | --- | --- | --- |
+//! | [`Input::WindEast`], [`Input::WindNorth`] | m/s | added to the wind vector at every height (a fully correlated error of the wind estimate); for a shear law, added to its reference measurement, so it scales with the law |
+//! | [`Input::WindDirection`] | deg | the whole wind profile is turned by this angle, clockwise (the wind comes from a larger bearing), before the component error is added |
+//! | [`Input::ReleaseTiming`] | s | the release happens this much later, so the release point moves by the release ground velocity times the delay (height included, for a climbing or descending aircraft) |
+//! | [`Input::ReleaseEast`], [`Input::ReleaseNorth`], [`Input::ReleaseUp`] | m | added to the release position |
+//! | [`Input::VelocityEast`], [`Input::VelocityNorth`], [`Input::VelocityUp`] | m/s | added to the release ground velocity |
+//! | [`Input::DragCoefficient`], [`Input::Mass`] | 1 (relative) | the drag area and the mass are multiplied by one plus the error |
+//!
+//! The wind error changes the air the cargo falls through, not the aircraft's velocity over the
+//! ground: the release velocity is what navigation measures, the wind is what the forecast says.
+//!
+//! Random draws are truncated at [`TRUNCATION_SIGMAS`] standard deviations (which lowers each
+//! variance by about 0.01 %), so that a draw always describes a physical drop: a relative error
+//! of at most 0.2 keeps mass and drag area above 0.2 times their nominal values, and
+//! [`Uncertainty::check_against`] refuses a vertical or timing error whose truncated extreme
+//! would put the release on or below the ground. A perturbed position or velocity component is
+//! clamped into the model's range (±1000 km, ±100 m/s), and so are a perturbed mass and ballistic
+//! coefficient; this matters only at the edge of the range.
+
+use chacha20::rand_core::Rng;
+use nalgebra::{Vector2, Vector3};
+use rand_distr::{Distribution, StandardNormal};
+
+use super::cargo::Cargo;
+use super::limits::{self, Limit, ParamError};
+use super::scenario::{Environment, ReleaseVelocity, Scenario};
+use super::wind::{Layer, Wind};
+
+/// Random draws are truncated (clamped) at this many standard deviations.
+pub const TRUNCATION_SIGMAS: f64 = 4.0;
+
+const fn sigma_limit(param: &'static str, max: f64) -> Limit {
+    Limit { param, min: 0.0, min_inclusive: true, max }
+}
+
+/// Standard deviation of the wind error per horizontal component.
+pub const WIND_MPS: Limit = sigma_limit("wind_mps", 20.0);
+/// Standard deviation of the wind direction error.
+pub const WIND_DIRECTION_DEG: Limit = sigma_limit("wind_direction_deg", 45.0);
+/// Standard deviation of the release timing error.
+pub const RELEASE_TIMING_S: Limit = sigma_limit("release_timing_s", 10.0);
+/// Standard deviation of the release position error per horizontal component.
+pub const RELEASE_HORIZONTAL_M: Limit = sigma_limit("release_horizontal_m", 1_000.0);
+/// Standard deviation of the release height error.
+pub const RELEASE_VERTICAL_M: Limit = sigma_limit("release_vertical_m", 1_000.0);
+/// Standard deviation of the release velocity error per component.
+pub const RELEASE_VELOCITY_MPS: Limit = sigma_limit("release_velocity_mps", 20.0);
+/// Relative standard deviation of the drag coefficient (0.05 = 5 %).
+pub const DRAG_COEFFICIENT_RELATIVE: Limit = sigma_limit("drag_coefficient_relative", 0.2);
+/// Relative standard deviation of the mass (0.05 = 5 %).
+pub const MASS_RELATIVE: Limit = sigma_limit("mass_relative", 0.2);
+
+/// Standard deviations of the input errors, zero meaning exact; unchecked until it becomes an
+/// [`Uncertainty`]. The field names are the parameter names of the errors.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Sigmas {
+    /// Wind, per horizontal component (east and north independently), m/s.
+    pub wind_mps: f64,
+    /// Wind direction, deg.
+    pub wind_direction_deg: f64,
+    /// Release timing, s.
+    pub release_timing_s: f64,
+    /// Release position, per horizontal component, m.
+    pub release_horizontal_m: f64,
+    /// Release height, m.
+    pub release_vertical_m: f64,
+    /// Release ground velocity, per component (east, north, up), m/s.
+    pub release_velocity_mps: f64,
+    /// Drag coefficient, relative (0.05 = 5 %).
+    pub drag_coefficient_relative: f64,
+    /// Mass, relative (0.05 = 5 %).
+    pub mass_relative: f64,
+}
+
+/// Checked standard deviations of the input errors, all independent and normally distributed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uncertainty {
+    sigmas: Sigmas,
+    by_input: [f64; Input::COUNT],
+}
+
+impl Default for Uncertainty {
+    fn default() -> Self {
+        Self::exact()
+    }
+}
+
+impl Uncertainty {
+    /// Checks every standard deviation against its limit; errors name the [`Sigmas`] field.
+    pub fn new(sigmas: Sigmas) -> Result<Self, Vec<ParamError>> {
+        limits::check_all(&[
+            (WIND_MPS, sigmas.wind_mps),
+            (WIND_DIRECTION_DEG, sigmas.wind_direction_deg),
+            (RELEASE_TIMING_S, sigmas.release_timing_s),
+            (RELEASE_HORIZONTAL_M, sigmas.release_horizontal_m),
+            (RELEASE_VERTICAL_M, sigmas.release_vertical_m),
+            (RELEASE_VELOCITY_MPS, sigmas.release_velocity_mps),
+            (DRAG_COEFFICIENT_RELATIVE, sigmas.drag_coefficient_relative),
+            (MASS_RELATIVE, sigmas.mass_relative),
+        ])?;
+        let s = sigmas;
+        let by_input = [
+            s.wind_mps,
+            s.wind_mps,
+            s.wind_direction_deg,
+            s.release_timing_s,
+            s.release_horizontal_m,
+            s.release_horizontal_m,
+            s.release_vertical_m,
+            s.release_velocity_mps,
+            s.release_velocity_mps,
+            s.release_velocity_mps,
+            s.drag_coefficient_relative,
+            s.mass_relative,
+        ];
+        Ok(Self { sigmas, by_input })
+    }
+
+    /// Every input exact.
+    pub fn exact() -> Self {
+        Self { sigmas: Sigmas::default(), by_input: [0.0; Input::COUNT] }
+    }
+
+    /// The standard deviations.
+    pub fn sigmas(&self) -> &Sigmas {
+        &self.sigmas
+    }
+
+    /// The standard deviation of one input's error, in the input's unit.
+    pub fn sigma(&self, input: Input) -> f64 {
+        self.by_input[input as usize]
+    }
+
+    /// Whether every standard deviation is zero.
+    pub fn is_exact(&self) -> bool {
+        self.by_input.iter().all(|&sigma| sigma == 0.0)
+    }
+
+    /// Refuses this uncertainty for `scenario` when a draw at [`TRUNCATION_SIGMAS`] of the
+    /// vertical and timing errors together could put the release on or below the ground. The
+    /// error names `release_vertical_m` (or `release_timing_s` when only timing moves the height).
+    pub fn check_against(&self, scenario: &Scenario) -> Result<(), ParamError> {
+        let up_mps = scenario.velocity().z.abs();
+        let vertical = self.sigmas.release_vertical_m;
+        let reach_m = TRUNCATION_SIGMAS * (vertical + up_mps * self.sigmas.release_timing_s);
+        let height_m = scenario.height_m();
+        if reach_m < height_m {
+            return Ok(());
+        }
+        let param = if vertical > 0.0 { RELEASE_VERTICAL_M.param } else { RELEASE_TIMING_S.param };
+        Err(ParamError::new(
+            param,
+            format!(
+                "{TRUNCATION_SIGMAS} standard deviations of the release height error (vertical error plus vertical speed \
+                 times timing error) reach {reach_m} m, not less than the {height_m} m release height: draws would \
+                 release the cargo on or below the ground"
+            ),
+        ))
+    }
+
+    /// One random draw of the errors: a standard normal per input, truncated at
+    /// [`TRUNCATION_SIGMAS`], times the input's standard deviation. It always takes
+    /// [`Input::COUNT`] normal deviates, in the order of [`Input::ALL`].
+    pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> Errors {
+        let mut values = [0.0; Input::COUNT];
+        for (value, sigma) in values.iter_mut().zip(self.by_input) {
+            let z: f64 = StandardNormal.sample(rng);
+            *value = sigma * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
+        }
+        Errors(values)
+    }
+}
+
+/// One uncertain input of a drop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Input {
+    /// East component of the wind, m/s.
+    WindEast,
+    /// North component of the wind, m/s.
+    WindNorth,
+    /// Wind direction, deg clockwise.
+    WindDirection,
+    /// Release time, s (positive = later).
+    ReleaseTiming,
+    /// Release position east, m.
+    ReleaseEast,
+    /// Release position north, m.
+    ReleaseNorth,
+    /// Release height, m.
+    ReleaseUp,
+    /// Release ground velocity east, m/s.
+    VelocityEast,
+    /// Release ground velocity north, m/s.
+    VelocityNorth,
+    /// Release ground velocity up, m/s.
+    VelocityUp,
+    /// Drag coefficient (so drag area), relative.
+    DragCoefficient,
+    /// Mass, relative.
+    Mass,
+}
+
+impl Input {
+    /// Number of inputs.
+    pub const COUNT: usize = 12;
+
+    /// Every input, in a fixed order (the order of an error budget and of random draws).
+    pub const ALL: [Input; Input::COUNT] = [
+        Input::WindEast,
+        Input::WindNorth,
+        Input::WindDirection,
+        Input::ReleaseTiming,
+        Input::ReleaseEast,
+        Input::ReleaseNorth,
+        Input::ReleaseUp,
+        Input::VelocityEast,
+        Input::VelocityNorth,
+        Input::VelocityUp,
+        Input::DragCoefficient,
+        Input::Mass,
+    ];
+
+    /// A snake_case name for the input, for reports (`wind_east`, `release_timing`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::WindEast => "wind_east",
+            Self::WindNorth => "wind_north",
+            Self::WindDirection => "wind_direction",
+            Self::ReleaseTiming => "release_timing",
+            Self::ReleaseEast => "release_east",
+            Self::ReleaseNorth => "release_north",
+            Self::ReleaseUp => "release_up",
+            Self::VelocityEast => "velocity_east",
+            Self::VelocityNorth => "velocity_north",
+            Self::VelocityUp => "velocity_up",
+            Self::DragCoefficient => "drag_coefficient",
+            Self::Mass => "mass",
+        }
+    }
+
+    /// The input's unit (`"1"` for a relative quantity).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::WindEast | Self::WindNorth | Self::VelocityEast | Self::VelocityNorth | Self::VelocityUp => "m/s",
+            Self::WindDirection => "deg",
+            Self::ReleaseTiming => "s",
+            Self::ReleaseEast | Self::ReleaseNorth | Self::ReleaseUp => "m",
+            Self::DragCoefficient | Self::Mass => "1",
+        }
+    }
+
+    /// The [`Sigmas`] field that gives this input's standard deviation.
+    pub fn sigma_param(self) -> &'static str {
+        match self {
+            Self::WindEast | Self::WindNorth => WIND_MPS.param,
+            Self::WindDirection => WIND_DIRECTION_DEG.param,
+            Self::ReleaseTiming => RELEASE_TIMING_S.param,
+            Self::ReleaseEast | Self::ReleaseNorth => RELEASE_HORIZONTAL_M.param,
+            Self::ReleaseUp => RELEASE_VERTICAL_M.param,
+            Self::VelocityEast | Self::VelocityNorth | Self::VelocityUp => RELEASE_VELOCITY_MPS.param,
+            Self::DragCoefficient => DRAG_COEFFICIENT_RELATIVE.param,
+            Self::Mass => MASS_RELATIVE.param,
+        }
+    }
+}
+
+/// One realisation of the input errors, in each input's unit.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Errors(pub [f64; Input::COUNT]);
+
+impl Errors {
+    /// No error at all.
+    pub fn zero() -> Self {
+        Self::default()
+    }
+
+    /// An error of `value` in `input` alone.
+    pub fn only(input: Input, value: f64) -> Self {
+        let mut errors = Self::zero();
+        errors.0[input as usize] = value;
+        errors
+    }
+
+    /// The error of one input.
+    pub fn get(&self, input: Input) -> f64 {
+        self.0[input as usize]
+    }
+}
+
+/// `scenario` with the input errors `errors` applied, as the module documentation describes.
+/// With zero errors the result is the scenario itself, bit for bit. Fails only when the
+/// perturbed release leaves the model's range in a way clamping cannot fix (the release on or
+/// below the ground, above the atmosphere's ceiling, a non-positive mass or drag area); errors
+/// name `position/...`, `velocity/...` or the cargo's fields.
+pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<ParamError>> {
+    let e = |input| errors.get(input);
+    let velocity = scenario.velocity();
+    let position = scenario.position()
+        + velocity * e(Input::ReleaseTiming)
+        + Vector3::new(e(Input::ReleaseEast), e(Input::ReleaseNorth), e(Input::ReleaseUp));
+    let horizontal = limits::HORIZONTAL_M.max;
+    let position =
+        Vector3::new(position.x.clamp(-horizontal, horizontal), position.y.clamp(-horizontal, horizontal), position.z);
+    let speed = limits::RELEASE_SPEED_MPS.max;
+    let velocity = (velocity + Vector3::new(e(Input::VelocityEast), e(Input::VelocityNorth), e(Input::VelocityUp)))
+        .map(|v| v.clamp(-speed, speed));
+    let environment = scenario.environment();
+    let wind = perturb_wind(
+        environment.wind(),
+        e(Input::WindDirection),
+        Vector2::new(e(Input::WindEast), e(Input::WindNorth)),
+    );
+    let environment =
+        Environment::new(Some(environment.gravity_mps2()), *environment.atmosphere(), wind).map_err(|e| vec![e])?;
+    let cargo = perturb_cargo(scenario.cargo(), e(Input::Mass), e(Input::DragCoefficient))?;
+    Scenario::new(cargo, position, ReleaseVelocity::Vector(velocity), environment)
+}
+
+/// The wind turned clockwise by `rotation_deg`, then shifted by `offset`.
+fn perturb_wind(wind: &Wind, rotation_deg: f64, offset: Vector2<f64>) -> Wind {
+    let (sin, cos) = rotation_deg.to_radians().sin_cos();
+    let change = |v: Vector2<f64>| Vector2::new(v.x * cos + v.y * sin, v.y * cos - v.x * sin) + offset;
+    match wind {
+        Wind::Calm if offset == Vector2::zeros() => Wind::Calm,
+        Wind::Calm => Wind::Constant(offset),
+        Wind::Constant(v) => Wind::Constant(change(*v)),
+        Wind::Layers(layers) => Wind::Layers(
+            layers.iter().map(|layer| Layer { up_m: layer.up_m, velocity: change(layer.velocity) }).collect(),
+        ),
+        Wind::Shear { reference_up_m, reference, law } => {
+            Wind::Shear { reference_up_m: *reference_up_m, reference: change(*reference), law: *law }
+        }
+    }
+}
+
+/// The cargo with its mass and drag area scaled by one plus the relative errors, clamped into
+/// the model's range; a factor that is not positive is refused.
+fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Cargo, Vec<ParamError>> {
+    if mass_error == 0.0 && drag_error == 0.0 {
+        return Ok(*cargo);
+    }
+    let errors: Vec<ParamError> = [(MASS_RELATIVE.param, mass_error), (DRAG_COEFFICIENT_RELATIVE.param, drag_error)]
+        .into_iter()
+        .filter(|(_, error)| (1.0 + error).is_nan() || 1.0 + error <= 0.0)
+        .map(|(param, error)| ParamError::new(param, format!("a relative error of {error} leaves nothing to scale")))
+        .collect();
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let (mass, ballistic) = (limits::MASS_KG, limits::BALLISTIC_COEFFICIENT_KG_M2);
+    let mass_kg = (cargo.mass_kg() * (1.0 + mass_error)).clamp(mass.min, mass.max);
+    let ballistic_kg_m2 = (mass_kg / (cargo.drag_area_m2() * (1.0 + drag_error))).clamp(ballistic.min, ballistic.max);
+    Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)
+}
+
+#[cfg(test)]
+mod tests {
+    use chacha20::ChaCha8Rng;
+    use chacha20::rand_core::SeedableRng;
+
+    use super::*;
+    use crate::ballistics::{Atmosphere, ShearLaw};
+
+    fn scenario(wind: Wind, velocity: Vector3<f64>) -> Scenario {
+        let environment = Environment::new(None, Atmosphere::constant(1.225).unwrap(), wind).unwrap();
+        Scenario::new(
+            Cargo::new(10.0, 1.05, 0.09).unwrap(),
+            Vector3::new(100.0, 200.0, 150.0),
+            ReleaseVelocity::Vector(velocity),
+            environment,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn limits_name_the_fields() {
+        let errors = Uncertainty::new(Sigmas { wind_mps: -1.0, mass_relative: 0.5, ..Sigmas::default() }).unwrap_err();
+        let params: Vec<_> = errors.iter().map(|e| e.param.as_str()).collect();
+        assert_eq!(params, ["wind_mps", "mass_relative"]);
+        assert!(Uncertainty::new(Sigmas { release_timing_s: f64::NAN, ..Sigmas::default() }).is_err());
+        assert!(Uncertainty::new(Sigmas::default()).unwrap().is_exact());
+    }
+
+    #[test]
+    fn zero_errors_leave_the_scenario_unchanged() {
+        for wind in [Wind::Calm, Wind::constant_vector(3.0, -4.0).unwrap()] {
+            let s = scenario(wind, Vector3::new(30.0, 5.0, -2.0));
+            assert_eq!(perturb(&s, &Errors::zero()).unwrap(), s);
+        }
+    }
+
+    #[test]
+    fn timing_moves_the_release_along_the_ground_velocity() {
+        let s = scenario(Wind::Calm, Vector3::new(30.0, -10.0, 2.0));
+        let late = perturb(&s, &Errors::only(Input::ReleaseTiming, 0.5)).unwrap();
+        assert!((late.position() - (s.position() + Vector3::new(15.0, -5.0, 1.0))).norm() < 1e-12);
+        assert_eq!(late.velocity(), s.velocity());
+    }
+
+    #[test]
+    fn a_positive_direction_error_turns_the_wind_clockwise() {
+        // A wind toward the north, turned 90 degrees clockwise, blows toward the east.
+        let s = scenario(Wind::constant_vector(0.0, 10.0).unwrap(), Vector3::zeros());
+        let turned = perturb(&s, &Errors::only(Input::WindDirection, 90.0)).unwrap();
+        assert!((turned.environment().wind().at(0.0) - Vector2::new(10.0, 0.0)).norm() < 1e-12);
+        let shifted = perturb(&s, &Errors::only(Input::WindEast, 2.0)).unwrap();
+        assert!((shifted.environment().wind().at(50.0) - Vector2::new(2.0, 10.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_shear_law_takes_the_error_on_its_reference() {
+        let wind = Wind::shear(10.0, 8.0, 270.0, ShearLaw::Power { exponent: 1.0 / 7.0 }).unwrap();
+        let s = scenario(wind, Vector3::zeros());
+        let shifted = perturb(&s, &Errors::only(Input::WindNorth, 1.0)).unwrap();
+        assert!((shifted.environment().wind().at(10.0) - Vector2::new(8.0, 1.0)).norm() < 1e-12);
+        assert_eq!(shifted.environment().wind().at(0.0), Vector2::zeros());
+    }
+
+    #[test]
+    fn relative_errors_scale_mass_and_drag_area() {
+        let s = scenario(Wind::Calm, Vector3::zeros());
+        let heavier = perturb(&s, &Errors::only(Input::Mass, 0.1)).unwrap();
+        assert!((heavier.cargo().mass_kg() - 11.0).abs() < 1e-12);
+        assert!((heavier.cargo().drag_area_m2() - s.cargo().drag_area_m2()).abs() < 1e-15);
+        let draggier = perturb(&s, &Errors::only(Input::DragCoefficient, -0.1)).unwrap();
+        assert!((draggier.cargo().drag_area_m2() - 0.9 * s.cargo().drag_area_m2()).abs() < 1e-15);
+        assert_eq!(perturb(&s, &Errors::only(Input::Mass, -1.0)).unwrap_err()[0].param, "mass_relative");
+        assert!(perturb(&s, &Errors::only(Input::DragCoefficient, f64::NAN)).is_err());
+    }
+
+    #[test]
+    fn a_release_height_error_that_reaches_the_ground_is_refused() {
+        let s = scenario(Wind::Calm, Vector3::new(0.0, 0.0, -5.0));
+        let vertical = Uncertainty::new(Sigmas { release_vertical_m: 40.0, ..Sigmas::default() }).unwrap();
+        assert_eq!(vertical.check_against(&s).unwrap_err().param, "release_vertical_m");
+        let timing = Uncertainty::new(Sigmas { release_timing_s: 8.0, ..Sigmas::default() }).unwrap();
+        assert_eq!(timing.check_against(&s).unwrap_err().param, "release_timing_s");
+        let fine = Uncertainty::new(Sigmas { release_vertical_m: 10.0, release_timing_s: 1.0, ..Sigmas::default() });
+        assert!(fine.unwrap().check_against(&s).is_ok());
+    }
+
+    #[test]
+    fn draws_are_truncated_and_scaled() {
+        let uncertainty = Uncertainty::new(Sigmas { wind_mps: 2.0, mass_relative: 0.1, ..Sigmas::default() }).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut sum_squares = 0.0;
+        let n = 4000;
+        for _ in 0..n {
+            let errors = uncertainty.draw(&mut rng);
+            assert!(errors.get(Input::WindEast).abs() <= 8.0);
+            assert!(errors.get(Input::Mass).abs() <= 0.4 + 1e-15);
+            assert_eq!(errors.get(Input::ReleaseTiming), 0.0);
+            sum_squares += errors.get(Input::WindNorth).powi(2);
+        }
+        let sigma = (sum_squares / f64::from(n)).sqrt();
+        assert!((sigma - 2.0).abs() < 0.1, "{sigma}");
+    }
+}
