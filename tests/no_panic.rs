@@ -52,9 +52,6 @@ fn check(runtime: &tokio::runtime::Runtime, router: &Router, path: &str, body: &
         (status, content_type, bytes)
     });
     let text = String::from_utf8_lossy(&bytes);
-    if status.is_server_error() && known_issue(body) {
-        return Ok(());
-    }
     prop_assert!(
         !status.is_server_error(),
         "{path} answered {status}: {text}\nrequest: {}",
@@ -72,22 +69,6 @@ fn check(runtime: &tokio::runtime::Runtime, router: &Router, path: &str, body: &
         prop_assert!(serde_json::from_slice::<Value>(&bytes).is_ok(), "{path}: {text}");
     }
     Ok(())
-}
-
-/// A known bug, reported and not yet fixed in the core, tolerated so that this test guards
-/// everything else: `gravity_mps2` or `cargo.drag_coefficient` positive but below about 1e-300
-/// passes validation (the limits are open intervals from 0) and overflows a closed form
-/// (t0 = sqrt(2 h / g), the analytic model) to infinity, answered 500 "non-finite result" by
-/// `/v1/time-to-target` and `/v1/release-point`. The fix is a physical lower bound for both in
-/// `ballistics::limits`; then this function goes.
-fn known_issue(body: &[u8]) -> bool {
-    let Ok(value) = serde_json::from_slice::<Value>(body) else { return false };
-    let tiny = |v: Option<&Value>| v.and_then(Value::as_f64).is_some_and(|x| x > 0.0 && x < 1e-300);
-    let mut bodies = vec![&value];
-    if let Some(items) = value["items"].as_array() {
-        bodies.extend(items.iter().map(|item| &item["request"]));
-    }
-    bodies.iter().any(|b| tiny(b.get("gravity_mps2")) || tiny(b.pointer("/cargo/drag_coefficient")))
 }
 
 /// Numbers that break naive code: zeros, signs, extremes, non-integers.
@@ -210,7 +191,7 @@ fn runtime() -> tokio::runtime::Runtime {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(256), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn random_json_never_gets_a_server_error(body in any_json(), which in any::<prop::sample::Index>()) {
