@@ -164,10 +164,13 @@ async fn run(cli: &Cli) -> ExitCode {
         %address,
         version = env!("CARGO_PKG_VERSION"),
         body_limit_bytes = config.body_limit_bytes,
+        batch_body_limit_bytes = config.batch_body_limit_bytes,
         request_timeout_ms = config.request_timeout.as_millis() as u64,
         max_concurrent_requests = config.max_concurrent_requests,
         max_trajectory_points = config.max_trajectory_points,
         cors = ?config.cors_allowed_origins,
+        shutdown_delay_ms = cli.shutdown_delay.as_millis() as u64,
+        shutdown_grace_ms = cli.shutdown_grace.as_millis() as u64,
         "listening"
     );
 
