@@ -362,3 +362,22 @@ async fn errors_of_the_layers_are_problems_too() {
     send(Request::get("/v1/impact").body(Body::empty()).unwrap()).await.problem(405);
     send(Request::get("/nope").body(Body::empty()).unwrap()).await.problem(404);
 }
+
+#[tokio::test]
+async fn a_request_dropped_midway_leaves_the_in_flight_gauge() {
+    let router = app(&Config::default());
+    let in_flight = |text: &str| {
+        text.lines().find_map(|l| l.strip_prefix("http_requests_in_flight ")).map(str::to_owned).unwrap_or_default()
+    };
+    let abandoned = tokio::spawn({
+        let router = router.clone();
+        async move { router.oneshot(stalled_post("/v1/impact")).await }
+    });
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    let during = call(&router, get_request("/metrics")).await;
+    assert_eq!(in_flight(&String::from_utf8_lossy(&during.body)), "2", "the stalled request and the scrape");
+    abandoned.abort();
+    let _ = abandoned.await;
+    let after = call(&router, get_request("/metrics")).await;
+    assert_eq!(in_flight(&String::from_utf8_lossy(&after.body)), "1", "only the scrape");
+}

@@ -101,12 +101,29 @@ pub async fn record(State(metrics): State<std::sync::Arc<Metrics>>, request: Req
     let started = Instant::now();
     let method = method_label(request.method());
     let route = request.extensions().get::<MatchedPath>().map_or(UNMATCHED_ROUTE, MatchedPath::as_str).to_owned();
-    metrics.in_flight.inc();
+    let in_flight = InFlight::enter(&metrics.in_flight);
     let response = next.run(request).await;
-    metrics.in_flight.dec();
+    drop(in_flight);
     let labels = RequestLabels { method, route, status: response.status().as_u16() };
     metrics.observe(&labels, started.elapsed().as_secs_f64());
     response
+}
+
+/// One request in the in-flight gauge, until dropped: also when the client goes away and the
+/// request's future is dropped before it completes.
+struct InFlight<'a>(&'a Gauge);
+
+impl<'a> InFlight<'a> {
+    fn enter(gauge: &'a Gauge) -> Self {
+        gauge.inc();
+        Self(gauge)
+    }
+}
+
+impl Drop for InFlight<'_> {
+    fn drop(&mut self) {
+        self.0.dec();
+    }
 }
 
 /// The method as a label value from a fixed set.
