@@ -40,7 +40,7 @@ fn every_operation_documents_its_error_statuses() {
             let responses = operation["responses"].as_object().unwrap();
             assert!(responses.contains_key("200"), "{method} {path}");
             if method == "post" {
-                for status in ["400", "405", "413", "415", "422", "500"] {
+                for status in ["400", "405", "408", "413", "415", "422", "500", "503"] {
                     let response = &responses[status];
                     assert!(response["content"]["application/problem+json"].is_object(), "{method} {path} {status}");
                 }

@@ -128,6 +128,9 @@ pub enum Problems {
     /// The method is not allowed on this path.
     #[response(status = 405, content_type = "application/problem+json")]
     MethodNotAllowed(ProblemDocument),
+    /// The request was not complete (its body not all received) within the server's time limit.
+    #[response(status = 408, content_type = "application/problem+json")]
+    RequestTimeout(ProblemDocument),
     /// The body is larger than the server accepts.
     #[response(status = 413, content_type = "application/problem+json")]
     PayloadTooLarge(ProblemDocument),
@@ -140,4 +143,12 @@ pub enum Problems {
     /// The service failed (a bug of ours, never caused by the input).
     #[response(status = 500, content_type = "application/problem+json")]
     InternalServerError(ProblemDocument),
+    /// The server is answering as many requests as it is configured to: retry after the
+    /// `retry-after` seconds.
+    #[response(
+        status = 503,
+        content_type = "application/problem+json",
+        headers(("retry-after" = u32, description = "Seconds to wait before retrying"))
+    )]
+    ServiceUnavailable(ProblemDocument),
 }
