@@ -7,12 +7,12 @@ use super::geodesy::{GeoPoint, LocalFrame};
 use super::problem::FieldProblem;
 use super::requests::{
     AircraftInput, AircraftVelocityInput, AtmosphereInput, CargoInput, GroundPointInput, ModelName, OriginInput,
-    PositionInput, ReleaseInput, ReleasePointRequest, ScenarioRequest, TrajectoryRequest, VelocityInput, WindInput,
+    PositionInput, ReleaseInput, ReleasePointRequest, UncertaintyInput, VelocityInput, WindInput,
 };
 use crate::ballistics::limits::{self, ParamError};
 use crate::ballistics::{
-    Aircraft, Approach, Atmosphere, Cargo, Environment, Layer, Model, PlanRequest, ReleaseVelocity, Scenario, ShearLaw,
-    Wind,
+    Aircraft, Approach, Atmosphere, Cargo, Environment, Input, Layer, Model, PlanRequest, ReleaseVelocity, Scenario,
+    ShearLaw, Sigmas, Uncertainty, Wind,
 };
 
 /// Invalid fields found so far.
@@ -169,56 +169,59 @@ fn release_velocity(input: &VelocityInput) -> ReleaseVelocity {
     }
 }
 
-/// The scenario fields that the impact, time-to-target and trajectory requests share.
+/// The scenario fields that every scenario request shares (see `requests::scenario_request!`).
 pub struct ScenarioFields<'a> {
-    release: &'a ReleaseInput,
-    origin: Option<&'a OriginInput>,
-    cargo: &'a CargoInput,
-    wind: Option<&'a WindInput>,
-    atmosphere: Option<&'a AtmosphereInput>,
-    ground_elevation_m: Option<f64>,
-    gravity_mps2: Option<f64>,
-    model: Option<ModelName>,
+    pub(crate) release: &'a ReleaseInput,
+    pub(crate) origin: Option<&'a OriginInput>,
+    pub(crate) cargo: &'a CargoInput,
+    pub(crate) wind: Option<&'a WindInput>,
+    pub(crate) atmosphere: Option<&'a AtmosphereInput>,
+    pub(crate) ground_elevation_m: Option<f64>,
+    pub(crate) gravity_mps2: Option<f64>,
+    pub(crate) model: Option<ModelName>,
+    pub(crate) uncertainty: Option<&'a UncertaintyInput>,
 }
 
-impl<'a> From<&'a ScenarioRequest> for ScenarioFields<'a> {
-    fn from(r: &'a ScenarioRequest) -> Self {
-        Self {
-            release: &r.release,
-            origin: r.origin.as_ref(),
-            cargo: &r.cargo,
-            wind: r.wind.as_ref(),
-            atmosphere: r.atmosphere.as_ref(),
-            ground_elevation_m: r.ground_elevation_m,
-            gravity_mps2: r.gravity_mps2,
-            model: r.model,
-        }
-    }
-}
-
-impl<'a> From<&'a TrajectoryRequest> for ScenarioFields<'a> {
-    fn from(r: &'a TrajectoryRequest) -> Self {
-        Self {
-            release: &r.release,
-            origin: r.origin.as_ref(),
-            cargo: &r.cargo,
-            wind: r.wind.as_ref(),
-            atmosphere: r.atmosphere.as_ref(),
-            ground_elevation_m: r.ground_elevation_m,
-            gravity_mps2: r.gravity_mps2,
-            model: r.model,
-        }
-    }
-}
-
-/// A checked scenario, its model and where its frame lies on the earth.
+/// A checked scenario, its model, its uncertainty and where its frame lies on the earth.
 pub struct CheckedScenario {
     /// The scenario.
     pub scenario: Scenario,
     /// The requested model.
     pub model: Model,
+    /// How well the inputs are known, when the request said.
+    pub uncertainty: Option<Uncertainty>,
     /// The frame's place on the earth.
     pub placement: Placement,
+}
+
+/// The uncertainty, when given.
+pub fn uncertainty(input: Option<&UncertaintyInput>) -> Result<Option<Uncertainty>, FieldProblems> {
+    let Some(u) = input else {
+        return Ok(None);
+    };
+    let sigmas = Sigmas {
+        wind_mps: u.wind_mps,
+        wind_direction_deg: u.wind_direction_deg,
+        release_timing_s: u.release_timing_s,
+        release_horizontal_m: u.release_horizontal_m,
+        release_vertical_m: u.release_vertical_m,
+        release_velocity_mps: u.release_velocity_mps,
+        drag_coefficient_relative: u.drag_coefficient_relative,
+        mass_relative: u.mass_relative,
+    };
+    Uncertainty::new(sigmas).map(Some).map_err(|errors| errors.into_iter().map(at("/uncertainty")).collect())
+}
+
+/// Points the errors of the dispersion functions into the body: the standard deviations under
+/// `/uncertainty`, everything else (`target/east_m`, `samples`, `aircraft/velocity`) from the top.
+pub fn dispersion_problems(errors: Vec<ParamError>) -> FieldProblems {
+    errors
+        .into_iter()
+        .map(|error| {
+            let under_uncertainty = Input::ALL.iter().any(|input| input.sigma_param() == error.param);
+            at(if under_uncertainty { "/uncertainty" } else { "" })(error)
+        })
+        .collect()
 }
 
 /// Where a request's local frame lies: its geodetic origin, when the request gave one, and the
@@ -308,6 +311,24 @@ fn locate(pointer: &str, position: &Horizontal, frame: Option<&LocalFrame>) -> R
     }
 }
 
+/// The optional `target` of a scenario request, in either form, located once the frame is known.
+pub struct GroundTarget(Option<Horizontal>);
+
+impl TryFrom<Option<&GroundPointInput>> for GroundTarget {
+    type Error = FieldProblems;
+
+    fn try_from(input: Option<&GroundPointInput>) -> Result<Self, FieldProblems> {
+        input.map(|point| ground_point("/target", point)).transpose().map(Self)
+    }
+}
+
+impl GroundTarget {
+    /// East and north of the target in the frame of `placement`, when there is a target.
+    pub fn locate(&self, placement: &Placement) -> Result<Option<Vector2<f64>>, FieldProblems> {
+        self.0.as_ref().map(|target| locate("/target", target, placement.frame.as_ref())).transpose()
+    }
+}
+
 fn ground_point(pointer: &str, input: &GroundPointInput) -> Result<Horizontal, FieldProblems> {
     horizontal(pointer, (input.east_m, input.north_m), (input.lat_deg, input.lon_deg))
 }
@@ -343,7 +364,10 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         let ground_elevation_m = fields.ground_elevation_m.unwrap_or(0.0);
         let position =
             collect(&mut problems, release_position(&fields.release.position, fields.origin, ground_elevation_m));
-        let (Some(cargo), Some(environment), Some((position, frame))) = (cargo, environment, position) else {
+        let uncertainty = collect(&mut problems, uncertainty(fields.uncertainty));
+        let (Some(cargo), Some(environment), Some((position, frame)), Some(uncertainty)) =
+            (cargo, environment, position, uncertainty)
+        else {
             return Err(problems);
         };
         let scenario = Scenario::new(cargo, position, release_velocity(&fields.release.velocity), environment)
@@ -351,6 +375,7 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         Ok(Self {
             scenario,
             model: fields.model.unwrap_or_default().into(),
+            uncertainty,
             placement: Placement { frame, ground_elevation_m },
         })
     }
@@ -372,6 +397,8 @@ fn aircraft(input: &AircraftInput, up_m: f64) -> Aircraft {
 pub struct CheckedPlan {
     /// What the planner is asked.
     pub request: PlanRequest,
+    /// How well the inputs are known, when the request said.
+    pub uncertainty: Option<Uncertainty>,
     /// The frame's place on the earth.
     pub placement: Placement,
 }
@@ -403,20 +430,24 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
         let frame =
             collect(&mut problems, frame(request.origin.as_ref(), target.as_ref(), ground_elevation_m)).flatten();
         let target = target.and_then(|target| collect(&mut problems, locate("/target", &target, frame.as_ref())));
+        let uncertainty = collect(&mut problems, uncertainty(request.uncertainty.as_ref()));
         let current =
             current.and_then(|current| collect(&mut problems, locate("/current_position", &current, frame.as_ref())));
-        match (cargo, environment, up_m, target) {
-            (Some(cargo), Some(environment), Some(up_m), Some(target)) if problems.is_empty() => Ok(Self {
-                request: PlanRequest {
-                    target,
-                    aircraft: self::aircraft(aircraft, up_m),
-                    cargo,
-                    environment,
-                    model: request.model.unwrap_or_default().into(),
-                    current_position: current,
-                },
-                placement: Placement { frame, ground_elevation_m },
-            }),
+        match (cargo, environment, up_m, target, uncertainty) {
+            (Some(cargo), Some(environment), Some(up_m), Some(target), Some(uncertainty)) if problems.is_empty() => {
+                Ok(Self {
+                    request: PlanRequest {
+                        target,
+                        aircraft: self::aircraft(aircraft, up_m),
+                        cargo,
+                        environment,
+                        model: request.model.unwrap_or_default().into(),
+                        current_position: current,
+                    },
+                    uncertainty,
+                    placement: Placement { frame, ground_elevation_m },
+                })
+            }
             _ => Err(problems),
         }
     }

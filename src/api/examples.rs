@@ -35,19 +35,39 @@ pub fn scenario_geodetic() -> Value {
 
 /// [`scenario_local`] with a sampling.
 pub fn trajectory_local() -> Value {
-    with_sampling(scenario_local(), json!({"interval_s": 0.5}))
+    with(scenario_local(), "sampling", json!({"interval_s": 0.5}))
 }
 
 /// [`scenario_geodetic`] with a sampling.
 pub fn trajectory_geodetic() -> Value {
-    with_sampling(scenario_geodetic(), json!({"points": 20}))
+    with(scenario_geodetic(), "sampling", json!({"points": 20}))
 }
 
-fn with_sampling(mut scenario: Value, sampling: Value) -> Value {
-    if let Some(object) = scenario.as_object_mut() {
-        object.insert("sampling".into(), sampling);
+/// An uncertainty of the kind a field team states.
+fn uncertainty() -> Value {
+    json!({
+        "wind_mps": 1.5, "wind_direction_deg": 10, "release_timing_s": 0.2, "release_horizontal_m": 3,
+        "release_vertical_m": 2, "release_velocity_mps": 0.5, "drag_coefficient_relative": 0.05, "mass_relative": 0.01
+    })
+}
+
+fn with(mut body: Value, key: &str, value: Value) -> Value {
+    if let Some(object) = body.as_object_mut() {
+        object.insert(key.into(), value);
     }
-    scenario
+    body
+}
+
+/// The seed drop's dispersion, linearized.
+pub fn dispersion_local() -> Value {
+    with(scenario_local(), "uncertainty", uncertainty())
+}
+
+/// The geodetic drop's dispersion by Monte Carlo, with points to plot.
+pub fn dispersion_geodetic() -> Value {
+    let body = with(scenario_geodetic(), "uncertainty", uncertainty());
+    let body = with(with(body, "method", json!("monte_carlo")), "samples", json!(2000));
+    with(with(body, "seed", json!(7)), "keep_points", json!(50))
 }
 
 /// A release point in the local frame, flying into the wind.
@@ -71,6 +91,14 @@ pub fn release_point_geodetic() -> Value {
         "wind": {"speed_mps": 6, "from_deg": 300},
         "ground_elevation_m": 408
     })
+}
+
+/// The release with the smallest landing dispersion at 30 m/s airspeed, and its window for a
+/// 25 m landing radius.
+pub fn release_point_optimized() -> Value {
+    let body = with(release_point_local(), "uncertainty", uncertainty());
+    let body = with(with(body, "optimize", json!("dispersion")), "target_radius_m", json!(25));
+    with(body, "probability", json!(0.9))
 }
 
 /// A batch mixing the kinds and a bad item.

@@ -62,6 +62,7 @@ fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
         .routes(routes!(handlers::time_to_target::time_to_target))
         .routes(routes!(handlers::release_point::release_point))
         .routes(routes!(handlers::trajectory::trajectory))
+        .routes(routes!(handlers::dispersion::dispersion))
         .routes(batch_route(config))
         .routes(routes!(handlers::health::healthz))
         .routes(routes!(handlers::health::readyz))

@@ -2,14 +2,38 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use super::convert::Placement;
+use super::convert::{self, Placement};
 use super::problem::{FieldProblem, Problem};
+use super::requests::DispersionMethodName;
 use super::responses::{
-    DisplacementOutput, FrameOutput, ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput,
-    VelocityOutput, WindOutput,
+    CepOutput, ContributionOutput, CovarianceOutput, DispersionOutput, DisplacementOutput, EllipseOutput, FrameOutput,
+    ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput, VelocityOutput,
+    WindOutput, WindowOutput,
 };
 use crate::ballistics::integrator::IntegrationError;
-use crate::ballistics::{Impact, Model, PlanRequest, ReleasePlan, Sample, Scenario, SolveError, wind};
+use crate::ballistics::{
+    Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, Sample, Scenario,
+    SolveError, Window, linearized, wind,
+};
+
+impl From<DispersionError> for Problem {
+    fn from(error: DispersionError) -> Self {
+        match error {
+            DispersionError::Invalid(errors) => Problem::invalid(convert::dispersion_problems(errors)),
+            DispersionError::Solve(error) => error.into(),
+        }
+    }
+}
+
+/// The linearized landing dispersion of a checked scenario around its nominal impact, when the
+/// request gave an uncertainty.
+pub fn linearized_dispersion(checked: &convert::CheckedScenario) -> Result<Option<DispersionOutput>, Problem> {
+    let Some(uncertainty) = &checked.uncertainty else {
+        return Ok(None);
+    };
+    let dispersion = linearized(&checked.scenario, uncertainty, None)?;
+    Ok(Some(checked.placement.dispersion(&dispersion)))
+}
 
 impl From<SolveError> for Problem {
     fn from(error: SolveError) -> Self {
@@ -50,6 +74,56 @@ impl Placement {
         })
     }
 
+    /// A landing dispersion, its points placed like every other position.
+    pub fn dispersion(&self, d: &Dispersion) -> DispersionOutput {
+        let (method, samples, seed) = match d.method {
+            Method::MonteCarlo { samples, seed } => (DispersionMethodName::MonteCarlo, Some(samples), Some(seed)),
+            Method::Linearized => (DispersionMethodName::Linearized, None, None),
+        };
+        let mut error_budget: Vec<ContributionOutput> = d
+            .budget
+            .iter()
+            .map(|c| ContributionOutput {
+                input: c.input.name().to_owned(),
+                unit: c.input.unit().to_owned(),
+                sigma: c.sigma,
+                sensitivity_east_m_per_unit: c.sensitivity.x,
+                sensitivity_north_m_per_unit: c.sensitivity.y,
+                variance_m2: c.variance_m2,
+                fraction: c.fraction,
+            })
+            .collect();
+        error_budget.sort_by(|a, b| b.fraction.total_cmp(&a.fraction));
+        let sigma = d.sigma_m();
+        DispersionOutput {
+            method,
+            samples,
+            seed,
+            mean_impact: self.position(Vector3::new(d.mean.x, d.mean.y, 0.0)),
+            target: self.position(Vector3::new(d.target.x, d.target.y, 0.0)),
+            covariance: CovarianceOutput {
+                east_east_m2: d.covariance[(0, 0)],
+                east_north_m2: d.covariance[(0, 1)],
+                north_north_m2: d.covariance[(1, 1)],
+            },
+            sigma_east_m: sigma.x,
+            sigma_north_m: sigma.y,
+            ellipse_1sigma: ellipse(&d.ellipse_1sigma),
+            ellipse_2sigma: ellipse(&d.ellipse_2sigma),
+            cep_around_mean: cep(&d.cep_around_mean),
+            cep_around_target: cep(&d.cep_around_target),
+            error_budget,
+            points: d
+                .points
+                .iter()
+                .map(|p| {
+                    let placed = self.position(Vector3::new(p.x, p.y, 0.0));
+                    PointOutput { east_m: p.x, north_m: p.y, lat_deg: placed.lat_deg, lon_deg: placed.lon_deg }
+                })
+                .collect(),
+        }
+    }
+
     /// One trajectory sample.
     pub fn sample(&self, s: &Sample) -> SampleOutput {
         let position = self.position(s.position);
@@ -72,6 +146,31 @@ impl Placement {
 /// A velocity output.
 pub fn velocity(v: Vector3<f64>) -> VelocityOutput {
     VelocityOutput { east_mps: v.x, north_mps: v.y, up_mps: v.z, speed_mps: v.norm() }
+}
+
+fn ellipse(e: &Ellipse) -> EllipseOutput {
+    EllipseOutput {
+        semi_major_m: e.semi_major_m,
+        semi_minor_m: e.semi_minor_m,
+        orientation_deg: e.orientation_deg,
+        probability: e.probability,
+    }
+}
+
+fn cep(c: &Cep) -> CepOutput {
+    CepOutput { cep50_m: c.cep50_m, cep90_m: c.cep90_m }
+}
+
+/// A release window output.
+pub fn window(w: &Window) -> WindowOutput {
+    WindowOutput {
+        start_m: w.start_m,
+        end_m: w.end_m,
+        length_m: w.length_m(),
+        start_s: w.start_s,
+        end_s: w.end_s,
+        duration_s: w.duration_s(),
+    }
 }
 
 fn displacement(d: Vector2<f64>) -> DisplacementOutput {
@@ -138,6 +237,7 @@ pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement) -> Im
             evaluations: impact.stats.evaluations,
         },
         frame: placement.frame_output(),
+        dispersion: None,
         notes: notes(scenario, impact.model),
     }
 }
@@ -174,6 +274,9 @@ pub fn release_point(
         time_to_release_s: run_in.and_then(|r| r.time_to_release_s),
         cross_track_error_m: run_in.map(|r| r.cross_track_error_m),
         time_to_impact_s: run_in.and_then(|r| r.time_to_impact_s),
+        dispersion: None,
+        optimization: None,
+        release_window: None,
         notes: notes(&plan.scenario, plan.impact.model),
     };
     let numbers = [

@@ -365,39 +365,6 @@ deserialize_forms!(
     ]
 );
 
-/// A drop scenario: the release, the cargo and what it falls through.
-#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!(crate::api::examples::scenario_local()))]
-pub struct ScenarioRequest {
-    /// Release position and velocity.
-    pub release: ReleaseInput,
-    /// The cargo.
-    pub cargo: CargoInput,
-    /// Wind; omitted means calm.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind: Option<WindInput>,
-    /// Atmosphere; omitted means the ISA.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub atmosphere: Option<AtmosphereInput>,
-    /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = 0.0)]
-    pub ground_elevation_m: Option<f64>,
-    /// Gravitational acceleration, m/s^2 (default 9.80665).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = 9.80665)]
-    pub gravity_mps2: Option<f64>,
-    /// Model (default `numerical`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<ModelName>,
-    /// The geodetic point of the local frame's origin (on the ground plane). Local positions
-    /// are relative to it, and every position in the response is then also given as latitude
-    /// and longitude. Without it, the frame's origin is the release point's ground projection when that is given geodetically.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub origin: Option<OriginInput>,
-}
-
 /// Samples every `interval_s` seconds from release, then the impact.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -435,40 +402,155 @@ deserialize_forms!(
     ]
 );
 
-/// A drop scenario and how to sample its path.
-#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+/// How well the inputs are known: one standard deviation per kind of error, zero or absent
+/// meaning exact. With it, the response carries the landing dispersion (linearized).
+#[derive(Debug, Clone, Default, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!(crate::api::examples::trajectory_local()))]
-pub struct TrajectoryRequest {
-    /// Release position and velocity.
-    pub release: ReleaseInput,
-    /// The cargo.
-    pub cargo: CargoInput,
-    /// Wind; omitted means calm.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind: Option<WindInput>,
-    /// Atmosphere; omitted means the ISA.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub atmosphere: Option<AtmosphereInput>,
-    /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = 0.0)]
-    pub ground_elevation_m: Option<f64>,
-    /// Gravitational acceleration, m/s^2 (default 9.80665).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = 9.80665)]
-    pub gravity_mps2: Option<f64>,
-    /// Model (default `numerical`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<ModelName>,
-    /// The geodetic point of the local frame's origin (on the ground plane). Local positions
-    /// are relative to it, and every position in the response is then also given as latitude
-    /// and longitude. Without it, the frame's origin is the release point's ground projection when that is given geodetically.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub origin: Option<OriginInput>,
-    /// Sampling (default 100 points).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sampling: Option<SamplingInput>,
+pub struct UncertaintyInput {
+    /// Wind error per horizontal component, m/s, [0, 20] (added to the whole profile).
+    #[serde(default)]
+    #[schema(example = 1.5)]
+    pub wind_mps: f64,
+    /// Wind direction error, degrees, [0, 45] (turns the whole profile).
+    #[serde(default)]
+    #[schema(example = 10.0)]
+    pub wind_direction_deg: f64,
+    /// Release timing error, s, [0, 10] (the release happens late or early along the velocity).
+    #[serde(default)]
+    #[schema(example = 0.2)]
+    pub release_timing_s: f64,
+    /// Release position error per horizontal component, m, [0, 1000].
+    #[serde(default)]
+    #[schema(example = 3.0)]
+    pub release_horizontal_m: f64,
+    /// Release height error, m, [0, 1000].
+    #[serde(default)]
+    #[schema(example = 2.0)]
+    pub release_vertical_m: f64,
+    /// Release velocity error per component, m/s, [0, 20].
+    #[serde(default)]
+    #[schema(example = 0.5)]
+    pub release_velocity_mps: f64,
+    /// Relative drag coefficient error, [0, 0.2] (0.05 = 5 %).
+    #[serde(default)]
+    #[schema(example = 0.05)]
+    pub drag_coefficient_relative: f64,
+    /// Relative mass error, [0, 0.2].
+    #[serde(default)]
+    #[schema(example = 0.01)]
+    pub mass_relative: f64,
+}
+
+/// Declares a request body made of the scenario fields that every scenario endpoint shares,
+/// then the endpoint's own fields, and how the conversion reads its scenario part.
+macro_rules! scenario_request {
+    ($(#[$meta:meta])* $name:ident { $($(#[$field_meta:meta])* $field:ident: $type:ty),* $(,)? }) => {
+        #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+        #[serde(deny_unknown_fields)]
+        $(#[$meta])*
+        pub struct $name {
+            /// Release position and velocity.
+            pub release: ReleaseInput,
+            /// The cargo.
+            pub cargo: CargoInput,
+            /// Wind; omitted means calm.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub wind: Option<WindInput>,
+            /// Atmosphere; omitted means the ISA.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub atmosphere: Option<AtmosphereInput>,
+            /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(example = 0.0)]
+            pub ground_elevation_m: Option<f64>,
+            /// Gravitational acceleration, m/s^2 (default 9.80665).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(example = 9.80665)]
+            pub gravity_mps2: Option<f64>,
+            /// Model (default `numerical`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub model: Option<ModelName>,
+            /// The geodetic point of the local frame's origin (on the ground plane). Local
+            /// positions are relative to it, and every position in the response is then also
+            /// given as latitude and longitude. Without it, the frame's origin is the release
+            /// point's ground projection when that is given geodetically.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub origin: Option<OriginInput>,
+            /// How well the inputs are known; with it the response holds the landing dispersion.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub uncertainty: Option<UncertaintyInput>,
+            $($(#[$field_meta])* pub $field: $type,)*
+        }
+
+        impl<'a> From<&'a $name> for crate::api::convert::ScenarioFields<'a> {
+            fn from(r: &'a $name) -> Self {
+                Self {
+                    release: &r.release,
+                    origin: r.origin.as_ref(),
+                    cargo: &r.cargo,
+                    wind: r.wind.as_ref(),
+                    atmosphere: r.atmosphere.as_ref(),
+                    ground_elevation_m: r.ground_elevation_m,
+                    gravity_mps2: r.gravity_mps2,
+                    model: r.model,
+                    uncertainty: r.uncertainty.as_ref(),
+                }
+            }
+        }
+    };
+}
+
+scenario_request! {
+    /// A drop scenario: the release, the cargo and what it falls through.
+    #[schema(example = json!(crate::api::examples::scenario_local()))]
+    ScenarioRequest {}
+}
+
+scenario_request! {
+    /// A drop scenario and how to sample its path.
+    #[schema(example = json!(crate::api::examples::trajectory_local()))]
+    TrajectoryRequest {
+        /// Sampling (default 100 points).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        sampling: Option<SamplingInput>,
+    }
+}
+
+/// How to compute a dispersion.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DispersionMethodName {
+    /// Sensitivities of the full model by finite differences, propagated to a covariance:
+    /// well under a millisecond, exact for small errors.
+    #[default]
+    Linearized,
+    /// The full numerical model for every sample, in parallel; reproducible by seed.
+    MonteCarlo,
+}
+
+scenario_request! {
+    /// A drop scenario with its uncertainty, and how to compute the landing dispersion.
+    #[schema(example = json!(crate::api::examples::dispersion_local()))]
+    DispersionRequest {
+        /// Method (default `linearized`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        method: Option<DispersionMethodName>,
+        /// Monte Carlo samples, [10, 100000] (default 10000).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(example = 10000)]
+        samples: Option<u64>,
+        /// Monte Carlo seed (default 0): the same seed gives the same answer, bit for bit.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(example = 42)]
+        seed: Option<u64>,
+        /// How many sampled impact points to return for plotting, [0, 10000] (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(example = 100)]
+        keep_points: Option<u64>,
+        /// The intended landing point, for the CEP around the target (default: the nominal impact).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        target: Option<GroundPointInput>,
+    }
 }
 
 /// The aircraft's speed and direction on the run-in: ground speed and track, or airspeed and
@@ -541,6 +623,26 @@ pub struct AircraftInput {
     pub velocity: AircraftVelocityInput,
 }
 
+/// What a release plan optimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum OptimizeName {
+    /// The landing dispersion: the heading with the smallest CEP90 around the target.
+    Dispersion,
+}
+
+/// A clockwise arc of headings, degrees true; it may wrap through north (300 to 60).
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HeadingRangeInput {
+    /// First heading of the arc, [0, 360).
+    #[schema(example = 300.0)]
+    pub from_deg: f64,
+    /// Last heading of the arc, [0, 360).
+    #[schema(example = 60.0)]
+    pub to_deg: f64,
+}
+
 /// A target to hit and the aircraft that will drop on it.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -572,6 +674,26 @@ pub struct ReleasePointRequest {
     /// Model used to plan and to verify (default `numerical`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ModelName>,
+    /// How well the inputs are known; with it the response holds the landing dispersion around
+    /// the target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyInput>,
+    /// `dispersion`: with an airspeed (heading ignored) and an uncertainty, search the headings
+    /// for the release that minimises CEP90 around the target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<OptimizeName>,
+    /// The headings the optimization may choose from (default: all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_range: Option<HeadingRangeInput>,
+    /// Required landing radius around the target, m: the response then holds the release window.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 25.0)]
+    pub target_radius_m: Option<f64>,
+    /// Probability the release window must give of landing within the radius, (0, 1)
+    /// (default 0.9; needs an uncertainty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.9)]
+    pub probability: Option<f64>,
     /// The geodetic point of the local frame's origin (on the ground plane). Local positions
     /// are relative to it, and every position in the response is then also given as latitude
     /// and longitude. Without it, the frame's origin is the target when that is given geodetically.

@@ -3,7 +3,7 @@
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::requests::ModelName;
+use super::requests::{DispersionMethodName, ModelName};
 
 /// A position in the local east-north-up frame and, when the request placed the frame on the
 /// earth, geodetically on WGS84.
@@ -144,6 +144,9 @@ pub struct ImpactResponse {
     /// The geodetic origin of the local frame, when the request gave one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame: Option<FrameOutput>,
+    /// The landing dispersion (linearized), when the request gave an uncertainty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<DispersionOutput>,
     /// Assumptions the model made for this request, in words.
     pub notes: Vec<String>,
 }
@@ -204,6 +207,9 @@ pub struct TimeToTargetResponse {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 84.4)]
     pub analytic_impact_offset_m: Option<f64>,
+    /// The landing dispersion (linearized), when the request gave an uncertainty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<DispersionOutput>,
     /// Assumptions the requested model made, in words.
     pub notes: Vec<String>,
 }
@@ -278,6 +284,16 @@ pub struct ReleasePointResponse {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 46.0)]
     pub time_to_impact_s: Option<f64>,
+    /// The landing dispersion around the target (linearized), when the request gave an
+    /// uncertainty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<DispersionOutput>,
+    /// The heading search, with `optimize`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimization: Option<OptimizationOutput>,
+    /// The release window, with `target_radius_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub release_window: Option<ReleaseWindowOutput>,
     /// Assumptions the model made, in words.
     pub notes: Vec<String>,
 }
@@ -331,6 +347,214 @@ pub struct TrajectoryResponse {
     pub impact: ImpactResponse,
     /// Samples from release to impact, both included.
     pub samples: Vec<SampleOutput>,
+}
+
+/// An error ellipse of the impact point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct EllipseOutput {
+    /// Semi-major axis, m.
+    #[schema(example = 18.2)]
+    pub semi_major_m: f64,
+    /// Semi-minor axis, m.
+    #[schema(example = 7.4)]
+    pub semi_minor_m: f64,
+    /// Direction of the major axis, degrees true, [0, 180).
+    #[schema(example = 92.5)]
+    pub orientation_deg: f64,
+    /// Probability that the impact lies inside (0.3935 for 1 sigma, 0.8647 for 2 sigma).
+    #[schema(example = 0.3935)]
+    pub probability: f64,
+}
+
+/// Circular error probable radii.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct CepOutput {
+    /// Radius holding half the impacts, m.
+    #[schema(example = 11.3)]
+    pub cep50_m: f64,
+    /// Radius holding 90 % of the impacts, m.
+    #[schema(example = 22.9)]
+    pub cep90_m: f64,
+}
+
+/// The 2x2 covariance of the impact point, m^2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct CovarianceOutput {
+    /// Variance east, m^2.
+    #[schema(example = 330.0)]
+    pub east_east_m2: f64,
+    /// Covariance east-north, m^2.
+    #[schema(example = -12.0)]
+    pub east_north_m2: f64,
+    /// Variance north, m^2.
+    #[schema(example = 56.0)]
+    pub north_north_m2: f64,
+}
+
+/// What one uncertain input contributes to the spread (the error budget).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ContributionOutput {
+    /// The input: wind_east, wind_north, wind_direction, release_timing, release_east,
+    /// release_north, release_up, velocity_east, velocity_north, velocity_up, drag_coefficient, mass.
+    #[schema(example = "wind_east")]
+    pub input: String,
+    /// Its unit.
+    #[schema(example = "m/s")]
+    pub unit: String,
+    /// Its standard deviation, in its unit.
+    #[schema(example = 1.5)]
+    pub sigma: f64,
+    /// Impact displacement east per unit of error, m per unit.
+    #[schema(example = 7.9)]
+    pub sensitivity_east_m_per_unit: f64,
+    /// Impact displacement north per unit of error, m per unit.
+    #[schema(example = 0.0)]
+    pub sensitivity_north_m_per_unit: f64,
+    /// Its variance contribution, m^2.
+    #[schema(example = 140.0)]
+    pub variance_m2: f64,
+    /// Its share of the total variance, [0, 1].
+    #[schema(example = 0.36)]
+    pub fraction: f64,
+}
+
+/// A sampled impact point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct PointOutput {
+    /// Metres east of the frame's origin.
+    #[schema(example = 175.2)]
+    pub east_m: f64,
+    /// Metres north of the frame's origin.
+    #[schema(example = 20.4)]
+    pub north_m: f64,
+    /// Latitude on WGS84, degrees north; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lat_deg: Option<f64>,
+    /// Longitude on WGS84, degrees east; present when the frame has a geodetic origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub lon_deg: Option<f64>,
+}
+
+/// The landing dispersion: where the cargo lands when the inputs are uncertain.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct DispersionOutput {
+    /// How it was computed.
+    pub method: DispersionMethodName,
+    /// Monte Carlo samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub samples: Option<usize>,
+    /// Monte Carlo seed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub seed: Option<u64>,
+    /// The mean impact point.
+    pub mean_impact: PositionOutput,
+    /// The point the `cep_around_target` radii are measured from.
+    pub target: PositionOutput,
+    /// Covariance of the impact point.
+    pub covariance: CovarianceOutput,
+    /// Standard deviation east, m.
+    #[schema(example = 18.2)]
+    pub sigma_east_m: f64,
+    /// Standard deviation north, m.
+    #[schema(example = 7.5)]
+    pub sigma_north_m: f64,
+    /// The 1-sigma error ellipse.
+    pub ellipse_1sigma: EllipseOutput,
+    /// The 2-sigma error ellipse.
+    pub ellipse_2sigma: EllipseOutput,
+    /// CEP around the mean impact point.
+    pub cep_around_mean: CepOutput,
+    /// CEP around the target.
+    pub cep_around_target: CepOutput,
+    /// Each input's contribution, largest first (linearized method only).
+    pub error_budget: Vec<ContributionOutput>,
+    /// Sampled impact points for plotting (Monte Carlo with `keep_points`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub points: Vec<PointOutput>,
+}
+
+/// A landing dispersion and the nominal impact it spreads around.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct DispersionResponse {
+    /// The impact with exact inputs (numerical model).
+    pub nominal: ImpactResponse,
+    /// The dispersion.
+    pub dispersion: DispersionOutput,
+}
+
+/// An along-track release window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct WindowOutput {
+    /// Earliest release, as an along-track offset from the release point (negative: before it), m.
+    #[schema(example = -24.0)]
+    pub start_m: f64,
+    /// Latest release, as an along-track offset, m.
+    #[schema(example = 24.0)]
+    pub end_m: f64,
+    /// Window length, m.
+    #[schema(example = 48.0)]
+    pub length_m: f64,
+    /// Earliest release relative to the planned time, s (absent while hovering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = -1.0)]
+    pub start_s: Option<f64>,
+    /// Latest release relative to the planned time, s (absent while hovering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.0)]
+    pub end_s: Option<f64>,
+    /// Window duration, s (absent while hovering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 2.0)]
+    pub duration_s: Option<f64>,
+}
+
+/// The release window for a required landing radius.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ReleaseWindowOutput {
+    /// The required landing radius, m.
+    #[schema(example = 25.0)]
+    pub target_radius_m: f64,
+    /// With exact inputs: the releases that land within the radius (absent: none does).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact: Option<WindowOutput>,
+    /// The probability asked for (with an uncertainty).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.9)]
+    pub probability: Option<f64>,
+    /// Under the uncertainty: the releases that land within the radius with at least that
+    /// probability (absent: none does, or no uncertainty was given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probable: Option<WindowOutput>,
+    /// The best probability any release along the track reaches (with an uncertainty).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.97)]
+    pub best_probability: Option<f64>,
+}
+
+/// The heading search of an optimized release.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct OptimizationOutput {
+    /// The heading with the smallest CEP90 around the target, degrees true.
+    #[schema(example = 300.0)]
+    pub heading_deg: f64,
+    /// Its CEP90 around the target, m.
+    #[schema(example = 14.1)]
+    pub cep90_m: f64,
+    /// The into-the-wind heading, for comparison (absent in calm air or outside the range).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 300.0)]
+    pub into_wind_heading_deg: Option<f64>,
+    /// Its CEP90 around the target, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 14.1)]
+    pub into_wind_cep90_m: Option<f64>,
+    /// Headings evaluated.
+    #[schema(example = 48)]
+    pub headings_evaluated: usize,
 }
 
 /// Liveness.

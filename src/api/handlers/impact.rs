@@ -29,5 +29,7 @@ pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json
 pub fn answer(request: &ScenarioRequest) -> Result<ImpactResponse, Problem> {
     let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
     let impact = simulate(&checked.scenario, checked.model)?;
-    Ok(present::impact(&impact, &checked.scenario, &checked.placement))
+    let mut response = present::impact(&impact, &checked.scenario, &checked.placement);
+    response.dispersion = present::linearized_dispersion(&checked)?;
+    Ok(response)
 }

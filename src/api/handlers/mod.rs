@@ -1,6 +1,7 @@
 //! One file per endpoint.
 
 pub mod batch;
+pub mod dispersion;
 pub mod health;
 pub mod impact;
 pub mod metrics;

@@ -72,6 +72,7 @@ pub fn answer(request: &ScenarioRequest) -> Result<TimeToTargetResponse, Problem
             .ok()
             .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
         analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
+        dispersion: present::linearized_dispersion(&checked)?,
         notes: present::notes(scenario, checked.model),
     })
 }

@@ -93,9 +93,11 @@ pub fn answer(request: &TrajectoryRequest, limit: usize) -> Result<(TrajectoryRe
     };
     let path = sample_path(&checked.scenario, checked.model, sampling, limit)?;
     let placement = checked.placement;
+    let mut impact = present::impact(&path.impact, &checked.scenario, &placement);
+    impact.dispersion = present::linearized_dispersion(&checked)?;
     let response = TrajectoryResponse {
         model: checked.model.into(),
-        impact: present::impact(&path.impact, &checked.scenario, &placement),
+        impact,
         samples: path.samples.iter().map(|s| placement.sample(s)).collect(),
     };
     Ok((response, placement.frame.is_some()))

@@ -1,0 +1,88 @@
+//! `POST /v1/dispersion`: how big the landing area is when the inputs are uncertain.
+
+use axum::Json;
+
+use crate::api::convert::{CheckedScenario, GroundTarget, ScenarioFields};
+use crate::api::extract::JsonBody;
+use crate::api::present;
+use crate::api::problem::{FieldProblem, Problem, Problems};
+use crate::api::requests::{DispersionMethodName, DispersionRequest};
+use crate::api::responses::DispersionResponse;
+use crate::ballistics::{MonteCarloOptions, linearized, monte_carlo};
+
+/// Monte Carlo samples when the request names none.
+const DEFAULT_SAMPLES: u64 = 10_000;
+
+/// The landing dispersion of a drop under an uncertainty: the mean impact, the covariance, the
+/// 1- and 2-sigma error ellipses, CEP50 and CEP90 around the mean and around the target, and
+/// either the error budget (`linearized`: each input's share, from the full model's
+/// sensitivities) or the sampled impacts (`monte_carlo`: the full model for every sample,
+/// reproducible by seed).
+#[utoipa::path(
+    post,
+    path = "/v1/dispersion",
+    tag = "ballistics",
+    request_body(content = DispersionRequest, examples(
+        ("Linearized, local frame" = (summary = "Error budget of the seed drop", value = json!(crate::api::examples::dispersion_local()))),
+        ("Monte Carlo, geodetic" = (summary = "2000 samples with points to plot", value = json!(crate::api::examples::dispersion_geodetic())))
+    )),
+    responses((status = 200, description = "The dispersion", body = DispersionResponse), Problems)
+)]
+pub async fn dispersion(JsonBody(request): JsonBody<DispersionRequest>) -> Result<Json<DispersionResponse>, Problem> {
+    // Up to 100,000 integrations: on the blocking pool, spread by rayon.
+    tokio::task::spawn_blocking(move || answer(&request))
+        .await
+        .map_err(|error| Problem::internal(&format!("the dispersion worker failed: {error}")))?
+        .map(Json)
+}
+
+/// The answer to a dispersion request.
+pub fn answer(request: &DispersionRequest) -> Result<DispersionResponse, Problem> {
+    let checked = CheckedScenario::try_from(ScenarioFields::from(request));
+    let target = GroundTarget::try_from(request.target.as_ref());
+    let method = request.method.unwrap_or_default();
+    let options = match method {
+        DispersionMethodName::MonteCarlo => {
+            let count =
+                |value: Option<u64>, default: u64| usize::try_from(value.unwrap_or(default)).unwrap_or(usize::MAX);
+            MonteCarloOptions::new(
+                count(request.samples, DEFAULT_SAMPLES),
+                request.seed.unwrap_or(0),
+                count(request.keep_points, 0),
+            )
+            .map(Some)
+            .map_err(|errors| {
+                errors.into_iter().map(|e| FieldProblem::new(format!("/{}", e.param), e.message)).collect()
+            })
+        }
+        DispersionMethodName::Linearized => {
+            let stray: Vec<FieldProblem> =
+                [("samples", request.samples), ("seed", request.seed), ("keep_points", request.keep_points)]
+                    .into_iter()
+                    .filter(|(_, value)| value.is_some())
+                    .map(|(name, _)| FieldProblem::new(format!("/{name}"), "only the monte_carlo method takes it"))
+                    .collect();
+            if stray.is_empty() { Ok(None) } else { Err(stray) }
+        }
+    };
+    let (checked, target, options) = match (checked, target, options) {
+        (Ok(checked), Ok(target), Ok(options)) => (checked, target, options),
+        (checked, target, options) => {
+            let problems: Vec<FieldProblem> =
+                [checked.err(), target.err(), options.err()].into_iter().flatten().flatten().collect();
+            return Err(Problem::invalid(problems));
+        }
+    };
+    let uncertainty = checked.uncertainty.as_ref().ok_or_else(|| {
+        Problem::invalid(vec![FieldProblem::new("/uncertainty", "a dispersion needs an uncertainty")])
+    })?;
+    let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
+    let dispersion = match options {
+        Some(options) => monte_carlo(&checked.scenario, uncertainty, &options, target)?,
+        None => linearized(&checked.scenario, uncertainty, target)?,
+    };
+    Ok(DispersionResponse {
+        nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement),
+        dispersion: checked.placement.dispersion(&dispersion),
+    })
+}
