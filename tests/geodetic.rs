@@ -151,7 +151,9 @@ async fn trajectories_come_out_as_geojson_in_lon_lat_order() {
         let collection = parse(&reply.text);
         assert_eq!(collection.features.len(), 3);
         let line = collection.features[0].geometry.as_ref().unwrap();
-        let geojson::GeometryValue::LineString { coordinates: positions } = &line.value else { panic!("not a line: {line:?}") };
+        let geojson::GeometryValue::LineString { coordinates: positions } = &line.value else {
+            panic!("not a line: {line:?}")
+        };
         assert_eq!(positions.len(), 10);
         for (position, sample) in positions.iter().zip(json["samples"].as_array().unwrap()) {
             assert_eq!(position[0], num(sample, "/lon_deg"), "longitude first");
@@ -193,12 +195,14 @@ async fn release_plans_come_out_as_geojson() {
     let collection = parse(&reply.text);
     let kinds: Vec<_> = collection.features.iter().map(|f| f.properties.as_ref().unwrap()["kind"].clone()).collect();
     assert_eq!(kinds, ["target", "release_point", "predicted_impact", "run_in"]);
-    let geojson::GeometryValue::Point { coordinates: release } = &collection.features[1].geometry.as_ref().unwrap().value
+    let geojson::GeometryValue::Point { coordinates: release } =
+        &collection.features[1].geometry.as_ref().unwrap().value
     else {
         panic!()
     };
     assert_eq!(release[..2], [num(&json, "/release_point/lon_deg"), num(&json, "/release_point/lat_deg")]);
-    let geojson::GeometryValue::LineString { coordinates: run_in } = &collection.features[3].geometry.as_ref().unwrap().value
+    let geojson::GeometryValue::LineString { coordinates: run_in } =
+        &collection.features[3].geometry.as_ref().unwrap().value
     else {
         panic!()
     };
