@@ -17,8 +17,11 @@ const EARTH_RADIUS_M: f64 = 6_356_766.0;
 /// Pressure exponent g0 / (R L) of the troposphere.
 const PRESSURE_EXPONENT: f64 = G0 / (R_AIR * LAPSE_K_PER_M);
 
-/// Chebyshev terms of a [`DensityProfile`].
+/// Most Chebyshev terms of a [`DensityProfile`] (bands wider than 2 km).
 const PROFILE_TERMS: usize = 16;
+/// Chebyshev terms of a band up to 2 km wide: the density varies by at most 20 % over it, and
+/// the series converges to machine precision in fewer terms.
+const NARROW_PROFILE_TERMS: usize = 10;
 
 /// The air the cargo falls through: its density as a function of altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,35 +120,39 @@ impl Atmosphere {
 }
 
 /// The density over a band of heights, fast to evaluate inside the integrator: a constant, or a
-/// Chebyshev interpolant of the ISA on the band (16 terms: relative error below 1e-13 even over
-/// the whole troposphere, tested) with the exact formula outside it. It saves the logarithm and
-/// exponential of every evaluation.
+/// Chebyshev interpolant of the ISA on the band (10 or 16 nodes, the series cut where its terms
+/// fall below 1e-14 of the density (smaller ones are the rounding of their own sums): relative error below 1e-13 even over the whole troposphere,
+/// tested) with the exact formula outside it. It saves the logarithm and exponential of every
+/// evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DensityProfile {
     /// The same density everywhere, kg/m^3.
     Constant(f64),
     /// The ISA, interpolated on `[center - half_width, center + half_width]` above the ground.
-    Interpolated { isa: Isa, center: f64, inverse_half_width: f64, coefficients: [f64; PROFILE_TERMS] },
+    Interpolated { isa: Isa, center: f64, inverse_half_width: f64, coefficients: [f64; PROFILE_TERMS], terms: usize },
 }
 
 impl DensityProfile {
     /// The Chebyshev interpolant of `isa` on `[lo_m, hi_m]` above the ground plane.
     fn interpolate(isa: Isa, lo_m: f64, hi_m: f64) -> Self {
         let (center, half_width) = (0.5 * (lo_m + hi_m), (0.5 * (hi_m - lo_m)).max(1.0));
-        let n = PROFILE_TERMS as f64;
+        let nodes = if half_width <= 1000.0 { NARROW_PROFILE_TERMS } else { PROFILE_TERMS };
+        let n = nodes as f64;
         let mut coefficients = [0.0; PROFILE_TERMS];
-        for k in 0..PROFILE_TERMS {
+        for k in 0..nodes {
             let x = (std::f64::consts::PI * (k as f64 + 0.5) / n).cos();
             let value = isa.density(isa.ground_elevation_m + center + half_width * x);
             // T_j(x) by the three-term recurrence.
             let (mut previous, mut current) = (1.0, x);
             coefficients[0] += value / n;
-            for coefficient in coefficients.iter_mut().skip(1) {
+            for coefficient in coefficients[1..nodes].iter_mut() {
                 *coefficient += 2.0 * value * current / n;
                 (previous, current) = (current, 2.0 * x * current - previous);
             }
         }
-        Self::Interpolated { isa, center, inverse_half_width: 1.0 / half_width, coefficients }
+        let negligible = 1e-14 * coefficients[0].abs();
+        let terms = coefficients[..nodes].iter().rposition(|c| c.abs() > negligible).map_or(1, |last| last + 1);
+        Self::Interpolated { isa, center, inverse_half_width: 1.0 / half_width, coefficients, terms }
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
@@ -153,14 +160,14 @@ impl DensityProfile {
     pub fn density(&self, up_m: f64) -> f64 {
         match self {
             Self::Constant(density) => *density,
-            Self::Interpolated { isa, center, inverse_half_width, coefficients } => {
+            Self::Interpolated { isa, center, inverse_half_width, coefficients, terms } => {
                 let x = (up_m - center) * inverse_half_width;
                 if x.abs() > 1.0 {
                     return isa.density(isa.ground_elevation_m + up_m);
                 }
                 // Clenshaw's recurrence.
                 let (mut b1, mut b2) = (0.0, 0.0);
-                for coefficient in coefficients[1..].iter().rev() {
+                for coefficient in coefficients[1..*terms].iter().rev() {
                     (b1, b2) = (coefficient + 2.0 * x * b1 - b2, b1);
                 }
                 coefficients[0] + x * b1 - b2
