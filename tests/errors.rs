@@ -132,9 +132,16 @@ async fn the_isa_ceiling_and_non_finite_numbers_are_refused() {
     // JSON has no NaN; a huge exponent is out of range rather than infinite.
     let body = with(reference(), "/cargo/mass_kg", json!(1e308));
     assert_eq!(post("/v1/impact", &body).await.pointers(), ["/cargo/mass_kg"]);
-    send(raw(Method::POST, "/v1/impact", Some("application/json"), reference().to_string().replace("10,", "1e999,")))
-        .await
-        .problem(400);
+    // A number beyond f64 is valid JSON syntax but no value the model takes: 422 at its field.
+    let huge = send(raw(
+        Method::POST,
+        "/v1/impact",
+        Some("application/json"),
+        reference().to_string().replace("10,", "1e999,"),
+    ))
+    .await;
+    assert_eq!(huge.pointers(), ["/cargo/mass_kg"]);
+    assert!(huge.text.contains("out of range"), "{}", huge.text);
 }
 
 #[tokio::test]

@@ -4,7 +4,7 @@ use axum::body::Bytes;
 use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderMap, StatusCode, header};
 use serde::Deserialize;
-use serde::de::DeserializeOwned;
+use serde::de::{DeserializeOwned, IgnoredAny};
 use serde_json::Value;
 use utoipa::IntoParams;
 
@@ -35,11 +35,20 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
 }
 
 /// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
-/// the wrong shape. The syntax is checked first, so a truncated body is always a 400.
+/// the wrong shape. One pass on the way to success; a failed parse checks the syntax alone to
+/// tell the two apart, so a truncated body is always a 400.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
-    let value: Value = serde_json::from_slice(bytes)
-        .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}")))?;
-    from_value(value)
+    let not_json = |error: serde_json::Error| {
+        Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}"))
+    };
+    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
+    match serde_path_to_error::deserialize(&mut deserializer) {
+        Ok(value) => deserializer.end().map(|()| value).map_err(not_json),
+        Err(error) => {
+            serde_json::from_slice::<IgnoredAny>(bytes).map_err(not_json)?;
+            Err(Problem::invalid(vec![FieldProblem::new(pointer(error.path()), error.into_inner().to_string())]))
+        }
+    }
 }
 
 /// Deserializes a JSON value: 422 with the pointer of the offending field.
