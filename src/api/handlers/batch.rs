@@ -138,11 +138,10 @@ pub async fn batch(
         )]));
     }
     let limit = state.max_trajectory_points;
-    let results = tokio::task::spawn_blocking(move || {
-        request.items.into_iter().enumerate().map(|(index, item)| answer(index, item, limit)).collect::<Vec<_>>()
+    let results = super::off_runtime(move || {
+        Ok(request.items.into_iter().enumerate().map(|(index, item)| answer(index, item, limit)).collect::<Vec<_>>())
     })
-    .await
-    .map_err(|error| Problem::internal(&format!("the batch worker failed: {error}")))?;
+    .await?;
     let succeeded = results.iter().filter(|r| r.result.is_some()).count();
     Ok(Json(BatchResponse { succeeded, failed: count - succeeded, results }))
 }

@@ -30,10 +30,7 @@ const DEFAULT_SAMPLES: u64 = 10_000;
 )]
 pub async fn dispersion(JsonBody(request): JsonBody<DispersionRequest>) -> Result<Json<DispersionResponse>, Problem> {
     // Up to 100,000 integrations: on the blocking pool, spread by rayon.
-    tokio::task::spawn_blocking(move || answer(&request))
-        .await
-        .map_err(|error| Problem::internal(&format!("the dispersion worker failed: {error}")))?
-        .map(Json)
+    super::off_runtime(move || answer(&request)).await.map(Json)
 }
 
 /// The answer to a dispersion request.

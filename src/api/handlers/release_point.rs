@@ -53,9 +53,7 @@ pub async fn release_point(
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
     // A heading search or a window takes tens of milliseconds: off the async runtime.
-    let response = tokio::task::spawn_blocking(move || answer(&request))
-        .await
-        .map_err(|error| Problem::internal(&format!("the planning worker failed: {error}")))??;
+    let response = super::off_runtime(move || answer(&request)).await?;
     Ok(match format {
         Format::Geojson => {
             let collection = geojson::release_point(&response)?;
