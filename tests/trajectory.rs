@@ -33,9 +33,17 @@ async fn the_last_sample_is_the_impact() {
     assert_eq!(num(last, "/north_m"), num(&body, "/impact/impact/north_m"));
     assert_eq!(num(last, "/up_m"), 0.0);
     assert_eq!(num(last, "/speed_mps"), num(&body, "/impact/impact_velocity/speed_mps"));
-    // The impact equals what /v1/impact answers.
-    let impact = ok("/v1/impact", &reference()).await;
-    assert_eq!(impact, body["impact"]);
+    // The impact equals what /v1/impact answers, with the same steps; only the continuous
+    // extension the samples need costs two more evaluations a step (the impact's own last
+    // step has it already).
+    let mut impact = ok("/v1/impact", &reference()).await;
+    let mut from_trajectory = body["impact"].clone();
+    let steps = num(&impact, "/solver/steps");
+    let extension = num(&from_trajectory, "/solver/evaluations") - num(&impact, "/solver/evaluations");
+    assert_eq!(extension, 2.0 * (steps - 1.0));
+    impact["solver"]["evaluations"].take();
+    from_trajectory["solver"]["evaluations"].take();
+    assert_eq!(impact, from_trajectory);
 }
 
 #[tokio::test]

@@ -1,7 +1,8 @@
 //! The equations of motion of the full model.
 //!
-//! State (8 components): position east, north, up (m); ground velocity east, north, up (m/s);
-//! and the wind drift so far, east and north (m), the integral of the wind along the path.
+//! State (8 components): height (m); ground velocity east, north, up (m/s); position east,
+//! north (m); and the wind drift so far, east and north (m), the integral of the wind along the
+//! path. The derivative reads only the first four, so they come first (`System::COUPLED`).
 //!
 //! ```text
 //! r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho Cd S / 2
@@ -17,7 +18,7 @@ use super::wind::Wind;
 /// Number of state components.
 pub const STATE_LEN: usize = 8;
 /// Index of the height component, the one that reaches zero at impact.
-pub const UP: usize = 2;
+pub const UP: usize = 0;
 
 /// The state vector of the full model.
 pub type State = SVector<f64, STATE_LEN>;
@@ -53,23 +54,26 @@ impl<'a> Dynamics<'a> {
     /// The state at release: zero drift.
     pub fn initial_state(&self) -> State {
         let (r, v) = (self.scenario.position(), self.scenario.velocity());
-        State::from([r.x, r.y, r.z, v.x, v.y, v.z, 0.0, 0.0])
+        State::from([r.z, v.x, v.y, v.z, r.x, r.y, 0.0, 0.0])
     }
 }
 
 /// Position, velocity and drift of a state.
 pub fn split(state: &State) -> (Vector3<f64>, Vector3<f64>, Vector2<f64>) {
-    (state.fixed_rows::<3>(0).into(), state.fixed_rows::<3>(3).into(), state.fixed_rows::<2>(6).into())
+    let s = state;
+    (Vector3::new(s[4], s[5], s[0]), Vector3::new(s[1], s[2], s[3]), Vector2::new(s[6], s[7]))
 }
 
 impl System<STATE_LEN> for Dynamics<'_> {
+    const COUPLED: usize = 4;
+
     #[inline(always)]
     fn derivative(&self, _t: f64, y: &State) -> State {
         let up = y[UP];
         let wind = self.wind.at(up);
-        let relative = Vector3::new(y[3] - wind.x, y[4] - wind.y, y[5]);
+        let relative = Vector3::new(y[1] - wind.x, y[2] - wind.y, y[3]);
         let drag = self.drag_per_density * self.density.density(up) * relative.norm();
         let acceleration = -relative * drag - Vector3::new(0.0, 0.0, self.gravity);
-        State::from([y[3], y[4], y[5], acceleration.x, acceleration.y, acceleration.z, wind.x, wind.y])
+        State::from([y[3], acceleration.x, acceleration.y, acceleration.z, y[1], y[2], wind.x, wind.y])
     }
 }

@@ -1,13 +1,24 @@
-//! Adaptive Dormand-Prince 5(4) with dense output and zero-crossing location.
+//! Adaptive Runge-Kutta integration with dense output and zero-crossing location.
 //!
-//! The method of Dormand and Prince (1980) with Hairer's PI step-size control and his
-//! fourth-order continuous extension (Hairer, Norsett, Wanner, *Solving ODEs I*, II.6 and the
-//! code `dopri5`). States are fixed-size vectors on the stack: a step allocates nothing.
+//! The method is Verner's "most efficient" 7(6) pair RKV766e: ten stages, a seventh-order
+//! solution with a sixth-order error estimate, and a sixth-order continuous extension that
+//! costs two more stages (its first extra stage is the next step's first). The coefficients
+//! come from the tableau of the `differential-equations` crate. The step-size control is the
+//! classical one of Hairer, Norsett and Wanner (*Solving ODEs I*, II.4, as in their DOP853):
+//! the error norm to the power 1/7, with a safety factor. States are fixed-size vectors on the
+//! stack: a step allocates nothing.
 
+use std::sync::LazyLock;
+
+use differential_equations::tableau::ButcherTableau;
 use nalgebra::SVector;
 
 /// A system of first-order ODEs y' = f(t, y).
 pub trait System<const N: usize> {
+    /// The derivative reads only the components `..COUPLED` of the state. The integrator forms
+    /// the others at the ends of steps only: in the stage states they hold the step's start.
+    const COUPLED: usize = N;
+
     /// The derivative f(t, y).
     fn derivative(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
 }
@@ -56,7 +67,9 @@ pub enum IntegrationError {
 pub struct DenseStep<const N: usize> {
     t: f64,
     h: f64,
-    coefficients: [SVector<f64, N>; 5],
+    start: SVector<f64, N>,
+    /// `y(t + theta h) = start + sum_j coefficients[j] theta^(j + 1)`.
+    coefficients: [SVector<f64, N>; DENSE_DEGREE],
 }
 
 impl<const N: usize> DenseStep<N> {
@@ -73,15 +86,14 @@ impl<const N: usize> DenseStep<N> {
     /// The interpolated state at `t` (meant for `t` inside the step).
     pub fn state_at(&self, t: f64) -> SVector<f64, N> {
         let theta = (t - self.t) / self.h;
-        let theta1 = 1.0 - theta;
-        let [r1, r2, r3, r4, r5] = &self.coefficients;
-        r1 + (r2 + (r3 + (r4 + r5 * theta1) * theta) * theta1) * theta
+        let (last, rest) = self.coefficients.split_last().expect("the extension has a degree");
+        let polynomial = rest.iter().rev().fold(*last, |sum, coefficient| coefficient + sum * theta);
+        self.start + polynomial * theta
     }
 
     fn component_at_fraction(&self, i: usize, theta: f64) -> f64 {
-        let theta1 = 1.0 - theta;
-        let [r1, r2, r3, r4, r5] = &self.coefficients;
-        r1[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])))
+        let polynomial = self.coefficients.iter().rev().fold(0.0, |sum, coefficient| coefficient[i] + sum * theta);
+        self.start[i] + polynomial * theta
     }
 }
 
@@ -96,103 +108,135 @@ pub struct Crossing<const N: usize> {
     pub stats: Stats,
 }
 
-// Dormand-Prince 5(4) coefficients.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense output coefficients.
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
-// Step-size control (Hairer's defaults).
+/// Stages of the method's step; the continuous extension needs all of them.
+const STAGES: usize = 10;
+const DENSE_STAGES: usize = 13;
+/// Degree of the continuous extension in the step fraction.
+const DENSE_DEGREE: usize = 6;
+/// The error estimate is of order 6, so it scales as h^7.
+const ERROR_ORDER: f64 = 7.0;
+// Step-size control: the next step is h / (err^(1 / ERROR_ORDER) / SAFETY), within these bounds.
 const SAFETY: f64 = 0.9;
-const BETA: f64 = 0.04;
-const EXPONENT: f64 = 0.2 - BETA * 0.75;
 const MAX_SHRINK: f64 = 5.0;
 const MAX_GROWTH: f64 = 10.0;
 
-/// One Dormand-Prince step's stages.
-struct Stages<const N: usize> {
+/// The coefficients of RKV766e.
+struct Method {
+    c: [f64; DENSE_STAGES],
+    a: [[f64; DENSE_STAGES]; DENSE_STAGES],
+    /// Weights of the seventh-order solution.
+    b: [f64; STAGES],
+    /// Weights of the error estimate: the seventh-order minus the sixth-order weights.
+    e: [f64; STAGES],
+    /// Weights of the continuous extension: stage i, power j + 1 of the step fraction.
+    dense: [[f64; DENSE_DEGREE]; DENSE_STAGES],
+}
+
+static METHOD: LazyLock<Method> = LazyLock::new(|| {
+    let tableau = ButcherTableau::<f64, STAGES, DENSE_STAGES>::rkv766e();
+    let lower = tableau.bh.expect("RKV766e has an embedded pair");
+    let dense = tableau.bi.expect("RKV766e has a continuous extension");
+    Method {
+        c: tableau.c,
+        a: tableau.a,
+        b: tableau.b,
+        e: std::array::from_fn(|i| tableau.b[i] - lower[i]),
+        dense: std::array::from_fn(|i| std::array::from_fn(|j| dense[i][j])),
+    }
+});
+
+/// One step: its stages, its seventh-order solution `y1` and the error estimate.
+struct Step<const N: usize> {
+    k: [SVector<f64, N>; DENSE_STAGES],
     y1: SVector<f64, N>,
-    k: [SVector<f64, N>; 7],
+    error: SVector<f64, N>,
 }
 
-fn stages<S: System<N>, const N: usize>(
-    system: &S,
-    t: f64,
+/// The state of stage `I`: `y + h sum_j a_Ij k_j` in the first `coupled` components. The
+/// stage is a constant so that the sums unroll, and the newest stage is added last: the next
+/// derivative waits only for that one product.
+#[inline(always)]
+fn stage_state<const N: usize, const I: usize>(
+    coupled: usize,
     y: &SVector<f64, N>,
-    k1: &SVector<f64, N>,
+    k: &[SVector<f64, N>; DENSE_STAGES],
+    weights: &[f64; DENSE_STAGES],
     h: f64,
-) -> Stages<N> {
-    let k2 = system.derivative(t + C2 * h, &(y + k1 * (h * A21)));
-    let k3 = system.derivative(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
-    let k4 = system.derivative(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-    let k5 = system.derivative(t + C5 * h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
-    let k6 = system.derivative(t + h, &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h));
-    let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
-    let k7 = system.derivative(t + h, &y1);
-    Stages { y1, k: [*k1, k2, k3, k4, k5, k6, k7] }
+) -> SVector<f64, N> {
+    let mut older = [0.0; N];
+    for j in 0..I - 1 {
+        for (c, sum) in older.iter_mut().enumerate().take(coupled) {
+            *sum += weights[j] * k[j][c];
+        }
+    }
+    let newest = h * weights[I - 1];
+    let mut state = *y;
+    for (c, sum) in older.iter().enumerate().take(coupled) {
+        state[c] = (y[c] + h * sum) + newest * k[I - 1][c];
+    }
+    state
 }
 
-impl<const N: usize> Stages<N> {
-    /// Scaled RMS norm of the embedded error estimate.
-    fn error_norm(&self, y: &SVector<f64, N>, h: f64, tolerances: &Tolerances) -> f64 {
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-        let error = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
+impl<const N: usize> Step<N> {
+    fn new() -> Self {
+        Self { k: [SVector::zeros(); DENSE_STAGES], y1: SVector::zeros(), error: SVector::zeros() }
+    }
+
+    /// The stages of a step of size `h` from `(t, y)`, where `k[0]` already holds `f(t, y)`.
+    fn take<S: System<N>>(&mut self, system: &S, method: &Method, t: f64, y: &SVector<f64, N>, h: f64) {
+        macro_rules! stages {
+            ($($i:literal)*) => {$(
+                let state = stage_state::<N, $i>(S::COUPLED, y, &self.k, &method.a[$i], h);
+                self.k[$i] = system.derivative(t + method.c[$i] * h, &state);
+            )*};
+        }
+        const _: () = assert!(STAGES == 10);
+        stages!(1 2 3 4 5 6 7 8 9);
+        for c in 0..N {
+            let (mut solution, mut error) = (0.0, 0.0);
+            for j in 0..STAGES {
+                solution += method.b[j] * self.k[j][c];
+                error += method.e[j] * self.k[j][c];
+            }
+            self.y1[c] = y[c] + h * solution;
+            self.error[c] = h * error;
+        }
+    }
+
+    /// Scaled RMS norm of the error estimate.
+    fn error_norm(&self, y: &SVector<f64, N>, tolerances: &Tolerances) -> f64 {
         let sum: f64 = (0..N)
             .map(|i| {
                 let scale = tolerances.absolute + tolerances.relative * y[i].abs().max(self.y1[i].abs());
-                (error[i] / scale).powi(2)
+                (self.error[i] / scale).powi(2)
             })
             .sum();
         (sum / N as f64).sqrt()
     }
 
-    fn dense(&self, t: f64, y: &SVector<f64, N>, h: f64) -> DenseStep<N> {
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-        let difference = self.y1 - y;
-        let spline = k1 * h - difference;
-        DenseStep {
-            t,
-            h,
-            coefficients: [
-                *y,
-                difference,
-                spline,
-                difference - k7 * h - spline,
-                (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h,
-            ],
-        }
+    /// The derivative at the end of the step (the first extra stage, the next step's first).
+    fn finish<S: System<N>>(&mut self, system: &S, t: f64, h: f64) {
+        self.k[STAGES] = system.derivative(t + h, &self.y1);
+    }
+
+    /// The continuous extension: two more stages after `finish`.
+    fn dense<S: System<N>>(
+        &mut self,
+        system: &S,
+        method: &Method,
+        t: f64,
+        y: &SVector<f64, N>,
+        h: f64,
+    ) -> DenseStep<N> {
+        // These stages feed only the extension, which needs every component.
+        let state = stage_state::<N, 11>(N, y, &self.k, &method.a[11], h);
+        self.k[11] = system.derivative(t + method.c[11] * h, &state);
+        let state = stage_state::<N, 12>(N, y, &self.k, &method.a[12], h);
+        self.k[12] = system.derivative(t + method.c[12] * h, &state);
+        let coefficients = std::array::from_fn(|j| {
+            SVector::from_fn(|c, _| h * (0..DENSE_STAGES).map(|i| method.dense[i][j] * self.k[i][c]).sum::<f64>())
+        });
+        DenseStep { t, h, start: *y, coefficients }
     }
 }
 
@@ -210,7 +254,7 @@ fn initial_step<S: System<N>, const N: usize>(
     let h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
     let f1 = system.derivative(t + h0, &(y + f * h0));
     let d2 = rms(&(f1 - f)) / h0;
-    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / ERROR_ORDER) };
     (100.0 * h0).min(h1)
 }
 
@@ -225,13 +269,13 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
     tolerances: &Tolerances,
     mut observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
 ) -> Result<Crossing<N>, IntegrationError> {
+    let method = &*METHOD;
     let mut stats = Stats::default();
     let (mut t, mut y) = (t0, y0);
-    let mut k1 = system.derivative(t, &y);
-    let mut h = initial_step(system, t, &y, &k1, tolerances);
+    let mut step = Step::new();
+    step.k[0] = system.derivative(t, &y);
+    let mut h = initial_step(system, t, &y, &step.k[0], tolerances);
     stats.evaluations += 2;
-    // ln of the previous accepted error, for the PI controller.
-    let mut previous_ln_error: f64 = 1e-4_f64.ln();
     let mut rejected_last = false;
     loop {
         if stats.steps + stats.rejected >= tolerances.max_steps {
@@ -240,44 +284,44 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
         if t + h <= t || h.is_nan() {
             return Err(IntegrationError::StepSizeUnderflow { t });
         }
-        let stage = stages(system, t, &y, &k1, h);
-        stats.evaluations += 6;
-        let error = stage.error_norm(&y, h, tolerances);
+        step.take(system, method, t, &y, h);
+        stats.evaluations += STAGES - 1;
+        let error = step.error_norm(&y, tolerances);
         if !error.is_finite() {
             stats.rejected += 1;
             rejected_last = true;
             h *= 0.1;
             continue;
         }
-        let ln_error = error.ln();
+        let factor = (error.powf(1.0 / ERROR_ORDER) / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
         if error > 1.0 {
             stats.rejected += 1;
             rejected_last = true;
-            h /= MAX_SHRINK.min((EXPONENT * ln_error).exp() / SAFETY);
+            h /= factor;
             continue;
         }
         stats.steps += 1;
-        let crossed = stage.y1[watch] <= 0.0;
+        step.finish(system, t, h);
+        stats.evaluations += 1;
+        let crossed = step.y1[watch] <= 0.0;
         if crossed || observer.is_some() {
-            let dense = stage.dense(t, &y, h);
+            let dense = step.dense(system, method, t, &y, h);
+            stats.evaluations += DENSE_STAGES - STAGES - 1;
             if let Some(observe) = observer.as_mut() {
                 observe(&dense);
             }
             if crossed {
-                return locate_crossing(system, &dense, &y, &k1, watch, stats);
+                return locate_crossing(system, method, &mut step, &dense, &y, watch, stats);
             }
         }
-        let factor =
-            ((EXPONENT * ln_error - BETA * previous_ln_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
         let mut next = h / factor;
         if rejected_last {
             next = next.min(h);
         }
-        previous_ln_error = ln_error.max(1e-4_f64.ln());
         rejected_last = false;
         t += h;
-        y = stage.y1;
-        k1 = stage.k[6];
+        y = step.y1;
+        step.k[0] = step.k[STAGES];
         h = next;
     }
 }
@@ -287,9 +331,10 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
 /// correction in time.
 fn locate_crossing<S: System<N>, const N: usize>(
     system: &S,
+    method: &Method,
+    work: &mut Step<N>,
     step: &DenseStep<N>,
     y: &SVector<f64, N>,
-    k1: &SVector<f64, N>,
     watch: usize,
     mut stats: Stats,
 ) -> Result<Crossing<N>, IntegrationError> {
@@ -320,9 +365,10 @@ fn locate_crossing<S: System<N>, const N: usize>(
         }
     }
     let h = b * step.h;
-    let state = stages(system, step.t, y, k1, h).y1;
+    work.take(system, method, step.t, y, h);
+    let state = work.y1;
     let derivative = system.derivative(step.t + h, &state);
-    stats.evaluations += 7;
+    stats.evaluations += STAGES;
     let correction = if derivative[watch] != 0.0 { -state[watch] / derivative[watch] } else { 0.0 };
     let t = step.t + h + correction;
     let mut state = state + derivative * correction;
