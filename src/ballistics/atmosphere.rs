@@ -22,6 +22,9 @@ const PROFILE_TERMS: usize = 16;
 /// Chebyshev terms of a band up to 2 km wide: the density varies by at most 20 % over it, and
 /// the series converges to machine precision in fewer terms.
 const NARROW_PROFILE_TERMS: usize = 10;
+/// Chebyshev terms of a band up to 500 m wide, as a drop from a few hundred metres needs: its
+/// series falls below 1e-14 of the density after five or six terms.
+const SHORT_PROFILE_TERMS: usize = 7;
 
 /// The air the cargo falls through: its density as a function of altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,23 +123,30 @@ impl Atmosphere {
 }
 
 /// The density over a band of heights, fast to evaluate inside the integrator: a constant, or a
-/// Chebyshev interpolant of the ISA on the band (10 or 16 nodes, the series cut where its terms
-/// fall below 1e-14 of the density (smaller ones are the rounding of their own sums): relative error below 1e-13 even over the whole troposphere,
-/// tested) with the exact formula outside it. It saves the logarithm and exponential of every
-/// evaluation.
+/// Chebyshev interpolant of the ISA on the band with the exact formula outside it. The
+/// interpolant has 10 or 16 nodes, its series is cut where the terms fall below 1e-14 of the
+/// density (smaller ones are the rounding of their own sums), and it is kept in powers of the
+/// band coordinate for Estrin's evaluation, whose products run in parallel. Relative error is
+/// below 1e-13 even over the whole troposphere (tested). It saves the logarithm and exponential
+/// of every evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DensityProfile {
     /// The same density everywhere, kg/m^3.
     Constant(f64),
-    /// The ISA, interpolated on `[center - half_width, center + half_width]` above the ground.
-    Interpolated { isa: Isa, center: f64, inverse_half_width: f64, coefficients: [f64; PROFILE_TERMS], terms: usize },
+    /// The ISA on `[center - half_width, center + half_width]` above the ground: a polynomial in
+    /// `x = (up - center) / half_width` with `powers[j]` the coefficient of `x^j`.
+    Interpolated { isa: Isa, center: f64, inverse_half_width: f64, powers: [f64; PROFILE_TERMS], terms: usize },
 }
 
 impl DensityProfile {
     /// The Chebyshev interpolant of `isa` on `[lo_m, hi_m]` above the ground plane.
     fn interpolate(isa: Isa, lo_m: f64, hi_m: f64) -> Self {
         let (center, half_width) = (0.5 * (lo_m + hi_m), (0.5 * (hi_m - lo_m)).max(1.0));
-        let nodes = if half_width <= 1000.0 { NARROW_PROFILE_TERMS } else { PROFILE_TERMS };
+        let nodes = match half_width {
+            ..=250.0 => SHORT_PROFILE_TERMS,
+            ..=1000.0 => NARROW_PROFILE_TERMS,
+            _ => PROFILE_TERMS,
+        };
         let n = nodes as f64;
         let mut coefficients = [0.0; PROFILE_TERMS];
         for k in 0..nodes {
@@ -152,7 +162,24 @@ impl DensityProfile {
         }
         let negligible = 1e-14 * coefficients[0].abs();
         let terms = coefficients[..nodes].iter().rposition(|c| c.abs() > negligible).map_or(1, |last| last + 1);
-        Self::Interpolated { isa, center, inverse_half_width: 1.0 / half_width, coefficients, terms }
+        // Powers of x from T_0 = 1, T_1 = x, T_(j+1) = 2x T_j - T_(j-1).
+        let mut powers = [0.0; PROFILE_TERMS];
+        let (mut previous, mut current) = ([0.0; PROFILE_TERMS], [0.0; PROFILE_TERMS]);
+        (previous[0], current[1]) = (1.0, 1.0);
+        powers[0] = coefficients[0];
+        for (j, coefficient) in coefficients.iter().enumerate().take(terms).skip(1) {
+            for (power, t) in powers.iter_mut().zip(&current) {
+                *power += coefficient * t;
+            }
+            if j + 1 < terms {
+                let mut next = [0.0; PROFILE_TERMS];
+                for i in 0..PROFILE_TERMS {
+                    next[i] = if i > 0 { 2.0 * current[i - 1] } else { 0.0 } - previous[i];
+                }
+                (previous, current) = (current, next);
+            }
+        }
+        Self::Interpolated { isa, center, inverse_half_width: 1.0 / half_width, powers, terms }
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
@@ -160,20 +187,32 @@ impl DensityProfile {
     pub fn density(&self, up_m: f64) -> f64 {
         match self {
             Self::Constant(density) => *density,
-            Self::Interpolated { isa, center, inverse_half_width, coefficients, terms } => {
+            Self::Interpolated { isa, center, inverse_half_width, powers, terms } => {
                 let x = (up_m - center) * inverse_half_width;
                 if x.abs() > 1.0 {
                     return isa.density(isa.ground_elevation_m + up_m);
                 }
-                // Clenshaw's recurrence.
-                let (mut b1, mut b2) = (0.0, 0.0);
-                for coefficient in coefficients[1..*terms].iter().rev() {
-                    (b1, b2) = (coefficient + 2.0 * x * b1 - b2, b1);
-                }
-                coefficients[0] + x * b1 - b2
+                let (low, high) = powers.split_at(8);
+                let x8 = estrin_square(x, 3);
+                let low = estrin(low, x);
+                if *terms <= 8 { low } else { low + x8 * estrin(high, x) }
             }
         }
     }
+}
+
+/// `sum_j c[j] x^j` for eight coefficients by Estrin's scheme.
+#[inline(always)]
+fn estrin(c: &[f64], x: f64) -> f64 {
+    let (x2, x4) = (x * x, estrin_square(x, 2));
+    let pairs = [c[0] + c[1] * x, c[2] + c[3] * x, c[4] + c[5] * x, c[6] + c[7] * x];
+    (pairs[0] + pairs[1] * x2) + (pairs[2] + pairs[3] * x2) * x4
+}
+
+/// `x^(2^n)` by squaring.
+#[inline(always)]
+fn estrin_square(x: f64, n: u32) -> f64 {
+    (0..n).fold(x, |power, _| power * power)
 }
 
 #[cfg(test)]
@@ -211,6 +250,8 @@ mod tests {
     fn profiles_match_the_exact_density_inside_and_outside_their_band() {
         for (elevation, deviation, lo, hi) in [
             (0.0, 0.0, -40.0, 240.0),
+            (3000.0, -30.0, -250.0, 250.0),
+            (0.0, 40.0, -300.0, 1700.0),
             (-1000.0, -80.0, -2000.0, 12_000.0),
             (9000.0, 60.0, -500.0, 2000.0),
             (408.0, 5.0, 0.0, 1.0),
