@@ -404,6 +404,48 @@ mod tests {
         }
     }
 
+    /// `sum_i weights[i] c_i^(k - 1)`, which is `1 / k` up to the order of the weights.
+    fn quadrature(weights: &[f64], k: i32) -> f64 {
+        weights.iter().zip(&METHOD.c).map(|(w, c)| w * c.powi(k - 1)).sum()
+    }
+
+    #[test]
+    fn the_tableau_has_the_orders_it_claims() {
+        let method = &*METHOD;
+        for (row, c) in method.a.iter().zip(&method.c) {
+            assert!((row.iter().sum::<f64>() - c).abs() < 1e-13);
+        }
+        let lower: Vec<f64> = method.b.iter().zip(&method.e).map(|(b, e)| b - e).collect();
+        for k in 1..=7 {
+            assert!((quadrature(&method.b, k) - 1.0 / f64::from(k)).abs() < 1e-13, "order 7, k = {k}");
+        }
+        for k in 1..=6 {
+            assert!((quadrature(&lower, k) - 1.0 / f64::from(k)).abs() < 1e-13, "order 6, k = {k}");
+        }
+        assert!((quadrature(&method.b, 8) - 1.0 / 8.0).abs() > 1e-7, "the pair is not of order 8");
+        // The first extra stage is the derivative at the step's end: the next step's first.
+        assert_eq!(method.c[STAGES], 1.0);
+        assert_eq!(&method.a[STAGES][..STAGES], &method.b[..]);
+        // The continuous extension is of order 6 and ends at the solution.
+        for theta in [0.25, 0.5, 0.8, 1.0] {
+            let weights: Vec<f64> = method
+                .dense
+                .iter()
+                .map(|powers| powers.iter().rev().fold(0.0, |sum, p| p + sum * theta) * theta)
+                .collect();
+            for k in 1..=6 {
+                let expected = theta.powi(k) / f64::from(k);
+                // Its weights reach 2e4 in size, so their sums hold to about 1e-12 only.
+                assert!((quadrature(&weights, k) - expected).abs() < 1e-11, "theta {theta}, k = {k}");
+            }
+            if theta == 1.0 {
+                for (w, b) in weights.iter().zip(method.b.iter().chain([0.0; 3].iter())) {
+                    assert!((w - b).abs() < 1e-11);
+                }
+            }
+        }
+    }
+
     #[test]
     fn finds_the_zero_of_cosine_at_half_pi() {
         let crossing =
