@@ -35,20 +35,22 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
 }
 
 /// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
-/// the wrong shape. One pass on the way to success; a failed parse checks the syntax alone to
-/// tell the two apart, so a truncated body is always a 400.
+/// the wrong shape. One plain pass on the way to success; only a failed parse checks the syntax
+/// alone, to tell the two apart (so a truncated body is always a 400), and pays for a second pass
+/// that tracks the path to the offending field.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
-    let not_json = |error: serde_json::Error| {
-        Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}"))
+    let plain = match serde_json::from_slice(bytes) {
+        Ok(value) => return Ok(value),
+        Err(error) => error,
     };
-    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
-    match serde_path_to_error::deserialize(&mut deserializer) {
-        Ok(value) => deserializer.end().map(|()| value).map_err(not_json),
-        Err(error) => {
-            serde_json::from_slice::<IgnoredAny>(bytes).map_err(not_json)?;
-            Err(Problem::invalid(vec![FieldProblem::new(pointer(error.path()), error.into_inner().to_string())]))
-        }
-    }
+    serde_json::from_slice::<IgnoredAny>(bytes)
+        .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not valid JSON: {error}")))?;
+    let problem = match serde_path_to_error::deserialize::<_, T>(&mut serde_json::Deserializer::from_slice(bytes)) {
+        Err(error) => FieldProblem::new(pointer(error.path()), error.into_inner().to_string()),
+        // The tracked pass fails where the plain one did; were it not to, the plain error stands.
+        Ok(_) => FieldProblem::new(String::new(), plain.to_string()),
+    };
+    Err(Problem::invalid(vec![problem]))
 }
 
 /// Deserializes a JSON value: 422 with the pointer of the offending field.
