@@ -11,7 +11,7 @@ use super::forms::deserialize_forms;
 #[serde(rename_all = "snake_case")]
 pub enum ModelName {
     /// The full model: gravity and quadratic drag on the air-relative velocity, integrated
-    /// numerically (Dormand-Prince 5(4)). The reference, and the default.
+    /// numerically (Verner 7(6) Runge-Kutta). The reference, and the default.
     #[default]
     Numerical,
     /// The seed paper's closed-form approximation (corrected, air-relative). Fast; exact for a
