@@ -108,8 +108,10 @@ pub struct Crossing<const N: usize> {
     pub stats: Stats,
 }
 
-/// Stages of the method's step; the continuous extension needs all of them.
+/// Stages of one step (the last feeds only the error estimate).
 const STAGES: usize = 10;
+/// The stages with the continuous extension's three more; the first of those is the derivative
+/// at the step's end, the next step's first stage.
 const DENSE_STAGES: usize = 13;
 /// Degree of the continuous extension in the step fraction.
 const DENSE_DEGREE: usize = 6;
