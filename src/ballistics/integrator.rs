@@ -194,14 +194,16 @@ impl<const N: usize> Step<N> {
         }
         const _: () = assert!(STAGES == 10);
         stages!(1 2 3 4 5 6 7 8 9);
-        for c in 0..N {
-            let (mut solution, mut error) = (0.0, 0.0);
-            for j in 0..STAGES {
-                solution += method.b[j] * self.k[j][c];
-                error += method.e[j] * self.k[j][c];
+        let (mut solution, mut error) = ([0.0; N], [0.0; N]);
+        for ((kj, bj), ej) in self.k.iter().zip(&method.b).zip(&method.e) {
+            for c in 0..N {
+                solution[c] += bj * kj[c];
+                error[c] += ej * kj[c];
             }
-            self.y1[c] = y[c] + h * solution;
-            self.error[c] = h * error;
+        }
+        for c in 0..N {
+            self.y1[c] = y[c] + h * solution[c];
+            self.error[c] = h * error[c];
         }
     }
 
