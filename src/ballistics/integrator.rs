@@ -199,7 +199,7 @@ impl<const N: usize> Step<N> {
         const _: () = assert!(STAGES == 10);
         stages!(1 2 3 4 5 6 7 8 9);
         let (mut solution, mut error) = ([0.0; N], [0.0; N]);
-        for ((kj, bj), ej) in self.k.iter().zip(&method.b).zip(&method.e) {
+        for ((kj, bj), ej) in self.k[..STAGES].iter().zip(&method.b).zip(&method.e) {
             for c in 0..N {
                 solution[c] += bj * kj[c];
                 error[c] += ej * kj[c];
@@ -236,10 +236,9 @@ impl<const N: usize> Step<N> {
         y: &SVector<f64, N>,
         h: f64,
     ) -> DenseStep<N> {
-        // These stages feed only the extension, which needs every component.
-        let state = stage_state::<N, 11>(N, y, &self.k, &method.a[11], h);
+        let state = stage_state::<N, 11>(S::COUPLED, y, &self.k, &method.a[11], h);
         self.k[11] = system.derivative(t + method.c[11] * h, &state);
-        let state = stage_state::<N, 12>(N, y, &self.k, &method.a[12], h);
+        let state = stage_state::<N, 12>(S::COUPLED, y, &self.k, &method.a[12], h);
         self.k[12] = system.derivative(t + method.c[12] * h, &state);
         let coefficients = std::array::from_fn(|j| {
             SVector::from_fn(|c, _| h * (0..DENSE_STAGES).map(|i| method.dense[i][j] * self.k[i][c]).sum::<f64>())
