@@ -124,11 +124,11 @@ impl Atmosphere {
 
 /// The density over a band of heights, fast to evaluate inside the integrator: a constant, or a
 /// Chebyshev interpolant of the ISA on the band with the exact formula outside it. The
-/// interpolant has 10 or 16 nodes, its series is cut where the terms fall below 1e-14 of the
-/// density (smaller ones are the rounding of their own sums), and it is kept in powers of the
-/// band coordinate for Estrin's evaluation, whose products run in parallel. Relative error is
-/// below 1e-13 even over the whole troposphere (tested). It saves the logarithm and exponential
-/// of every evaluation.
+/// interpolant has 7, 10 or 16 nodes by the band's width; its series is cut where the terms fall
+/// below 1e-14 of the density (smaller ones are the rounding of their own sums) and kept in
+/// powers of the band coordinate for Estrin's evaluation, whose products run in parallel.
+/// Relative error is below 1e-13 even over the whole troposphere (tested). It saves the
+/// logarithm and exponential of every evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DensityProfile {
     /// The same density everywhere, kg/m^3.

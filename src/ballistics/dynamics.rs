@@ -60,8 +60,8 @@ impl<'a> Dynamics<'a> {
 
 /// Position, velocity and drift of a state.
 pub fn split(state: &State) -> (Vector3<f64>, Vector3<f64>, Vector2<f64>) {
-    let s = state;
-    (Vector3::new(s[4], s[5], s[0]), Vector3::new(s[1], s[2], s[3]), Vector2::new(s[6], s[7]))
+    let [up, east_v, north_v, up_v, east, north, drift_east, drift_north] = state.data.0[0];
+    (Vector3::new(east, north, up), Vector3::new(east_v, north_v, up_v), Vector2::new(drift_east, drift_north))
 }
 
 impl System<STATE_LEN> for Dynamics<'_> {
