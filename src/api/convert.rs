@@ -9,7 +9,7 @@ use super::requests::{
     AircraftInput, AircraftVelocityInput, AtmosphereInput, CargoInput, GroundPointInput, ModelName, OriginInput,
     PositionInput, ReleaseInput, ReleasePointRequest, UncertaintyInput, VelocityInput, WindInput,
 };
-use crate::ballistics::limits::{self, ParamError};
+use crate::ballistics::model::limits::{self, ParamError};
 use crate::ballistics::{
     Aircraft, Approach, Atmosphere, Cargo, Environment, Input, Layer, Model, PlanRequest, ReleaseVelocity, Scenario,
     ShearLaw, Sigmas, Uncertainty, Wind,

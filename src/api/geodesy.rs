@@ -12,7 +12,7 @@
 
 use map_3d::Ellipsoid;
 
-use crate::ballistics::limits::ParamError;
+use crate::ballistics::model::limits::ParamError;
 
 /// Mean earth radius, for the first guess of the ground's drop below the tangent plane, m.
 const MEAN_EARTH_RADIUS_M: f64 = 6_371_000.0;

@@ -10,10 +10,11 @@ use super::responses::{
     ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput, VelocityOutput,
     WindOutput, WindowOutput,
 };
-use crate::ballistics::integrator::IntegrationError;
+use crate::ballistics::model::wind;
+use crate::ballistics::solve::integrator::IntegrationError;
 use crate::ballistics::{
     Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, Sample, Scenario,
-    SolveError, Window, linearized, wind,
+    SolveError, Window, linearized,
 };
 
 impl From<DispersionError> for Problem {

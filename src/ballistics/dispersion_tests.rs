@@ -7,8 +7,8 @@ use chacha20::ChaCha8Rng;
 use chacha20::rand_core::SeedableRng;
 use nalgebra::{Matrix2, Vector2, Vector3};
 
-use super::dispersion::MAX_KEPT_POINTS;
-use super::uncertainty::Errors;
+use super::uncertainty::dispersion::MAX_KEPT_POINTS;
+use super::uncertainty::inputs::Errors;
 use super::*;
 
 fn isa_environment(wind: Wind) -> Environment {
@@ -330,7 +330,7 @@ fn the_exact_window_of_a_descending_release_is_verified_by_simulation() {
     let release = planned(&request);
     let radius = LandingRadius::new(25.0).unwrap();
     let window = release_window(&release, request.target, radius).unwrap().unwrap();
-    let along = wind::unit_toward(release.track_deg);
+    let along = model::wind::unit_toward(release.track_deg);
     let climb = release.velocity.z / release.ground_speed_mps;
     for s in [window.start_m, window.end_m] {
         let position = release.release_point + Vector3::new(along.x * s, along.y * s, climb * s);
@@ -371,7 +371,7 @@ fn the_probable_window_narrows_by_the_timing_spread() {
     let loose = Uncertainty::new(Sigmas { release_timing_s: 3.0, ..Sigmas::default() }).unwrap();
     let none = probable_release_window(&release, request.target, radius, &loose, p).unwrap();
     assert_eq!(none.window, None);
-    let best = super::normal2d::normal_interval(-50.0 / 75.0, 50.0 / 75.0);
+    let best = super::uncertainty::normal2d::normal_interval(-50.0 / 75.0, 50.0 / 75.0);
     assert!((none.best_probability - best).abs() < 1e-9, "{} vs {best}", none.best_probability);
 }
 
@@ -388,6 +388,6 @@ fn a_hovering_release_has_a_window_in_metres_only() {
 #[test]
 fn perturbing_with_no_error_keeps_the_impact() {
     let scenario = reference();
-    let perturbed = uncertainty::perturb(&scenario, &Errors::zero()).unwrap();
+    let perturbed = uncertainty::inputs::perturb(&scenario, &Errors::zero()).unwrap();
     assert_eq!(simulate(&perturbed, Model::Numerical).unwrap(), simulate(&scenario, Model::Numerical).unwrap());
 }

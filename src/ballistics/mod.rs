@@ -4,42 +4,27 @@
 //! a local east-north-up frame on a flat earth (`up = 0` on the ground plane under the target).
 //! Every value is built through a checking constructor, so a [`Scenario`] that exists is valid.
 
-pub mod analysis;
-pub mod analytic;
-pub mod atmosphere;
-pub mod cargo;
-pub mod dispersion;
-pub mod dynamics;
-pub mod impact;
-pub mod integrator;
-pub mod limits;
-pub mod normal2d;
-pub mod numerical;
-pub mod optimal;
-pub mod planner;
-pub mod scenario;
-pub mod trajectory;
+pub mod model;
+pub mod plan;
+pub mod solve;
 pub mod uncertainty;
-pub mod vacuum;
-pub mod wind;
-pub mod window;
 
-pub use analysis::{PaperAnalysis, paper_analysis};
-pub use atmosphere::Atmosphere;
-pub use cargo::Cargo;
-pub use dispersion::{
+pub use model::atmosphere::Atmosphere;
+pub use model::cargo::Cargo;
+pub use model::limits::ParamError;
+pub use model::scenario::{Environment, ReleaseVelocity, STANDARD_GRAVITY, Scenario};
+pub use model::wind::{Layer, ShearLaw, Wind};
+pub use plan::optimal::{HeadingCep, HeadingRange, OptimalRelease, optimal_heading};
+pub use plan::planner::{Aircraft, Approach, PlanError, PlanRequest, ReleasePlan, RunIn, plan};
+pub use plan::window::{LandingRadius, Probability, ProbableWindow, Window, probable_release_window, release_window};
+pub use solve::analysis::{PaperAnalysis, paper_analysis};
+pub use solve::impact::{Impact, Model, Sample, SolveError, simulate};
+pub use solve::trajectory::{Sampling, Trajectory, trajectory};
+pub use uncertainty::dispersion::{
     Cep, Contribution, Dispersion, DispersionError, Method, MonteCarloOptions, linearized, monte_carlo,
 };
-pub use impact::{Impact, Model, Sample, SolveError, simulate};
-pub use limits::ParamError;
-pub use normal2d::Ellipse;
-pub use optimal::{HeadingCep, HeadingRange, OptimalRelease, optimal_heading};
-pub use planner::{Aircraft, Approach, PlanError, PlanRequest, ReleasePlan, RunIn, plan};
-pub use scenario::{Environment, ReleaseVelocity, STANDARD_GRAVITY, Scenario};
-pub use trajectory::{Sampling, Trajectory, trajectory};
-pub use uncertainty::{Input, Sigmas, Uncertainty};
-pub use wind::{Layer, ShearLaw, Wind};
-pub use window::{LandingRadius, Probability, ProbableWindow, Window, probable_release_window, release_window};
+pub use uncertainty::inputs::{Input, Sigmas, Uncertainty};
+pub use uncertainty::normal2d::Ellipse;
 
 #[cfg(test)]
 mod dispersion_tests;

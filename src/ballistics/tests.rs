@@ -2,7 +2,7 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use super::integrator::Tolerances;
+use super::solve::integrator::Tolerances;
 use super::*;
 
 const G: f64 = STANDARD_GRAVITY;
@@ -175,8 +175,9 @@ fn halving_the_tolerance_converges() {
     let wind = Wind::constant_vector(-3.0, 5.0).unwrap();
     let s =
         scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind));
-    let run =
-        |tol: f64| numerical::impact(&s, &Tolerances { relative: tol, absolute: tol, ..Default::default() }).unwrap();
+    let run = |tol: f64| {
+        solve::numerical::impact(&s, &Tolerances { relative: tol, absolute: tol, ..Default::default() }).unwrap()
+    };
     let finest = run(1e-13);
     let mut previous = f64::INFINITY;
     for tol in [1e-5, 1e-7, 1e-9, 1e-11] {
@@ -314,7 +315,7 @@ fn release_point_lands_on_the_target() {
     assert!((plan.heading_deg - 300.0).abs() < 1e-9, "into the wind");
     assert!((plan.ground_speed_mps - 24.0).abs() < 1e-9);
     // The release lies upwind and short of the target along the track.
-    let along = wind::unit_toward(plan.track_deg);
+    let along = model::wind::unit_toward(plan.track_deg);
     assert!((request.target - plan.release_point.xy()).dot(&along) > 0.0);
     let run_in = plan.run_in.unwrap();
     let to_release = plan.release_point.xy() - Vector2::new(0.0, 0.0);
@@ -421,7 +422,7 @@ mod properties {
                 target: Vector2::new(target.0, target.1),
                 aircraft: Aircraft {
                     up_m: s.height_m(),
-                    approach: Approach::Track { ground_speed_mps: v.xy().norm(), track_deg: Some(wind::bearing_deg(v.xy())) },
+                    approach: Approach::Track { ground_speed_mps: v.xy().norm(), track_deg: Some(model::wind::bearing_deg(v.xy())) },
                     vertical_speed_mps: v.z,
                 },
                 cargo: *s.cargo(),

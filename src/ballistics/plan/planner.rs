@@ -6,11 +6,12 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use super::cargo::Cargo;
-use super::impact::{Impact, Model, SolveError, simulate};
-use super::limits::{self, ParamError};
-use super::scenario::{Environment, ReleaseVelocity, Scenario};
-use super::wind;
+use crate::ballistics::model::cargo::Cargo;
+use crate::ballistics::model::limits::{self, ParamError};
+use crate::ballistics::model::scenario::{Environment, ReleaseVelocity, Scenario};
+use crate::ballistics::model::wind;
+use crate::ballistics::solve::impact::{Impact, Model, SolveError, simulate};
+use crate::ballistics::uncertainty::dispersion::DispersionError;
 
 /// Below this wind speed the air counts as calm, and "into the wind" has no direction, m/s.
 const CALM_MPS: f64 = 1e-6;
@@ -60,6 +61,15 @@ pub enum PlanError {
     Invalid(Vec<ParamError>),
     /// The model could not solve the fall.
     Solve(SolveError),
+}
+
+impl From<PlanError> for DispersionError {
+    fn from(error: PlanError) -> Self {
+        match error {
+            PlanError::Invalid(errors) => Self::Invalid(errors),
+            PlanError::Solve(error) => Self::Solve(error),
+        }
+    }
 }
 
 impl From<SolveError> for PlanError {

@@ -1,6 +1,6 @@
 //! The seed paper's non-dimensional analysis of a fall (eq. 13, 17-19, 30).
 
-use super::scenario::Scenario;
+use crate::ballistics::model::scenario::Scenario;
 
 /// The paper's characteristic numbers for one fall.
 #[derive(Debug, Clone, Copy, PartialEq)]

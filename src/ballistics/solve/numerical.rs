@@ -3,7 +3,7 @@
 use super::dynamics::{self, Dynamics, STATE_LEN, UP};
 use super::impact::{Impact, Model, Sample, SolveError};
 use super::integrator::{self, Crossing, DenseStep, Tolerances};
-use super::scenario::Scenario;
+use crate::ballistics::model::scenario::Scenario;
 
 /// Where `scenario` lands under the full model.
 pub fn impact(scenario: &Scenario, tolerances: &Tolerances) -> Result<Impact, SolveError> {

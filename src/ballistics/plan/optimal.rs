@@ -2,7 +2,7 @@
 //!
 //! The aircraft can fly any heading at a given airspeed. For each heading, [`plan`] computes
 //! the release point onto the target, and the objective is the CEP90 around the target of the
-//! linearized dispersion of that release (see [`super::dispersion`]). The search scans the
+//! linearized dispersion of that release (see [`crate::ballistics::uncertainty::dispersion`]). The search scans the
 //! allowed headings every [`COARSE_STEP_DEG`] at most (in parallel), then refines around the
 //! best by golden-section search to [`TOLERANCE_DEG`]. Headings the planner refuses (a ground
 //! speed beyond the model's range, say) are skipped; if every heading is refused, the first
@@ -13,12 +13,12 @@
 
 use rayon::prelude::*;
 
-use super::dispersion::{self, Dispersion, DispersionError};
-use super::impact::{Impact, Model, simulate};
-use super::limits::{self, ParamError};
 use super::planner::{Approach, PlanRequest, ReleasePlan, plan};
-use super::uncertainty::Uncertainty;
-use super::wind;
+use crate::ballistics::model::limits::{self, ParamError};
+use crate::ballistics::model::wind;
+use crate::ballistics::solve::impact::{Impact, Model, simulate};
+use crate::ballistics::uncertainty::dispersion::{self, Dispersion, DispersionError};
+use crate::ballistics::uncertainty::inputs::Uncertainty;
 
 /// Largest spacing of the coarse scan, degrees.
 pub const COARSE_STEP_DEG: f64 = 10.0;

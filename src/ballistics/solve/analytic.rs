@@ -13,8 +13,8 @@ use nalgebra::{Vector2, Vector3};
 
 use super::impact::{Impact, Model, Sample, SolveError};
 use super::integrator::Stats;
-use super::scenario::Scenario;
 use super::vacuum;
+use crate::ballistics::model::scenario::Scenario;
 
 /// How the downward speed at release compares with the terminal speed.
 #[derive(Debug, Clone, Copy)]

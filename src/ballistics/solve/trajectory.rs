@@ -1,9 +1,9 @@
 //! The path of the fall, sampled in time.
 
 use super::impact::{Impact, Model, Sample, SolveError, simulate};
-use super::limits::ParamError;
-use super::scenario::Scenario;
 use super::{analytic, numerical, vacuum};
+use crate::ballistics::model::limits::ParamError;
+use crate::ballistics::model::scenario::Scenario;
 
 /// How to sample a trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]

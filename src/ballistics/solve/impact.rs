@@ -5,8 +5,8 @@ use std::fmt;
 use nalgebra::{Vector2, Vector3};
 
 use super::integrator::{IntegrationError, Stats};
-use super::scenario::Scenario;
 use super::{analytic, numerical, vacuum};
+use crate::ballistics::model::scenario::Scenario;
 
 /// Which equations produce an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -26,14 +26,14 @@
 
 use nalgebra::{Matrix2, Vector2, Vector3};
 
-use super::dispersion::{self, DispersionError};
-use super::impact::simulate;
-use super::limits::{Limit, ParamError};
-use super::normal2d;
 use super::planner::ReleasePlan;
-use super::scenario::{ReleaseVelocity, Scenario};
-use super::uncertainty::Uncertainty;
-use super::wind;
+use crate::ballistics::model::limits::{Limit, ParamError};
+use crate::ballistics::model::scenario::{ReleaseVelocity, Scenario};
+use crate::ballistics::model::wind;
+use crate::ballistics::solve::impact::simulate;
+use crate::ballistics::uncertainty::dispersion::{self, DispersionError};
+use crate::ballistics::uncertainty::inputs::Uncertainty;
+use crate::ballistics::uncertainty::normal2d;
 
 /// The required landing radius around the target.
 pub const TARGET_RADIUS_M: Limit = Limit { param: "target_radius_m", min: 0.0, min_inclusive: false, max: 100_000.0 };

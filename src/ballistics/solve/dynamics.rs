@@ -10,10 +10,10 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
-use super::atmosphere::DensityProfile;
 use super::integrator::System;
-use super::scenario::Scenario;
-use super::wind::Wind;
+use crate::ballistics::model::atmosphere::DensityProfile;
+use crate::ballistics::model::scenario::Scenario;
+use crate::ballistics::model::wind::Wind;
 
 /// Number of state components.
 pub const STATE_LEN: usize = 8;

@@ -26,12 +26,11 @@ use chacha20::rand_core::SeedableRng;
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
-use super::impact::{Impact, Model, SolveError, simulate};
-use super::limits::{self, ParamError};
+use super::inputs::{Errors, Input, Uncertainty, perturb};
 use super::normal2d::{self, Ellipse, Principal};
-use super::planner::PlanError;
-use super::scenario::Scenario;
-use super::uncertainty::{Errors, Input, Uncertainty, perturb};
+use crate::ballistics::model::limits::{self, ParamError};
+use crate::ballistics::model::scenario::Scenario;
+use crate::ballistics::solve::impact::{Impact, Model, SolveError, simulate};
 
 /// Most samples a Monte Carlo run may take.
 pub const MAX_SAMPLES: usize = 100_000;
@@ -66,15 +65,6 @@ impl std::error::Error for DispersionError {}
 impl From<SolveError> for DispersionError {
     fn from(error: SolveError) -> Self {
         Self::Solve(error)
-    }
-}
-
-impl From<PlanError> for DispersionError {
-    fn from(error: PlanError) -> Self {
-        match error {
-            PlanError::Invalid(errors) => Self::Invalid(errors),
-            PlanError::Solve(error) => Self::Solve(error),
-        }
     }
 }
 

@@ -4,7 +4,7 @@ use nalgebra::{Vector2, Vector3};
 
 use super::impact::{Impact, Model, Sample};
 use super::integrator::Stats;
-use super::scenario::Scenario;
+use crate::ballistics::model::scenario::Scenario;
 
 /// The parabola of one scenario.
 pub struct Fall {

@@ -30,10 +30,10 @@ use chacha20::rand_core::Rng;
 use nalgebra::{Vector2, Vector3};
 use rand_distr::{Distribution, StandardNormal};
 
-use super::cargo::Cargo;
-use super::limits::{self, Limit, ParamError};
-use super::scenario::{Environment, ReleaseVelocity, Scenario};
-use super::wind::{Layer, Wind};
+use crate::ballistics::model::cargo::Cargo;
+use crate::ballistics::model::limits::{self, Limit, ParamError};
+use crate::ballistics::model::scenario::{Environment, ReleaseVelocity, Scenario};
+use crate::ballistics::model::wind::{Layer, Wind};
 
 /// Random draws are truncated (clamped) at this many standard deviations.
 pub const TRUNCATION_SIGMAS: f64 = 4.0;

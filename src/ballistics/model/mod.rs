@@ -1,0 +1,8 @@
+//! What falls and through what: the cargo, the atmosphere, the wind, the scenario, and the
+//! ranges the model accepts.
+
+pub mod atmosphere;
+pub mod cargo;
+pub mod limits;
+pub mod scenario;
+pub mod wind;
