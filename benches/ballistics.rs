@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use airdrop_planner::ballistics::{
-    Atmosphere, Cargo, Environment, Model, ReleaseVelocity, Sampling, Scenario, Wind, simulate, trajectory,
+    Atmosphere, Cargo, Environment, Model, ReleaseVelocity, Sampling, Scenario, Wind, Work, simulate, trajectory,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -23,7 +23,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("impact/vacuum", |b| b.iter(|| simulate(black_box(&scenario), Model::Vacuum)));
     let sampling = Sampling::points(100, 10_000).unwrap();
     c.bench_function("trajectory/100_points", |b| {
-        b.iter(|| trajectory(black_box(&scenario), Model::Numerical, sampling, 10_000))
+        b.iter(|| trajectory(black_box(&scenario), Model::Numerical, sampling, 10_000, &Work::unlimited()))
     });
 }
 

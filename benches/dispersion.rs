@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use airdrop_planner::ballistics::{
     Aircraft, Approach, Atmosphere, Cargo, Environment, Model, MonteCarloOptions, PlanRequest, ReleaseVelocity,
-    Scenario, Sigmas, Uncertainty, Wind, linearized, monte_carlo, optimal_heading,
+    Scenario, Sigmas, Uncertainty, Wind, Work, linearized, monte_carlo, optimal_heading,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Vector2, Vector3};
@@ -47,9 +47,11 @@ fn benches(c: &mut Criterion) {
     group.sample_size(20).measurement_time(Duration::from_secs(10));
     let options = MonteCarloOptions::new(10_000, 42, 0).unwrap();
     group.bench_function("monte_carlo/10000", |b| {
-        b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None).unwrap())
+        b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None, &Work::unlimited()).unwrap())
     });
-    group.bench_function("linearized", |b| b.iter(|| linearized(black_box(&scenario), &uncertainty, None).unwrap()));
+    group.bench_function("linearized", |b| {
+        b.iter(|| linearized(black_box(&scenario), &uncertainty, None, &Work::unlimited()).unwrap())
+    });
     let request = PlanRequest {
         target: Vector2::new(0.0, 0.0),
         aircraft: Aircraft {
@@ -63,7 +65,7 @@ fn benches(c: &mut Criterion) {
         current_position: None,
     };
     group.bench_function("optimal_heading", |b| {
-        b.iter(|| optimal_heading(black_box(&request), &uncertainty, None).unwrap())
+        b.iter(|| optimal_heading(black_box(&request), &uncertainty, None, &Work::unlimited()).unwrap())
     });
     group.finish();
 }

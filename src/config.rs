@@ -18,7 +18,8 @@ pub struct Config {
     pub body_limit_bytes: usize,
     /// Largest body of `POST /v1/batch`, bytes (up to 1,000 requests in one body).
     pub batch_body_limit_bytes: usize,
-    /// Longest a request may take, body upload included; a slower one is answered 408.
+    /// Longest a request may take, body upload included; a slower one is answered 408, and its
+    /// work is stopped.
     pub request_timeout: Duration,
     /// Most requests served at once; one more is answered 503 with `retry-after` (the health,
     /// readiness and metrics endpoints are exempt, so probes and scrapes still work under load).
@@ -27,6 +28,28 @@ pub struct Config {
     pub cors_allowed_origins: AllowedOrigins,
     /// Whether the instance is ready; the binary marks it not ready when it starts shutting down.
     pub readiness: Readiness,
+    /// Most evaluations of the equations of motion one request may take; a request estimated
+    /// to need more is answered 422 before it runs.
+    pub work_budget_evaluations: u64,
+    /// Most output points one request may produce (trajectory samples over a batch, kept Monte
+    /// Carlo impacts); a request that would produce more is answered 422 before it runs.
+    pub output_budget_points: u64,
+    /// Threads of the pool that runs heavy requests.
+    pub workers: usize,
+    /// Heavy requests that may wait for a worker; one more is answered 503 with `retry-after`.
+    pub work_queue: usize,
+    /// Longest the upload of a request body may take once its head has arrived; a slower one is
+    /// answered 408 and its connection closed.
+    pub upload_timeout: Duration,
+    /// Most bytes of request bodies held at once (uploads in flight and bodies being answered);
+    /// a body that does not fit is answered 503 with `retry-after` before it is read.
+    pub upload_budget_bytes: usize,
+}
+
+/// The default number of heavy workers: one less than the cores, at least one, so that one core
+/// stays for the light requests.
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |cores| cores.get().saturating_sub(1)).max(1)
 }
 
 impl Default for Config {
@@ -39,6 +62,12 @@ impl Default for Config {
             max_concurrent_requests: 512,
             cors_allowed_origins: AllowedOrigins::None,
             readiness: Readiness::default(),
+            work_budget_evaluations: 50_000_000,
+            output_budget_points: 200_000,
+            workers: default_workers(),
+            work_queue: 16,
+            upload_timeout: Duration::from_secs(5),
+            upload_budget_bytes: 64 * 1024 * 1024,
         }
     }
 }

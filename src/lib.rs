@@ -5,6 +5,7 @@
 pub mod api;
 pub mod ballistics;
 pub mod config;
+pub mod server;
 pub mod telemetry;
 
 pub use config::Config;

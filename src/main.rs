@@ -6,10 +6,12 @@ use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
 use std::process::ExitCode;
 use std::time::Duration;
 
+use airdrop_planner::config::default_workers;
 use airdrop_planner::config::{AllowedOrigins, Readiness, parse_duration, parse_duration_or_zero};
+use airdrop_planner::server::{self, ServerSettings};
 use airdrop_planner::telemetry::{self, LogFormat};
 use airdrop_planner::{Config, api, app};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use tokio::sync::oneshot;
 
 /// Mission planning for cargo drops from low-speed aircraft and UAVs, over HTTP/JSON.
@@ -62,6 +64,50 @@ struct Cli {
           value_parser = clap::value_parser!(u32).range(2..=1_000_000), global = true)]
     max_trajectory_points: u32,
 
+    /// Work budget of one request, in evaluations of the equations of motion (about 25 to 60 ns
+    /// each): a request estimated to need more is answered 422 before it runs.
+    #[arg(long, env = "AIRDROP_WORK_BUDGET", default_value = "50000000",
+          value_parser = clap::value_parser!(u64).range(1_000..), global = true)]
+    work_budget: u64,
+
+    /// Output budget of one request, in points (trajectory samples over a batch, kept Monte Carlo
+    /// impacts): a request that would produce more is answered 422 before it runs.
+    #[arg(long, env = "AIRDROP_OUTPUT_BUDGET", default_value = "200000",
+          value_parser = clap::value_parser!(u64).range(2..), global = true)]
+    output_budget: u64,
+
+    /// Threads that run heavy requests (default: one less than the cores, at least one).
+    #[arg(long, env = "AIRDROP_WORKERS", default_value_t = default_workers() as u16,
+          value_parser = clap::value_parser!(u16).range(1..), global = true)]
+    workers: u16,
+
+    /// Heavy requests that may wait for a worker; past it, 503 with retry-after.
+    #[arg(long, env = "AIRDROP_WORK_QUEUE", default_value = "16",
+          value_parser = clap::value_parser!(u32).range(0..=100_000), global = true)]
+    work_queue: u32,
+
+    /// Most connections open at once (the process's open-file limit must allow them); past it,
+    /// new connections wait in the listen backlog.
+    #[arg(long, env = "AIRDROP_MAX_CONNECTIONS", default_value = "1024",
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000), global = true)]
+    max_connections: u32,
+
+    /// Longest the head of a request may take to arrive, and longest a keep-alive connection may
+    /// stay idle; the connection is then closed. Shorter than the request timeout.
+    #[arg(long, env = "AIRDROP_HEADER_READ_TIMEOUT", default_value = "5s", value_parser = parse_duration, global = true)]
+    header_read_timeout: Duration,
+
+    /// Longest the body of a request may take to arrive after its head; it is then answered 408
+    /// and its connection closed. Shorter than the request timeout.
+    #[arg(long, env = "AIRDROP_UPLOAD_TIMEOUT", default_value = "5s", value_parser = parse_duration, global = true)]
+    upload_timeout: Duration,
+
+    /// Most bytes of request bodies held at once, uploads in flight included; a body that does
+    /// not fit is answered 503 with retry-after before it is read. At least the batch body limit.
+    #[arg(long, env = "AIRDROP_UPLOAD_BUDGET_BYTES", default_value = "67108864",
+          value_parser = clap::value_parser!(u32).range(1..), global = true)]
+    upload_budget_bytes: u32,
+
     /// On SIGTERM/SIGINT, how long to keep accepting requests while /readyz answers 503, so that
     /// load balancers stop sending traffic first (e.g. 5s in Kubernetes); 0s to stop at once.
     #[arg(long, env = "AIRDROP_SHUTDOWN_DELAY", default_value = "0s", value_parser = parse_duration_or_zero, global = true)]
@@ -103,12 +149,39 @@ impl Cli {
             max_concurrent_requests: self.max_concurrent_requests as usize,
             cors_allowed_origins: self.cors_allowed_origins.clone(),
             readiness,
+            work_budget_evaluations: self.work_budget,
+            output_budget_points: self.output_budget,
+            workers: usize::from(self.workers),
+            work_queue: self.work_queue as usize,
+            upload_timeout: self.upload_timeout,
+            upload_budget_bytes: self.upload_budget_bytes as usize,
         }
+    }
+
+    /// How connections are handled.
+    fn server_settings(&self) -> ServerSettings {
+        ServerSettings { max_connections: self.max_connections as usize, header_read_timeout: self.header_read_timeout }
+    }
+
+    /// Settings that are valid alone but not together, in words.
+    fn inconsistency(&self) -> Option<String> {
+        for (flag, timeout) in
+            [("--header-read-timeout", self.header_read_timeout), ("--upload-timeout", self.upload_timeout)]
+        {
+            if timeout >= self.request_timeout {
+                return Some(format!("{flag} must be shorter than --request-timeout"));
+            }
+        }
+        (self.upload_budget_bytes < self.batch_body_limit_bytes)
+            .then(|| "--upload-budget-bytes must be at least --batch-body-limit-bytes".to_owned())
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(problem) = cli.inconsistency() {
+        Cli::command().error(clap::error::ErrorKind::ArgumentConflict, problem).exit();
+    }
     match cli.command {
         Some(Command::Openapi) => match api::openapi().to_pretty_json() {
             Ok(document) => {
@@ -168,6 +241,14 @@ async fn run(cli: &Cli) -> ExitCode {
         request_timeout_ms = config.request_timeout.as_millis() as u64,
         max_concurrent_requests = config.max_concurrent_requests,
         max_trajectory_points = config.max_trajectory_points,
+        work_budget = config.work_budget_evaluations,
+        output_budget = config.output_budget_points,
+        workers = config.workers,
+        work_queue = config.work_queue,
+        max_connections = cli.max_connections,
+        header_read_timeout_ms = cli.header_read_timeout.as_millis() as u64,
+        upload_timeout_ms = config.upload_timeout.as_millis() as u64,
+        upload_budget_bytes = config.upload_budget_bytes,
         cors = ?config.cors_allowed_origins,
         shutdown_delay_ms = cli.shutdown_delay.as_millis() as u64,
         shutdown_grace_ms = cli.shutdown_grace.as_millis() as u64,
@@ -175,10 +256,10 @@ async fn run(cli: &Cli) -> ExitCode {
     );
 
     let (stop_accepting, stopped) = oneshot::channel::<()>();
-    let server = axum::serve(listener, app(&config)).with_graceful_shutdown(async move {
+    let server = server::serve(listener, app(&config), cli.server_settings(), async move {
         let _ = stopped.await;
     });
-    let mut server = tokio::spawn(server.into_future());
+    let mut server = tokio::spawn(server);
 
     tokio::select! {
         result = &mut server => return served(result),
@@ -212,13 +293,9 @@ async fn run(cli: &Cli) -> ExitCode {
 }
 
 /// The exit code of the server task.
-fn served(result: Result<std::io::Result<()>, tokio::task::JoinError>) -> ExitCode {
+fn served(result: Result<(), tokio::task::JoinError>) -> ExitCode {
     match result {
-        Ok(Ok(())) => ExitCode::SUCCESS,
-        Ok(Err(error)) => {
-            tracing::error!(%error, "the server failed");
-            ExitCode::FAILURE
-        }
+        Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             tracing::error!(%error, "the server task failed");
             ExitCode::FAILURE
@@ -328,6 +405,12 @@ mod tests {
         assert_eq!(config.request_timeout, default.request_timeout);
         assert_eq!(config.max_concurrent_requests, default.max_concurrent_requests);
         assert_eq!(config.cors_allowed_origins, default.cors_allowed_origins);
+        assert_eq!(config.work_budget_evaluations, default.work_budget_evaluations);
+        assert_eq!(config.output_budget_points, default.output_budget_points);
+        assert_eq!(config.workers, default.workers);
+        assert_eq!(config.work_queue, default.work_queue);
+        assert_eq!(config.upload_timeout, default.upload_timeout);
+        assert_eq!(config.upload_budget_bytes, default.upload_budget_bytes);
         assert_eq!(cli.bind, "0.0.0.0:8080".parse().unwrap());
         assert_eq!(cli.shutdown_grace, Duration::from_secs(20));
     }
@@ -345,9 +428,21 @@ mod tests {
             &["x", "--max-trajectory-points", "1"],
             &["x", "--cors-allowed-origins", "example.org"],
             &["x", "--shutdown-grace", "forever"],
+            &["x", "--workers", "0"],
+            &["x", "--work-budget", "10"],
+            &["x", "--upload-timeout", "never"],
         ] {
             assert!(Cli::try_parse_from(args).is_err(), "{args:?}");
         }
+        for args in [
+            &["x", "--upload-timeout", "10s"][..],
+            &["x", "--header-read-timeout", "20s"],
+            &["x", "--upload-budget-bytes", "1000"],
+        ] {
+            let cli = Cli::try_parse_from(args).expect("each alone parses");
+            assert!(cli.inconsistency().is_some(), "{args:?}");
+        }
+        assert_eq!(Cli::try_parse_from(["x"]).unwrap().inconsistency(), None);
         let cli = Cli::try_parse_from(["x", "healthcheck", "--bind", "127.0.0.1:9"]).expect("global flag");
         assert_eq!(cli.bind, "127.0.0.1:9".parse().unwrap());
     }

@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::task::{Context, Poll};
 use std::time::Duration;
 
+use airdrop_planner::api::examples;
 use airdrop_planner::api::layers;
 use airdrop_planner::api::metrics::Metrics;
 use airdrop_planner::config::{AllowedOrigins, Readiness};
@@ -232,14 +233,23 @@ async fn a_request_slower_than_the_timeout_is_a_408_problem() {
 #[tokio::test]
 async fn past_the_concurrency_limit_requests_are_shed_with_retry_after_but_probes_answer() {
     let (logs, _guard) = Logs::capture();
-    let config =
-        Config { max_concurrent_requests: 1, request_timeout: Duration::from_millis(500), ..Config::default() };
+    let config = Config {
+        max_concurrent_requests: 1,
+        workers: 1,
+        request_timeout: Duration::from_secs(60),
+        ..Config::default()
+    };
     let router = app(&config);
+    // A request whose body has arrived holds the one place while it is answered: a Monte Carlo
+    // run long enough to still be running below.
+    let mut heavy = examples::dispersion_local();
+    heavy["method"] = json!("monte_carlo");
+    heavy["samples"] = json!(3_000);
     let hog = tokio::spawn({
         let router = router.clone();
-        async move { call(&router, stalled_post("/v1/impact")).await }
+        async move { call(&router, post_json("/v1/dispersion", &heavy)).await }
     });
-    tokio::time::sleep(Duration::from_millis(100)).await;
+    tokio::time::sleep(Duration::from_millis(200)).await;
 
     let shed = call(
         &router,
@@ -256,10 +266,46 @@ async fn past_the_concurrency_limit_requests_are_shed_with_retry_after_but_probe
         assert_eq!(call(&router, get_request(probe)).await.status, 200, "{probe} is exempt from shedding");
     }
 
-    hog.await.unwrap().problem(408);
-    assert_eq!(call(&router, post_json("/v1/impact", &reference())).await.status, 200, "the permit came back");
+    assert_eq!(hog.await.unwrap().status, 200);
+    assert_eq!(call(&router, post_json("/v1/impact", &reference())).await.status, 200, "the place came back");
     let warning = logs.lines().into_iter().find(|l| l.contains("concurrency limit reached")).expect("logged");
     assert!(warning.contains("request_id=shed-me"), "every line of a request has its id: {warning}");
+}
+
+#[tokio::test]
+async fn a_stalled_upload_holds_no_place_and_is_answered_408_at_its_deadline() {
+    let config = Config { max_concurrent_requests: 1, upload_timeout: Duration::from_millis(300), ..Config::default() };
+    let router = app(&config);
+    let stalled = tokio::spawn({
+        let router = router.clone();
+        async move { call(&router, stalled_post("/v1/impact")).await }
+    });
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    assert_eq!(call(&router, post_json("/v1/impact", &reference())).await.status, 200, "the upload holds no place");
+    let started = std::time::Instant::now();
+    let reply = stalled.await.unwrap();
+    let problem = reply.problem(408);
+    assert!(problem["detail"].as_str().unwrap().contains("upload limit of 300 ms"), "{problem}");
+    assert_eq!(reply.header("connection"), Some("close"));
+    assert!(started.elapsed() < Duration::from_secs(2));
+}
+
+#[tokio::test]
+async fn bodies_beyond_the_memory_budget_of_uploads_are_refused_before_they_are_read() {
+    let config = Config { upload_budget_bytes: 4096, body_limit_bytes: 4096, ..Config::default() };
+    let router = app(&config);
+    // The stalled upload declares no length, so it reserves the whole route limit: the budget.
+    let stalled = tokio::spawn({
+        let router = router.clone();
+        async move { call(&router, stalled_post("/v1/impact")).await }
+    });
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    let refused = call(&router, post_json("/v1/impact", &reference())).await;
+    refused.problem(503);
+    assert_eq!(refused.header("retry-after"), Some("1"));
+    stalled.abort();
+    let _ = stalled.await;
+    assert_eq!(call(&router, post_json("/v1/impact", &reference())).await.status, 200, "the bytes came back");
 }
 
 #[tokio::test]

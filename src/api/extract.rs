@@ -92,6 +92,8 @@ pub enum Format {
     Csv,
     /// `application/geo+json`, RFC 7946.
     Geojson,
+    /// `application/x-ndjson`: one JSON object per line, streamed (batches).
+    Ndjson,
 }
 
 /// The `format` query parameter, which overrides the `Accept` header.
@@ -109,6 +111,7 @@ impl Format {
             Self::Json => "application/json",
             Self::Csv => "text/csv",
             Self::Geojson => super::geojson::GEO_JSON,
+            Self::Ndjson => super::handlers::batch::NDJSON,
         }
     }
 

@@ -13,8 +13,12 @@
 //! 5. CORS, when origins are configured;
 //! 6. problem+json for the bodiless error responses of the layers below (the timeout's);
 //! 7. panics caught and answered 500;
-//! 8. load shedding: past the concurrency limit, 503 with `retry-after`;
-//! 9. the request timeout: 408.
+//! 8. the request timeout: 408;
+//! 9. the intake: the body is read, within its route's size limit (413), the upload deadline
+//!    (408, and the connection closed) and the memory budget of bodies (503 with `retry-after`,
+//!    before anything is read); then the concurrency limit, which counts only requests whose body
+//!    has arrived (past it, 503 with `retry-after`). Stalled uploads therefore hold no place.
+//!    Probes and metrics pass untouched.
 
 use std::any::Any;
 use std::sync::Arc;
@@ -26,6 +30,7 @@ use axum::extract::{MatchedPath, Request, State};
 use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
+use http_body_util::{BodyExt, LengthLimitError, Limited};
 use tokio::sync::Semaphore;
 use tower::ServiceBuilder;
 use tower::util::option_layer;
@@ -54,14 +59,22 @@ const COMPRESS_ABOVE_BYTES: u64 = 1024;
 /// Seconds a shed client is told to wait.
 const RETRY_AFTER_S: u64 = 1;
 
+/// The route whose bodies may be as large as the batch limit.
+const BATCH_ROUTE: &str = "/v1/batch";
+
 /// Routes that are never shed: probes and scrapes must answer when the API is saturated.
 const OPERATIONAL_ROUTES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
 
 /// Wraps every route of `router` (and its fallbacks) in the service's middleware.
 pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
-    let limit = ConcurrencyLimit {
+    let intake = Intake {
         permits: Arc::new(Semaphore::new(config.max_concurrent_requests)),
         max: config.max_concurrent_requests,
+        upload_bytes: Arc::new(Semaphore::new(config.upload_budget_bytes.min(Semaphore::MAX_PERMITS))),
+        upload_budget: config.upload_budget_bytes,
+        upload_timeout: config.upload_timeout,
+        body_limit: config.body_limit_bytes,
+        batch_body_limit: config.batch_body_limit_bytes,
     };
     let timeout = config.request_timeout;
     // One layer made of the whole stack, outermost first: `Router::layer` then boxes the stack
@@ -88,8 +101,8 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
         .layer(option_layer(cors(&config.cors_allowed_origins)))
         .layer(middleware::from_fn_with_state(timeout, problem_for_bare_errors))
         .layer(CatchPanicLayer::custom(answer_panic))
-        .layer(middleware::from_fn_with_state(limit, shed_load))
-        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout));
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout))
+        .layer(middleware::from_fn_with_state(intake, take_in));
     router.layer(stack)
 }
 
@@ -197,28 +210,85 @@ fn answer_panic(panic: Box<dyn Any + Send + 'static>) -> Response<Body> {
         .into_response()
 }
 
-/// The shared limit on requests served at once.
+/// What the intake enforces: requests served at once, bodies' size, upload time and memory.
 #[derive(Debug, Clone)]
-struct ConcurrencyLimit {
+struct Intake {
+    /// Places for requests whose body has arrived.
     permits: Arc<Semaphore>,
     max: usize,
+    /// Bytes of bodies held at once, reserved before a body is read.
+    upload_bytes: Arc<Semaphore>,
+    upload_budget: usize,
+    upload_timeout: Duration,
+    body_limit: usize,
+    batch_body_limit: usize,
 }
 
-/// Serves the request if a permit is free, else answers 503 with `retry-after` at once.
-async fn shed_load(State(limit): State<ConcurrencyLimit>, request: Request, next: Next) -> Response {
+/// Reads the body (see the module documentation), then serves the request if a place is free.
+async fn take_in(State(intake): State<Intake>, request: Request, next: Next) -> Response {
     let route = request.extensions().get::<MatchedPath>().map(MatchedPath::as_str);
     if route.is_some_and(|route| OPERATIONAL_ROUTES.contains(&route)) {
         return next.run(request).await;
     }
-    let Ok(_permit) = limit.permits.clone().try_acquire_owned() else {
-        tracing::warn!(limit = limit.max, "concurrency limit reached; shedding the request");
-        let detail =
-            format!("the server is answering its limit of {} requests at once; retry in {RETRY_AFTER_S} s", limit.max);
-        let mut response = Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).into_response();
-        response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_S));
-        return response;
+    let limit = if route == Some(BATCH_ROUTE) { intake.batch_body_limit } else { intake.body_limit };
+    let (parts, body) = request.into_parts();
+    let hint = http_body::Body::size_hint(&body);
+    if hint.lower() > limit as u64 {
+        return too_large(limit);
+    }
+    let reserve = hint.upper().map_or(limit, |upper| (upper as usize).min(limit));
+    let Ok(reservation) = intake.upload_bytes.clone().try_acquire_many_owned(reserve.try_into().unwrap_or(u32::MAX))
+    else {
+        tracing::warn!(budget = intake.upload_budget, "the memory budget of request bodies is in use; refusing a body");
+        let detail = format!(
+            "the server holds its limit of {} bytes of request bodies; retry in {RETRY_AFTER_S} s",
+            intake.upload_budget
+        );
+        return busy(detail);
     };
-    next.run(request).await
+    let bytes = match tokio::time::timeout(intake.upload_timeout, Limited::new(body, limit).collect()).await {
+        Ok(Ok(collected)) => collected.to_bytes(),
+        Ok(Err(error)) if error.is::<LengthLimitError>() => return too_large(limit),
+        Ok(Err(error)) => {
+            return Problem::new(StatusCode::BAD_REQUEST, format!("the body could not be read: {error}"))
+                .into_response();
+        }
+        Err(_) => {
+            tracing::info!(timeout_ms = intake.upload_timeout.as_millis() as u64, "upload too slow; closing");
+            let detail = format!(
+                "the body did not arrive within the server's upload limit of {}",
+                humane(intake.upload_timeout)
+            );
+            let mut response = Problem::new(StatusCode::REQUEST_TIMEOUT, detail).into_response();
+            response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+            return response;
+        }
+    };
+    let Ok(_permit) = intake.permits.clone().try_acquire_owned() else {
+        tracing::warn!(limit = intake.max, "concurrency limit reached; shedding the request");
+        return busy(format!(
+            "the server is answering its limit of {} requests at once; retry in {RETRY_AFTER_S} s",
+            intake.max
+        ));
+    };
+    let response = next.run(Request::from_parts(parts, Body::from(bytes))).await;
+    drop(reservation);
+    response
+}
+
+/// 413 for a body over `limit` bytes.
+fn too_large(limit: usize) -> Response {
+    let detail = format!("the body is larger than the {limit} bytes the server accepts on this route");
+    let mut response = Problem::new(StatusCode::PAYLOAD_TOO_LARGE, detail).into_response();
+    response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+    response
+}
+
+/// 503 with `retry-after`.
+fn busy(detail: String) -> Response {
+    let mut response = Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).into_response();
+    response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_S));
+    response
 }
 
 #[cfg(test)]

@@ -49,6 +49,21 @@ pub struct Metrics {
     requests: Family<RequestLabels, Counter>,
     latency: LatencyFamily,
     in_flight: Gauge,
+    /// The heavy pool's figures.
+    pub work: WorkMetrics,
+}
+
+/// The heavy work pool's figures (see [`super::work`]); clones share them.
+#[derive(Debug, Clone, Default)]
+pub struct WorkMetrics {
+    /// Heavy jobs waiting for a thread.
+    pub queued: Gauge,
+    /// Heavy jobs running.
+    pub running: Gauge,
+    /// Heavy requests refused because the queue was full.
+    pub refused: Counter,
+    /// Heavy jobs stopped before their answer: cancelled (client gone, timeout) or past their deadline.
+    pub cancelled: Counter,
 }
 
 impl Default for Metrics {
@@ -76,8 +91,21 @@ impl Metrics {
             latency.clone(),
         );
         registry.register("http_requests_in_flight", "HTTP requests being served now", in_flight.clone());
+        let work = WorkMetrics::default();
+        registry.register("work_queue_depth", "Heavy jobs waiting for a thread of the work pool", work.queued.clone());
+        registry.register("work_running", "Heavy jobs running on the work pool", work.running.clone());
+        registry.register(
+            "work_refused",
+            "Heavy requests refused with 503 because the work queue was full",
+            work.refused.clone(),
+        );
+        registry.register(
+            "work_cancelled",
+            "Heavy jobs stopped before their answer: their client left, or their deadline passed",
+            work.cancelled.clone(),
+        );
         registry.register_collector(Box::new(ProcessCollector::new()));
-        Self { registry, requests, latency, in_flight }
+        Self { registry, requests, latency, in_flight, work }
     }
 
     /// Every metric in the Prometheus text format.

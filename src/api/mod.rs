@@ -14,6 +14,9 @@ pub mod present;
 pub mod problem;
 pub mod requests;
 pub mod responses;
+pub mod work;
+
+use std::sync::Arc;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
@@ -24,13 +27,17 @@ use utoipa_axum::routes;
 use utoipa_swagger_ui::SwaggerUi;
 
 use crate::config::Config;
+use metrics::Metrics;
 use problem::Problem;
+use work::{Admission, AdmissionSettings, Budgets};
 
-/// What the handlers need from the configuration.
-#[derive(Debug, Clone, Copy)]
+/// What the handlers need: settings, and the admission of heavy work.
+#[derive(Debug, Clone)]
 pub struct AppState {
     /// Most samples a trajectory may have.
     pub max_trajectory_points: usize,
+    /// The budgets and the heavy work pool.
+    pub admission: Arc<Admission>,
 }
 
 #[derive(OpenApi)]
@@ -54,16 +61,24 @@ RFC 9457 `application/problem+json`.",
 )]
 struct ApiDoc;
 
-/// The router and the OpenAPI document it serves.
-fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
-    let state = AppState { max_trajectory_points: config.max_trajectory_points };
+/// The router and the OpenAPI document it serves; heavy work is counted in `metrics`.
+fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenApi) {
+    let settings = AdmissionSettings {
+        workers: config.workers,
+        queue: config.work_queue,
+        budgets: Budgets { evaluations: config.work_budget_evaluations, output_points: config.output_budget_points },
+        request_timeout: config.request_timeout,
+    };
+    // Threads that cannot start leave nothing to serve with: a failure of the start, like the runtime's.
+    let admission = Admission::new(settings, metrics.work.clone()).expect("cannot start the heavy work pool");
+    let state = AppState { max_trajectory_points: config.max_trajectory_points, admission: Arc::new(admission) };
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(handlers::impact::impact))
         .routes(routes!(handlers::time_to_target::time_to_target))
         .routes(routes!(handlers::release_point::release_point))
         .routes(routes!(handlers::trajectory::trajectory))
         .routes(routes!(handlers::dispersion::dispersion))
-        .routes(batch_route(config))
+        .routes(routes!(handlers::batch::batch))
         .routes(routes!(handlers::health::healthz))
         .routes(routes!(handlers::health::readyz))
         .routes(routes!(handlers::metrics::metrics))
@@ -71,30 +86,26 @@ fn routes(config: &Config) -> (Router, utoipa::openapi::OpenApi) {
         .split_for_parts()
 }
 
-/// `POST /v1/batch`, with a body limit of its own: many requests in one body.
-fn batch_route(config: &Config) -> utoipa_axum::router::UtoipaMethodRouter<AppState> {
-    let (schemas, paths, method_router) = routes!(handlers::batch::batch);
-    (schemas, paths, method_router.layer(DefaultBodyLimit::max(config.batch_body_limit_bytes)))
-}
-
 /// The OpenAPI document of the service.
 pub fn openapi() -> utoipa::openapi::OpenApi {
-    routes(&Config::default()).1
+    let config = Config { workers: 1, ..Config::default() };
+    routes(&config, &Metrics::new()).1
 }
 
 /// The service's router: the API, `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
 /// at `/docs`, and problem+json answers for unknown routes and methods, all behind the
 /// middleware of [`layers`] (request ids, logs, metrics, limits, compression, CORS).
 pub fn router(config: &Config) -> Router {
-    let (api, document) = routes(config);
-    let metrics = std::sync::Arc::new(metrics::Metrics::new());
+    let metrics = Arc::new(Metrics::new());
+    let (api, document) = routes(config, &metrics);
     let app = api
         .merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .fallback(|| async { Problem::new(StatusCode::NOT_FOUND, "no such route; see /docs for the API") })
         .method_not_allowed_fallback(|| async {
             Problem::new(StatusCode::METHOD_NOT_ALLOWED, "this method is not allowed on this path; see /docs")
         })
-        .layer(DefaultBodyLimit::max(config.body_limit_bytes))
+        // The intake layer reads every body, within its route's limit (see `layers`).
+        .layer(DefaultBodyLimit::disable())
         .layer(axum::Extension(config.readiness.clone()))
         .layer(axum::Extension(metrics.clone()));
     layers::apply(app, config, metrics)

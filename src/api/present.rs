@@ -10,11 +10,13 @@ use super::responses::{
     ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput, VelocityOutput,
     WindOutput, WindowOutput,
 };
+use super::work::Cost;
 use crate::ballistics::model::wind;
 use crate::ballistics::solve::integrator::IntegrationError;
+use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
 use crate::ballistics::{
     Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, Sample, Scenario,
-    SolveError, Window, linearized,
+    SolveError, Window, Work, linearized,
 };
 
 impl From<DispersionError> for Problem {
@@ -28,12 +30,35 @@ impl From<DispersionError> for Problem {
 
 /// The linearized landing dispersion of a checked scenario around its nominal impact, when the
 /// request gave an uncertainty.
-pub fn linearized_dispersion(checked: &convert::CheckedScenario) -> Result<Option<DispersionOutput>, Problem> {
+pub fn linearized_dispersion(
+    checked: &convert::CheckedScenario,
+    work: &Work,
+) -> Result<Option<DispersionOutput>, Problem> {
     let Some(uncertainty) = &checked.uncertainty else {
         return Ok(None);
     };
-    let dispersion = linearized(&checked.scenario, uncertainty, None)?;
+    let dispersion = linearized(&checked.scenario, uncertainty, None, work)?;
     Ok(Some(checked.placement.dispersion(&dispersion)))
+}
+
+/// The evaluations of one numerical fall of `scenario`, from `impact` when that was numerical
+/// (otherwise solved now): what each solve of a dispersion is expected to cost.
+pub fn numerical_evaluations(scenario: &Scenario, impact: &Impact, work: &Work) -> Result<u64, Problem> {
+    let impact = match impact.model {
+        Model::Numerical => impact.stats.evaluations,
+        _ => work.simulate(scenario, Model::Numerical)?.stats.evaluations,
+    };
+    Ok(impact as u64)
+}
+
+/// The cost of the linearized dispersion a scenario request asks for with its uncertainty (none
+/// without one), `impact` being its fall under its model.
+pub fn dispersion_cost(checked: &convert::CheckedScenario, impact: &Impact, work: &Work) -> Result<Cost, Problem> {
+    if checked.uncertainty.is_none() {
+        return Ok(Cost::new());
+    }
+    let each = numerical_evaluations(&checked.scenario, impact, work)?;
+    Ok(Cost::new().solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"))
 }
 
 impl From<SolveError> for Problem {
@@ -48,6 +73,7 @@ impl From<SolveError> for Problem {
             SolveError::Integration(IntegrationError::NonFinite { .. }) | SolveError::NotFinite(_) => {
                 Problem::internal(&detail)
             }
+            SolveError::Stopped(stop) => Problem::stopped(stop, detail),
         }
     }
 }

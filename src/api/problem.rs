@@ -5,6 +5,8 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use utoipa::{IntoResponses, ToSchema};
 
+use crate::ballistics::Stop;
+
 /// The media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
@@ -56,12 +58,16 @@ pub struct Problem {
     status: StatusCode,
     detail: String,
     errors: Vec<FieldProblem>,
+    /// Seconds the client should wait before retrying (`retry-after`).
+    retry_after_s: Option<u64>,
+    /// Why the request's work stopped, when that is what this problem reports.
+    stop: Option<Stop>,
 }
 
 impl Problem {
     /// A problem with `status` and a `detail` for a person.
     pub fn new(status: StatusCode, detail: impl Into<String>) -> Self {
-        Self { status, detail: detail.into(), errors: Vec::new() }
+        Self { status, detail: detail.into(), errors: Vec::new(), retry_after_s: None, stop: None }
     }
 
     /// 422: the listed fields are invalid.
@@ -70,7 +76,31 @@ impl Problem {
             [one] => format!("invalid field {}: {}", display_pointer(&one.pointer), one.detail),
             many => format!("{} invalid fields", many.len()),
         };
-        Self { status: StatusCode::UNPROCESSABLE_ENTITY, detail, errors }
+        Self { errors, ..Self::new(StatusCode::UNPROCESSABLE_ENTITY, detail) }
+    }
+
+    /// The problem of a request whose work stopped (see [`crate::ballistics::Work`]).
+    pub fn stopped(stop: Stop, detail: String) -> Self {
+        let status = match stop {
+            Stop::Cancelled | Stop::DeadlinePassed => StatusCode::REQUEST_TIMEOUT,
+            Stop::OverBudget { .. } => StatusCode::UNPROCESSABLE_ENTITY,
+        };
+        Self { stop: Some(stop), ..Self::new(status, detail) }
+    }
+
+    /// The same problem with another `detail`.
+    pub fn with_detail(self, detail: String) -> Self {
+        Self { detail, ..self }
+    }
+
+    /// The same problem, telling the client to retry after `seconds`.
+    pub fn with_retry_after(self, seconds: u64) -> Self {
+        Self { retry_after_s: Some(seconds), ..self }
+    }
+
+    /// Why the request's work stopped, when this problem says that.
+    pub fn stop(&self) -> Option<Stop> {
+        self.stop
     }
 
     /// 500: our fault; the cause is logged, not shown.
@@ -114,6 +144,9 @@ impl IntoResponse for Problem {
         let body = serde_json::to_vec(&self.document()).unwrap_or_default();
         let mut response = (self.status, body).into_response();
         response.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        if let Some(seconds) = self.retry_after_s {
+            response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(seconds));
+        }
         response
     }
 }

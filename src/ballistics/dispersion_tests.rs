@@ -79,8 +79,8 @@ fn zero_uncertainty_gives_zero_spread() {
     let target = Vector2::new(150.0, 20.0);
     let exact = Uncertainty::exact();
     let options = MonteCarloOptions::new(50, 3, 10).unwrap();
-    let mc = monte_carlo(&scenario, &exact, &options, Some(target)).unwrap();
-    let lin = linearized(&scenario, &exact, Some(target)).unwrap();
+    let mc = monte_carlo(&scenario, &exact, &options, Some(target), &Work::unlimited()).unwrap();
+    let lin = linearized(&scenario, &exact, Some(target), &Work::unlimited()).unwrap();
     let miss = (mc.nominal.at.position.xy() - target).norm();
     for d in [&mc, &lin] {
         assert_eq!(d.covariance, Matrix2::zeros(), "{:?}", d.method);
@@ -100,11 +100,11 @@ fn monte_carlo_and_linearized_agree_for_small_uncertainties() {
     let scenario = reference();
     let uncertainty = small();
     let target = Vector2::new(180.0, 25.0);
-    let lin = linearized(&scenario, &uncertainty, Some(target)).unwrap();
+    let lin = linearized(&scenario, &uncertainty, Some(target), &Work::unlimited()).unwrap();
     // 3000 samples: over seeds, the relative standard error of the covariance's trace is about
     // 2 % and that of a CEP about 1.2 % (measured over 200 seeds of 1000 samples).
     let options = MonteCarloOptions::new(3000, 1, 0).unwrap();
-    let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target)).unwrap();
+    let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target), &Work::unlimited()).unwrap();
     let covariance_error = frobenius(&(mc.covariance - lin.covariance)) / frobenius(&lin.covariance);
     assert!(covariance_error < 0.05, "covariance {covariance_error}: {} vs {}", mc.covariance, lin.covariance);
     let pairs = [
@@ -127,10 +127,16 @@ fn monte_carlo_samples_follow_the_linearization_draw_by_draw() {
     // far below the spread for small errors.
     let scenario = reference();
     let uncertainty = small();
-    let lin = linearized(&scenario, &uncertainty, None).unwrap();
+    let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
     let (samples, seed) = (300, 99);
-    let mc =
-        monte_carlo(&scenario, &uncertainty, &MonteCarloOptions::new(samples, seed, samples).unwrap(), None).unwrap();
+    let mc = monte_carlo(
+        &scenario,
+        &uncertainty,
+        &MonteCarloOptions::new(samples, seed, samples).unwrap(),
+        None,
+        &Work::unlimited(),
+    )
+    .unwrap();
     let key = ChaCha8Rng::seed_from_u64(seed).get_seed();
     let spread = lin.sigma_m().norm();
     let mut squares = 0.0;
@@ -149,7 +155,7 @@ fn monte_carlo_samples_follow_the_linearization_draw_by_draw() {
 #[test]
 fn the_linearized_covariance_is_the_covariance_of_the_draws() {
     // Many draws without simulation: the sample covariance of J e converges to sum sigma^2 J J^T.
-    let lin = linearized(&reference(), &small(), None).unwrap();
+    let lin = linearized(&reference(), &small(), None, &Work::unlimited()).unwrap();
     let key = ChaCha8Rng::seed_from_u64(5).get_seed();
     let n = 40_000;
     let mut covariance = Matrix2::zeros();
@@ -178,7 +184,7 @@ fn a_wind_error_on_a_drag_dominated_cargo_spreads_by_sigma_times_the_time_of_fal
     .unwrap();
     let sigma_w = 1.0;
     let uncertainty = Uncertainty::new(Sigmas { wind_mps: sigma_w, ..Sigmas::default() }).unwrap();
-    let lin = linearized(&scenario, &uncertainty, None).unwrap();
+    let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
     let expected = sigma_w * lin.nominal.time_of_fall_s();
     let sigma = lin.sigma_m();
     for s in [sigma.x, sigma.y] {
@@ -188,7 +194,9 @@ fn a_wind_error_on_a_drag_dominated_cargo_spreads_by_sigma_times_the_time_of_fal
     let budget: Vec<_> = lin.budget.iter().filter(|c| c.variance_m2 > 0.0).map(|c| c.input).collect();
     assert_eq!(budget, [Input::WindEast, Input::WindNorth]);
     // 600 samples: the standard error of a standard deviation is about 3 %.
-    let mc = monte_carlo(&scenario, &uncertainty, &MonteCarloOptions::new(600, 11, 0).unwrap(), None).unwrap();
+    let mc =
+        monte_carlo(&scenario, &uncertainty, &MonteCarloOptions::new(600, 11, 0).unwrap(), None, &Work::unlimited())
+            .unwrap();
     let sigma = mc.sigma_m();
     for s in [sigma.x, sigma.y] {
         assert!(relative(s, expected) < 0.08, "monte carlo {s} vs sigma_w t = {expected}");
@@ -202,7 +210,7 @@ fn the_same_seed_gives_the_same_answer_bit_for_bit_on_any_number_of_threads() {
     let options = MonteCarloOptions::new(200, 1234, MAX_KEPT_POINTS).unwrap();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None).unwrap())
+        pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap())
     };
     let one = run(1);
     let bits = |d: &Dispersion| -> Vec<u64> {
@@ -217,14 +225,16 @@ fn the_same_seed_gives_the_same_answer_bit_for_bit_on_any_number_of_threads() {
         assert_eq!(one, many);
     }
     assert_eq!(one.points.len(), 200);
-    let other = monte_carlo(&scenario, &uncertainty, &MonteCarloOptions::new(200, 1235, 0).unwrap(), None).unwrap();
+    let other =
+        monte_carlo(&scenario, &uncertainty, &MonteCarloOptions::new(200, 1235, 0).unwrap(), None, &Work::unlimited())
+            .unwrap();
     assert_ne!(other.covariance, one.covariance);
 }
 
 #[test]
 fn the_error_budget_names_the_dominant_input() {
     let uncertainty = Uncertainty::new(Sigmas { release_timing_s: 1.0, wind_mps: 0.1, ..Sigmas::default() }).unwrap();
-    let lin = linearized(&reference(), &uncertainty, None).unwrap();
+    let lin = linearized(&reference(), &uncertainty, None, &Work::unlimited()).unwrap();
     assert_eq!(lin.budget.len(), Input::COUNT);
     assert!(lin.budget.iter().map(|c| c.input).eq(Input::ALL));
     let top = lin.budget.iter().max_by(|a, b| a.variance_m2.total_cmp(&b.variance_m2)).unwrap();
@@ -245,9 +255,10 @@ fn the_error_budget_names_the_dominant_input() {
 fn a_vertical_error_that_reaches_the_ground_is_an_input_error() {
     let uncertainty = Uncertainty::new(Sigmas { release_vertical_m: 60.0, ..Sigmas::default() }).unwrap();
     let options = MonteCarloOptions::new(10, 1, 0).unwrap();
-    for result in
-        [linearized(&reference(), &uncertainty, None), monte_carlo(&reference(), &uncertainty, &options, None)]
-    {
+    for result in [
+        linearized(&reference(), &uncertainty, None, &Work::unlimited()),
+        monte_carlo(&reference(), &uncertainty, &options, None, &Work::unlimited()),
+    ] {
         match result {
             Err(DispersionError::Invalid(errors)) => assert_eq!(errors[0].param, "release_vertical_m"),
             other => panic!("{other:?}"),
@@ -261,7 +272,7 @@ fn with_timing_dominant_the_best_heading_is_into_the_wind() {
     let wind = Wind::constant_from(8.0, 240.0).unwrap();
     let request = heading_request(30.0, wind);
     let uncertainty = Uncertainty::new(Sigmas { release_timing_s: 1.0, wind_mps: 0.2, ..Sigmas::default() }).unwrap();
-    let best = optimal_heading(&request, &uncertainty, None).unwrap();
+    let best = optimal_heading(&request, &uncertainty, None, &Work::unlimited()).unwrap();
     assert!(bearing_difference(best.heading_deg, 240.0) < 1.0, "heading {}", best.heading_deg);
     let into_wind = best.into_wind.unwrap();
     assert!((into_wind.heading_deg - 240.0).abs() < 1e-9);
@@ -275,8 +286,8 @@ fn with_timing_dominant_the_best_heading_is_into_the_wind() {
     // Downwind is much worse: 38 m/s against 22 m/s of ground speed.
     let mut downwind = request.clone();
     downwind.aircraft.approach = Approach::Heading { airspeed_mps: 30.0, heading_deg: Some(60.0) };
-    let downwind = plan(&downwind).unwrap();
-    let downwind = linearized(&downwind.scenario, &uncertainty, Some(request.target)).unwrap();
+    let downwind = plan(&downwind, &Work::unlimited()).unwrap();
+    let downwind = linearized(&downwind.scenario, &uncertainty, Some(request.target), &Work::unlimited()).unwrap();
     assert!(downwind.cep_around_target.cep90_m > 1.5 * into_wind.cep90_m);
 }
 
@@ -287,21 +298,26 @@ fn a_heading_range_bounds_the_search() {
     let uncertainty = Uncertainty::new(Sigmas { release_timing_s: 1.0, ..Sigmas::default() }).unwrap();
     // Into the wind is excluded: the best allowed heading is the end nearer to it.
     let range = HeadingRange::new(300.0, 30.0).unwrap();
-    let best = optimal_heading(&request, &uncertainty, Some(range)).unwrap();
+    let best = optimal_heading(&request, &uncertainty, Some(range), &Work::unlimited()).unwrap();
     assert!(range.contains(best.heading_deg));
     assert!(bearing_difference(best.heading_deg, 300.0) < 0.05, "heading {}", best.heading_deg);
     assert!(best.into_wind.unwrap().cep90_m < best.dispersion.cep_around_target.cep90_m);
     // A single allowed heading.
-    let only = optimal_heading(&request, &uncertainty, Some(HeadingRange::new(90.0, 90.0).unwrap())).unwrap();
+    let only =
+        optimal_heading(&request, &uncertainty, Some(HeadingRange::new(90.0, 90.0).unwrap()), &Work::unlimited())
+            .unwrap();
     assert_eq!(only.heading_deg, 90.0);
     // A track approach cannot be optimized.
     let mut track = request;
     track.aircraft.approach = Approach::Track { ground_speed_mps: 20.0, track_deg: None };
-    assert!(matches!(optimal_heading(&track, &uncertainty, None), Err(DispersionError::Invalid(_))));
+    assert!(matches!(
+        optimal_heading(&track, &uncertainty, None, &Work::unlimited()),
+        Err(DispersionError::Invalid(_))
+    ));
 }
 
 fn planned(request: &PlanRequest) -> ReleasePlan {
-    plan(request).unwrap()
+    plan(request, &Work::unlimited()).unwrap()
 }
 
 #[test]
@@ -310,17 +326,17 @@ fn the_exact_window_of_a_level_release_is_the_radius_either_side() {
     request.aircraft.approach = Approach::Heading { airspeed_mps: 25.0, heading_deg: Some(100.0) };
     let release = planned(&request);
     let radius = LandingRadius::new(40.0).unwrap();
-    let window = release_window(&release, request.target, radius).unwrap().unwrap();
+    let window = release_window(&release, request.target, radius, &Work::unlimited()).unwrap().unwrap();
     assert!((window.start_m + 40.0).abs() < 1e-6 && (window.end_m - 40.0).abs() < 1e-6, "{window:?}");
     let speed = release.ground_speed_mps;
     assert!((window.duration_s().unwrap() - 80.0 / speed).abs() < 1e-6);
     assert!((window.start_s.unwrap() + 40.0 / speed).abs() < 1e-6);
     // A target 30 m across the track: the window shrinks to sqrt(40^2 - 30^2) = sqrt(700) either side.
     let across = Vector2::new(-release.velocity.y, release.velocity.x).normalize() * 30.0;
-    let off = release_window(&release, request.target + across, radius).unwrap().unwrap();
+    let off = release_window(&release, request.target + across, radius, &Work::unlimited()).unwrap().unwrap();
     assert!((off.length_m() - 2.0 * 700f64.sqrt()).abs() < 1e-6, "{off:?}");
     // Too far across: no window.
-    assert_eq!(release_window(&release, request.target + across * 2.0, radius).unwrap(), None);
+    assert_eq!(release_window(&release, request.target + across * 2.0, radius, &Work::unlimited()).unwrap(), None);
 }
 
 #[test]
@@ -329,7 +345,7 @@ fn the_exact_window_of_a_descending_release_is_verified_by_simulation() {
     request.aircraft.vertical_speed_mps = -3.0;
     let release = planned(&request);
     let radius = LandingRadius::new(25.0).unwrap();
-    let window = release_window(&release, request.target, radius).unwrap().unwrap();
+    let window = release_window(&release, request.target, radius, &Work::unlimited()).unwrap().unwrap();
     let along = model::wind::unit_toward(release.track_deg);
     let climb = release.velocity.z / release.ground_speed_mps;
     for s in [window.start_m, window.end_m] {
@@ -359,7 +375,8 @@ fn the_probable_window_narrows_by_the_timing_spread() {
     let uncertainty = Uncertainty::new(Sigmas { release_timing_s: sigma_t, ..Sigmas::default() }).unwrap();
     let radius = LandingRadius::new(50.0).unwrap();
     let p = Probability::new(0.9).unwrap();
-    let probable = probable_release_window(&release, request.target, radius, &uncertainty, p).unwrap();
+    let probable =
+        probable_release_window(&release, request.target, radius, &uncertainty, p, &Work::unlimited()).unwrap();
     let spread = 25.0 * sigma_t;
     let half = 50.0 - spread * 1.281_551_565_544_6;
     let window = probable.window.unwrap();
@@ -369,7 +386,7 @@ fn the_probable_window_narrows_by_the_timing_spread() {
     assert!(probable.best_probability > 0.999_999);
     // Wider spread than the radius allows at 90 %: no window, and the best probability says so.
     let loose = Uncertainty::new(Sigmas { release_timing_s: 3.0, ..Sigmas::default() }).unwrap();
-    let none = probable_release_window(&release, request.target, radius, &loose, p).unwrap();
+    let none = probable_release_window(&release, request.target, radius, &loose, p, &Work::unlimited()).unwrap();
     assert_eq!(none.window, None);
     let best = super::uncertainty::normal2d::normal_interval(-50.0 / 75.0, 50.0 / 75.0);
     assert!((none.best_probability - best).abs() < 1e-9, "{} vs {best}", none.best_probability);
@@ -380,7 +397,9 @@ fn a_hovering_release_has_a_window_in_metres_only() {
     let mut request = heading_request(0.0, Wind::Calm);
     request.aircraft.approach = Approach::Track { ground_speed_mps: 0.0, track_deg: Some(90.0) };
     let release = planned(&request);
-    let window = release_window(&release, request.target, LandingRadius::new(10.0).unwrap()).unwrap().unwrap();
+    let window = release_window(&release, request.target, LandingRadius::new(10.0).unwrap(), &Work::unlimited())
+        .unwrap()
+        .unwrap();
     assert!((window.length_m() - 20.0).abs() < 1e-6);
     assert_eq!((window.start_s, window.duration_s()), (None, None));
 }

@@ -20,6 +20,7 @@ pub use plan::window::{LandingRadius, Probability, ProbableWindow, Window, proba
 pub use solve::analysis::{PaperAnalysis, paper_analysis};
 pub use solve::impact::{Impact, Model, Sample, SolveError, simulate};
 pub use solve::trajectory::{Sampling, Trajectory, trajectory};
+pub use solve::work::{Stop, Work};
 pub use uncertainty::dispersion::{
     Cep, Contribution, Dispersion, DispersionError, Method, MonteCarloOptions, linearized, monte_carlo,
 };

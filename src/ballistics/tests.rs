@@ -267,7 +267,7 @@ fn trajectories_start_at_release_end_at_impact_and_follow_the_model() {
     let s =
         scenario(Cargo::new(10.0, 1.05, 0.09).unwrap(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind));
     for model in Model::ALL {
-        let path = trajectory(&s, model, Sampling::points(100, 10_000).unwrap(), 10_000).unwrap();
+        let path = trajectory(&s, model, Sampling::points(100, 10_000).unwrap(), 10_000, &Work::unlimited()).unwrap();
         assert_eq!(path.samples.len(), 100);
         assert_eq!(path.samples[0].position, s.position());
         assert_eq!(*path.samples.last().unwrap(), path.impact.at);
@@ -275,10 +275,10 @@ fn trajectories_start_at_release_end_at_impact_and_follow_the_model() {
         assert!(path.samples.iter().all(|p| p.position.z >= 0.0));
     }
     // Dense output agrees with a fresh integration stopped at the same height.
-    let path = trajectory(&s, Model::Numerical, Sampling::interval(0.5).unwrap(), 10_000).unwrap();
+    let path = trajectory(&s, Model::Numerical, Sampling::interval(0.5).unwrap(), 10_000, &Work::unlimited()).unwrap();
     assert_eq!(path.samples.len(), 18);
     assert!((path.samples[2].t - 1.0).abs() < 1e-15);
-    let too_many = trajectory(&s, Model::Numerical, Sampling::interval(0.0001).unwrap(), 10_000);
+    let too_many = trajectory(&s, Model::Numerical, Sampling::interval(0.0001).unwrap(), 10_000, &Work::unlimited());
     assert!(matches!(too_many, Err(SolveError::TooManySamples { .. })));
 }
 
@@ -286,7 +286,8 @@ fn trajectories_start_at_release_end_at_impact_and_follow_the_model() {
 fn the_dense_output_matches_the_closed_form_along_a_vertical_fall() {
     let (mass, cd, area, h) = (10.0, 1.05, 0.09, 200.0);
     let s = scenario(Cargo::new(mass, cd, area).unwrap(), h, Vector3::zeros(), environment(1.225, Wind::Calm));
-    let path = trajectory(&s, Model::Numerical, Sampling::points(50, 10_000).unwrap(), 10_000).unwrap();
+    let path =
+        trajectory(&s, Model::Numerical, Sampling::points(50, 10_000).unwrap(), 10_000, &Work::unlimited()).unwrap();
     let k = 0.5 * 1.225 * cd * area;
     let (vt, tau) = ((mass * G / k).sqrt(), (mass / (G * k)).sqrt());
     for sample in &path.samples {
@@ -310,7 +311,7 @@ fn release_point_lands_on_the_target() {
         model: Model::Numerical,
         current_position: Some(Vector2::new(0.0, 0.0)),
     };
-    let plan = plan(&request).unwrap();
+    let plan = plan(&request, &Work::unlimited()).unwrap();
     assert!(plan.miss_distance_m < 1e-3);
     assert!((plan.heading_deg - 300.0).abs() < 1e-9, "into the wind");
     assert!((plan.ground_speed_mps - 24.0).abs() < 1e-9);
@@ -340,7 +341,7 @@ fn calm_air_needs_a_track() {
         model: Model::Numerical,
         current_position: None,
     };
-    match plan(&request) {
+    match plan(&request, &Work::unlimited()) {
         Err(PlanError::Invalid(errors)) => {
             assert_eq!(errors[0].param, "aircraft/velocity/track_deg")
         }
@@ -362,7 +363,7 @@ fn cross_track_error_is_positive_to_the_right_of_the_track() {
         model: Model::Numerical,
         current_position: Some(Vector2::new(30.0, 0.0)),
     };
-    let plan = plan(&request).unwrap();
+    let plan = plan(&request, &Work::unlimited()).unwrap();
     let run_in = plan.run_in.unwrap();
     assert!((run_in.cross_track_error_m - 30.0).abs() < 1e-9);
     assert!((run_in.distance_to_release_m - plan.release_point.y).abs() < 1e-9);
@@ -430,7 +431,7 @@ mod properties {
                 model: Model::Numerical,
                 current_position: None,
             };
-            let plan = plan(&request).unwrap();
+            let plan = plan(&request, &Work::unlimited()).unwrap();
             prop_assert!(plan.miss_distance_m < 1e-3, "miss {}", plan.miss_distance_m);
         }
     }

@@ -1,17 +1,26 @@
 //! `POST /v1/batch`: many requests of any of the four kinds in one, answered in order.
 
-use axum::Json;
-use axum::http::StatusCode;
+use std::pin::Pin;
+use std::sync::Arc;
+use std::task::{Context, Poll};
+
+use axum::body::{Body, Bytes};
+use axum::extract::{RawQuery, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use tokio::sync::{mpsc, oneshot};
 use utoipa::ToSchema;
 
 use crate::api::AppState;
-use crate::api::extract::{JsonBody, from_value};
+use crate::api::extract::{Format, FormatQuery, JsonBody, from_value};
 use crate::api::handlers::{impact, release_point, time_to_target, trajectory};
-use crate::api::problem::{Problem, ProblemDocument, Problems};
+use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{ReleasePointRequest, ScenarioRequest, TrajectoryRequest};
 use crate::api::responses::{ImpactResponse, ReleasePointResponse, TimeToTargetResponse, TrajectoryResponse};
+use crate::api::work::{Budgets, CancelOnDrop, Cost, LIGHT_EVALUATIONS};
+use crate::ballistics::{SolveError, Stop, Work};
 
 /// Most items one batch may hold.
 pub const MAX_ITEMS: usize = 1_000;
@@ -116,70 +125,291 @@ pub struct BatchResponse {
     pub results: Vec<BatchResult>,
 }
 
+/// The media type of a streamed batch answer: one [`BatchResult`] per line.
+pub const NDJSON: &str = "application/x-ndjson";
+
+/// Streamed result lines waiting to be sent: a slow reader holds the heavy job back after this many.
+const STREAM_BUFFER_LINES: usize = 4;
+
 /// Many impact, time-to-target, release-point and trajectory requests in one: for automation
 /// scripts that plan a whole sortie or sweep a parameter. Each item is answered as its own
-/// endpoint would answer it, in the same order; one bad item does not fail the others.
+/// endpoint would answer it, in the same order; one bad item does not fail the others. The whole
+/// batch must fit the server's work and output budgets, checked before any item is answered.
+/// With `Accept: application/x-ndjson` the results are streamed, one JSON object per line, each
+/// as soon as its item is answered; a batch stopped on the way (its deadline passed) ends with a
+/// line whose problem says so.
 #[utoipa::path(
     post,
     path = "/v1/batch",
     tag = "ballistics",
+    params(FormatQuery),
     request_body(content = BatchRequest, example = json!(crate::api::examples::batch())),
-    responses((status = 200, description = "One result per item", body = BatchResponse), Problems)
+    responses(
+        (status = 200, description = "One result per item", content(
+            (BatchResponse = "application/json"),
+            (BatchResult = "application/x-ndjson")
+        )),
+        (status = 406, description = "Neither JSON nor NDJSON is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
+        Problems
+    )
 )]
 pub async fn batch(
-    axum::extract::State(state): axum::extract::State<AppState>,
+    State(state): State<AppState>,
+    RawQuery(query): RawQuery,
+    headers: HeaderMap,
     JsonBody(request): JsonBody<BatchRequest>,
-) -> Result<Json<BatchResponse>, Problem> {
+) -> Result<Response, Problem> {
+    let streamed = Format::negotiate(query.as_deref(), &headers, &FORMATS)? == Format::Ndjson;
     let count = request.items.len();
     if !(1..=MAX_ITEMS).contains(&count) {
-        return Err(Problem::invalid(vec![crate::api::problem::FieldProblem::new(
+        return Err(Problem::invalid(vec![FieldProblem::new(
             "/items",
             format!("must hold 1 to {MAX_ITEMS} items, got {count}"),
         )]));
     }
     let limit = state.max_trajectory_points;
-    let results = super::off_runtime(move || {
-        Ok(request.items.into_iter().enumerate().map(|(index, item)| answer(index, item, limit)).collect::<Vec<_>>())
-    })
-    .await?;
-    let succeeded = results.iter().filter(|r| r.result.is_some()).count();
-    Ok(Json(BatchResponse { succeeded, failed: count - succeeded, results }))
+    let items = Arc::new(request.items);
+    if !streamed {
+        let body = state
+            .admission
+            .run(move |work, budgets| {
+                let mut json = Json::default();
+                run(&items, limit, work, budgets, &mut || {}, &mut |result| json.push(result))?;
+                Ok(json.finish())
+            })
+            .await?;
+        return Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response());
+    }
+    // Small batches are answered inline, their lines buffered; larger ones stream from the pool.
+    let inline = {
+        let mut lines = Vec::new();
+        let mut emit = |result: &BatchResult| ndjson_line(&mut lines, result);
+        run(&items, limit, &Work::new(LIGHT_EVALUATIONS, None, None), state.admission.budgets(), &mut || {}, &mut emit)
+            .map(|_| lines)
+    };
+    match inline {
+        Ok(lines) => return Ok(ndjson_response(Body::from(lines))),
+        Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => {}
+        Err(problem) => return Err(problem),
+    }
+    let (lines, receiver) = mpsc::channel::<Vec<u8>>(STREAM_BUFFER_LINES);
+    let (admitted, outcome) = oneshot::channel::<Result<(), Problem>>();
+    let cancel = state.admission.spawn(move |work, budgets| {
+        let mut admitted = Some(admitted);
+        let mut on_admitted = || {
+            if let Some(admitted) = admitted.take() {
+                let _ = admitted.send(Ok(()));
+            }
+        };
+        let mut emit = |result: &BatchResult| {
+            let mut line = Vec::new();
+            ndjson_line(&mut line, result) && lines.blocking_send(line).is_ok()
+        };
+        let result = run(&items, limit, work, budgets, &mut on_admitted, &mut emit);
+        let stop = result.as_ref().err().and_then(Problem::stop);
+        match (result, admitted) {
+            // Refused or failed before the first line: the handler answers the problem.
+            (Err(problem), Some(admitted)) => {
+                let _ = admitted.send(Err(problem));
+            }
+            // Stopped on the way: a last line says so.
+            (Err(problem), None) => {
+                let mut line = Vec::new();
+                let stopped = BatchResult {
+                    index: count,
+                    id: None,
+                    status: problem.status().as_u16(),
+                    result: None,
+                    problem: Some(problem.document()),
+                };
+                if ndjson_line(&mut line, &stopped) {
+                    let _ = lines.blocking_send(line);
+                }
+            }
+            (Ok(_), _) => {}
+        }
+        stop
+    })?;
+    outcome.await.map_err(|_| Problem::internal("a heavy batch ended without an answer"))??;
+    Ok(ndjson_response(Body::new(Lines { receiver, _cancel: cancel })))
 }
 
-/// Answers one item as its own endpoint would.
-fn answer(index: usize, item: Value, limit: usize) -> BatchResult {
+/// The formats this operation answers in, the default first.
+const FORMATS: [Format; 2] = [Format::Json, Format::Ndjson];
+
+/// Answers the batch under `work`: every item checked and probed first, the whole batch admitted
+/// against `budgets` (then `on_admitted` is called), then every item answered in order and handed
+/// to `emit`, which returns false to stop (its reader left). An item's own problem is its result;
+/// a stop of the work (cancelled, late, over budget) stops the batch.
+fn run(
+    items: &[Value],
+    limit: usize,
+    work: &Work,
+    budgets: &Budgets,
+    on_admitted: &mut dyn FnMut(),
+    emit: &mut dyn FnMut(&BatchResult) -> bool,
+) -> Result<(), Problem> {
+    let mut prepared = Vec::with_capacity(items.len());
+    let mut cost = Cost::new();
+    for (index, item) in items.iter().enumerate() {
+        let (id, item) = prepare(index, item, limit, work);
+        let item = match item {
+            Err(problem) if problem.stop().is_some() => return Err(problem),
+            Ok(item) => {
+                cost.add(item.cost().clone().within(&format!("/items/{index}/request")));
+                Ok(item)
+            }
+            Err(problem) => Err(problem),
+        };
+        prepared.push((id, item));
+    }
+    budgets.admit(&cost, work)?;
+    on_admitted();
+    for (index, (id, item)) in prepared.into_iter().enumerate() {
+        let outcome = item.and_then(|item| item.answer(work));
+        let result = match outcome {
+            Err(problem) if problem.stop().is_some() => return Err(problem),
+            Ok(output) => {
+                BatchResult { index, id, status: StatusCode::OK.as_u16(), result: Some(output), problem: None }
+            }
+            Err(problem) => BatchResult {
+                index,
+                id,
+                status: problem.status().as_u16(),
+                result: None,
+                problem: Some(problem.document()),
+            },
+        };
+        if !emit(&result) {
+            return Err(SolveError::Stopped(Stop::Cancelled).into());
+        }
+    }
+    Ok(())
+}
+
+/// One item checked and probed, ready to be answered as its own endpoint would.
+enum Prepared {
+    Impact(impact::Prepared),
+    TimeToTarget(time_to_target::Prepared),
+    ReleasePoint(Box<release_point::Prepared>),
+    Trajectory(trajectory::Prepared),
+}
+
+impl Prepared {
+    /// What answering it costs.
+    fn cost(&self) -> &Cost {
+        match self {
+            Self::Impact(p) => &p.cost,
+            Self::TimeToTarget(p) => &p.cost,
+            Self::ReleasePoint(p) => &p.cost,
+            Self::Trajectory(p) => &p.cost,
+        }
+    }
+
+    /// Its answer.
+    fn answer(self, work: &Work) -> Result<BatchOutput, Problem> {
+        Ok(match self {
+            Self::Impact(p) => BatchOutput::Impact(Box::new(p.answer(work)?)),
+            Self::TimeToTarget(p) => BatchOutput::TimeToTarget(Box::new(p.answer(work)?)),
+            Self::ReleasePoint(p) => BatchOutput::ReleasePoint(Box::new(p.answer(work)?)),
+            Self::Trajectory(p) => BatchOutput::Trajectory(Box::new(p.answer(work)?.0)),
+        })
+    }
+}
+
+/// Item `index` parsed, checked and probed (its id, when it has one, even if it is invalid).
+fn prepare(index: usize, item: &Value, limit: usize, work: &Work) -> (Option<String>, Result<Prepared, Problem>) {
     let prefix = format!("/items/{index}");
-    let parsed = from_value::<BatchItem>(item).map_err(|problem| problem.within(&prefix));
+    let parsed = from_value::<BatchItem>(item.clone()).map_err(|problem| problem.within(&prefix));
     let id = parsed.as_ref().ok().and_then(|item| item.id.clone());
-    let outcome = parsed.and_then(|item| {
+    let prepared = parsed.and_then(|item| {
         let within = |problem: Problem| problem.within(&format!("{prefix}/request"));
         match item.kind {
-            BatchKind::Impact => from_value(item.request)
-                .and_then(|r| impact::answer(&r))
-                .map(|r| BatchOutput::Impact(Box::new(r)))
-                .map_err(within),
+            BatchKind::Impact => {
+                from_value(item.request).and_then(|r| impact::Prepared::new(&r, work)).map(Prepared::Impact)
+            }
             BatchKind::TimeToTarget => from_value(item.request)
-                .and_then(|r| time_to_target::answer(&r))
-                .map(|r| BatchOutput::TimeToTarget(Box::new(r)))
-                .map_err(within),
+                .and_then(|r| time_to_target::Prepared::new(&r, work))
+                .map(Prepared::TimeToTarget),
             BatchKind::ReleasePoint => from_value(item.request)
-                .and_then(|r| release_point::answer(&r))
-                .map(|r| BatchOutput::ReleasePoint(Box::new(r)))
-                .map_err(within),
+                .and_then(|r| release_point::Prepared::new(&r, work))
+                .map(|p| Prepared::ReleasePoint(Box::new(p))),
             BatchKind::Trajectory => from_value(item.request)
-                .and_then(|r| trajectory::answer(&r, limit))
-                .map(|(response, _)| BatchOutput::Trajectory(Box::new(response)))
-                .map_err(within),
+                .and_then(|r| trajectory::Prepared::new(&r, limit, work))
+                .map(Prepared::Trajectory),
         }
+        .map_err(within)
     });
-    match outcome {
-        Ok(result) => BatchResult { index, id, status: StatusCode::OK.as_u16(), result: Some(result), problem: None },
-        Err(problem) => BatchResult {
-            index,
-            id,
-            status: problem.status().as_u16(),
-            result: None,
-            problem: Some(problem.document()),
-        },
+    (id, prepared)
+}
+
+/// The JSON answer of a batch, written result by result into one buffer: the results first, then
+/// the counts (the object's members in the order they are known).
+#[derive(Default)]
+struct Json {
+    buffer: Vec<u8>,
+    succeeded: usize,
+    failed: usize,
+}
+
+impl Json {
+    /// Appends one result; always goes on.
+    fn push(&mut self, result: &BatchResult) -> bool {
+        self.buffer.extend_from_slice(if self.succeeded + self.failed == 0 { b"{\"results\":[" } else { b"," });
+        if result.result.is_some() {
+            self.succeeded += 1
+        } else {
+            self.failed += 1
+        }
+        write_json(&mut self.buffer, result)
+    }
+
+    /// The whole document.
+    fn finish(mut self) -> Vec<u8> {
+        let counts = format!("],\"succeeded\":{},\"failed\":{}}}", self.succeeded, self.failed);
+        self.buffer.extend_from_slice(counts.as_bytes());
+        self.buffer
+    }
+}
+
+/// Appends `result` as JSON and a newline; false (and a log line) if it cannot be written.
+fn ndjson_line(buffer: &mut Vec<u8>, result: &BatchResult) -> bool {
+    let written = write_json(buffer, result);
+    buffer.push(b'\n');
+    written
+}
+
+/// Appends `result` as JSON; false (and a log line) if it cannot be written.
+fn write_json(buffer: &mut Vec<u8>, result: &BatchResult) -> bool {
+    match serde_json::to_writer(&mut *buffer, result) {
+        Ok(()) => true,
+        Err(error) => {
+            tracing::error!(%error, "cannot write a batch result");
+            false
+        }
+    }
+}
+
+/// A 200 answer of NDJSON lines.
+fn ndjson_response(body: Body) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static(NDJSON))], body).into_response()
+}
+
+/// The streamed lines of a heavy batch, and the guard that cancels its work when the client
+/// leaves (the body is dropped).
+struct Lines {
+    receiver: mpsc::Receiver<Vec<u8>>,
+    _cancel: CancelOnDrop,
+}
+
+impl http_body::Body for Lines {
+    type Data = Bytes;
+    type Error = std::convert::Infallible;
+
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        context: &mut Context<'_>,
+    ) -> Poll<Option<Result<http_body::Frame<Bytes>, Self::Error>>> {
+        self.receiver.poll_recv(context).map(|line| line.map(|line| Ok(http_body::Frame::data(Bytes::from(line)))))
     }
 }

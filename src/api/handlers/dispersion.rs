@@ -1,14 +1,18 @@
 //! `POST /v1/dispersion`: how big the landing area is when the inputs are uncertain.
 
 use axum::Json;
+use axum::extract::State;
 
+use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, GroundTarget, ScenarioFields};
 use crate::api::extract::JsonBody;
 use crate::api::present;
 use crate::api::problem::{FieldProblem, Problem, Problems};
 use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
-use crate::ballistics::{MonteCarloOptions, linearized, monte_carlo};
+use crate::api::work::{Budgets, Cost};
+use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
+use crate::ballistics::{Model, MonteCarloOptions, Work, linearized, monte_carlo};
 
 /// Monte Carlo samples when the request names none.
 const DEFAULT_SAMPLES: u64 = 10_000;
@@ -28,13 +32,15 @@ const DEFAULT_SAMPLES: u64 = 10_000;
     )),
     responses((status = 200, description = "The dispersion", body = DispersionResponse), Problems)
 )]
-pub async fn dispersion(JsonBody(request): JsonBody<DispersionRequest>) -> Result<Json<DispersionResponse>, Problem> {
-    // Up to 100,000 integrations: on the blocking pool, spread by rayon.
-    super::off_runtime(move || answer(&request)).await.map(Json)
+pub async fn dispersion(
+    State(state): State<AppState>,
+    JsonBody(request): JsonBody<DispersionRequest>,
+) -> Result<Json<DispersionResponse>, Problem> {
+    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to a dispersion request.
-pub fn answer(request: &DispersionRequest) -> Result<DispersionResponse, Problem> {
+pub fn answer(request: &DispersionRequest, work: &Work, budgets: &Budgets) -> Result<DispersionResponse, Problem> {
     let checked = CheckedScenario::try_from(ScenarioFields::from(request));
     let target = GroundTarget::try_from(request.target.as_ref());
     let method = request.method.unwrap_or_default();
@@ -74,9 +80,17 @@ pub fn answer(request: &DispersionRequest) -> Result<DispersionResponse, Problem
         Problem::invalid(vec![FieldProblem::new("/uncertainty", "a dispersion needs an uncertainty")])
     })?;
     let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
+    let each = work.simulate(&checked.scenario, Model::Numerical)?.stats.evaluations as u64;
+    let cost = match &options {
+        Some(options) => Cost::new()
+            .solves("/samples", options.samples() as u64 + 1, each, "Monte Carlo samples")
+            .points("/keep_points", options.keep_points().min(options.samples()) as u64, "kept impact points"),
+        None => Cost::new().solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"),
+    };
+    budgets.admit(&cost, work)?;
     let dispersion = match options {
-        Some(options) => monte_carlo(&checked.scenario, uncertainty, &options, target)?,
-        None => linearized(&checked.scenario, uncertainty, target)?,
+        Some(options) => monte_carlo(&checked.scenario, uncertainty, &options, target, work)?,
+        None => linearized(&checked.scenario, uncertainty, target, work)?,
     };
     Ok(DispersionResponse {
         nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement),

@@ -1,14 +1,17 @@
 //! `POST /v1/impact`: where, when and how hard the cargo lands.
 
 use axum::Json;
+use axum::extract::State;
 
+use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, ScenarioFields};
 use crate::api::extract::JsonBody;
 use crate::api::present;
 use crate::api::problem::{Problem, Problems};
 use crate::api::requests::ScenarioRequest;
 use crate::api::responses::ImpactResponse;
-use crate::ballistics::simulate;
+use crate::api::work::{Budgets, Cost};
+use crate::ballistics::{Impact, Work};
 
 /// Impact point, impact velocity and energy of a released cargo.
 #[utoipa::path(
@@ -21,15 +24,42 @@ use crate::ballistics::simulate;
     )),
     responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
 )]
-pub async fn impact(JsonBody(request): JsonBody<ScenarioRequest>) -> Result<Json<ImpactResponse>, Problem> {
-    answer(&request).map(Json)
+pub async fn impact(
+    State(state): State<AppState>,
+    JsonBody(request): JsonBody<ScenarioRequest>,
+) -> Result<Json<ImpactResponse>, Problem> {
+    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to an impact request.
-pub fn answer(request: &ScenarioRequest) -> Result<ImpactResponse, Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
-    let impact = simulate(&checked.scenario, checked.model)?;
-    let mut response = present::impact(&impact, &checked.scenario, &checked.placement);
-    response.dispersion = present::linearized_dispersion(&checked)?;
-    Ok(response)
+pub fn answer(request: &ScenarioRequest, work: &Work, budgets: &Budgets) -> Result<ImpactResponse, Problem> {
+    let prepared = Prepared::new(request, work)?;
+    budgets.admit(&prepared.cost, work)?;
+    prepared.answer(work)
+}
+
+/// An impact request checked and its fall solved, with what the rest of it will cost.
+pub struct Prepared {
+    checked: CheckedScenario,
+    impact: Impact,
+    /// The request's cost.
+    pub cost: Cost,
+}
+
+impl Prepared {
+    /// Checks `request` and solves its fall.
+    pub fn new(request: &ScenarioRequest, work: &Work) -> Result<Self, Problem> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
+        let impact = work.simulate(&checked.scenario, checked.model)?;
+        let cost =
+            present::dispersion_cost(&checked, &impact, work)?.solves("", 1, impact.stats.evaluations as u64, "falls");
+        Ok(Self { checked, impact, cost })
+    }
+
+    /// The answer, with the linearized dispersion when the request gave an uncertainty.
+    pub fn answer(self, work: &Work) -> Result<ImpactResponse, Problem> {
+        let mut response = present::impact(&self.impact, &self.checked.scenario, &self.checked.placement);
+        response.dispersion = present::linearized_dispersion(&self.checked, work)?;
+        Ok(response)
+    }
 }

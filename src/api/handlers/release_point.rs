@@ -1,10 +1,11 @@
 //! `POST /v1/release-point`: where to release so that the cargo lands on the target.
 
 use axum::Json;
-use axum::extract::RawQuery;
+use axum::extract::{RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
+use crate::api::AppState;
 use crate::api::convert::{self, CheckedPlan};
 use crate::api::extract::{Format, FormatQuery, JsonBody};
 use crate::api::geojson::{self, FeatureCollection};
@@ -12,8 +13,12 @@ use crate::api::present;
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{OptimizeName, ReleasePointRequest};
 use crate::api::responses::{OptimizationOutput, ReleasePointResponse, ReleaseWindowOutput};
+use crate::api::work::{Budgets, Cost};
+use crate::ballistics::plan::optimal::heading_evaluations;
+use crate::ballistics::plan::window::WINDOW_SOLVES;
+use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
 use crate::ballistics::{
-    HeadingRange, LandingRadius, PlanError, Probability, ReleasePlan, linearized, optimal_heading, plan,
+    HeadingRange, LandingRadius, PlanError, Probability, ReleasePlan, Work, linearized, optimal_heading, plan,
     probable_release_window, release_window,
 };
 
@@ -47,13 +52,13 @@ const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
     )
 )]
 pub async fn release_point(
+    State(state): State<AppState>,
     RawQuery(query): RawQuery,
     headers: HeaderMap,
     JsonBody(request): JsonBody<ReleasePointRequest>,
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
-    // A heading search or a window takes tens of milliseconds: off the async runtime.
-    let response = super::off_runtime(move || answer(&request)).await?;
+    let response = state.admission.run(move |work, budgets| answer(&request, work, budgets)).await?;
     Ok(match format {
         Format::Geojson => {
             let collection = geojson::release_point(&response)?;
@@ -64,62 +69,117 @@ pub async fn release_point(
 }
 
 /// The JSON answer to a release-point request.
-pub fn answer(request: &ReleasePointRequest) -> Result<ReleasePointResponse, Problem> {
-    let checked = CheckedPlan::try_from(request).map_err(Problem::invalid)?;
-    let target = checked.request.target;
-    let (plan, optimization, dispersion) = match request.optimize {
-        Some(OptimizeName::Dispersion) => {
-            let uncertainty = checked.uncertainty.as_ref().ok_or_else(|| {
-                Problem::invalid(vec![FieldProblem::new(
-                    "/uncertainty",
-                    "optimizing the dispersion needs an uncertainty",
-                )])
-            })?;
-            let range = request
-                .heading_range
-                .as_ref()
-                .map(|r| HeadingRange::new(r.from_deg, r.to_deg))
-                .transpose()
-                .map_err(|errors| Problem::invalid(convert::plan_problems(errors)).within("/heading_range"))?;
-            let best = optimal_heading(&checked.request, uncertainty, range)?;
-            let optimization = OptimizationOutput {
-                heading_deg: best.heading_deg,
-                cep90_m: best.dispersion.cep_around_target.cep90_m,
-                into_wind_heading_deg: best.into_wind.map(|h| h.heading_deg),
-                into_wind_cep90_m: best.into_wind.map(|h| h.cep90_m),
-                headings_evaluated: best.headings_evaluated,
-            };
-            (best.plan, Some(optimization), Some(best.dispersion))
-        }
-        None => {
-            if request.heading_range.is_some() {
+pub fn answer(request: &ReleasePointRequest, work: &Work, budgets: &Budgets) -> Result<ReleasePointResponse, Problem> {
+    let prepared = Prepared::new(request, work)?;
+    budgets.admit(&prepared.cost, work)?;
+    prepared.answer(work)
+}
+
+/// A release-point request checked and its release planned, with what the rest will cost: the
+/// heading search, the dispersion and the release window it asks for.
+pub struct Prepared {
+    checked: CheckedPlan,
+    planned: ReleasePlan,
+    /// The heading search asked for, over its range (`None` inside: every heading).
+    optimize: Option<Option<HeadingRange>>,
+    window: Option<WindowAsked>,
+    /// The request's cost.
+    pub cost: Cost,
+}
+
+/// The release window a request asks for.
+#[derive(Debug, Clone, Copy)]
+struct WindowAsked {
+    radius: LandingRadius,
+    /// The probability, when the request has an uncertainty.
+    probability: Option<Probability>,
+}
+
+impl Prepared {
+    /// Checks `request` and plans its release (two solves).
+    pub fn new(request: &ReleasePointRequest, work: &Work) -> Result<Self, Problem> {
+        let checked = CheckedPlan::try_from(request).map_err(Problem::invalid)?;
+        let uncertainty = checked.uncertainty.as_ref();
+        let optimize = match (request.optimize, &request.heading_range) {
+            (Some(OptimizeName::Dispersion), range) => {
+                if uncertainty.is_none() {
+                    return Err(Problem::invalid(vec![FieldProblem::new(
+                        "/uncertainty",
+                        "optimizing the dispersion needs an uncertainty",
+                    )]));
+                }
+                let range = range
+                    .as_ref()
+                    .map(|r| HeadingRange::new(r.from_deg, r.to_deg))
+                    .transpose()
+                    .map_err(|errors| Problem::invalid(convert::plan_problems(errors)).within("/heading_range"))?;
+                Some(range)
+            }
+            (None, Some(_)) => {
                 return Err(Problem::invalid(vec![FieldProblem::new(
                     "/heading_range",
                     "a heading range only bounds an optimization: give \"optimize\": \"dispersion\" too",
                 )]));
             }
-            let plan = plan(&checked.request).map_err(|error| match error {
-                PlanError::Invalid(errors) => Problem::invalid(convert::plan_problems(errors)),
-                PlanError::Solve(error) => error.into(),
-            })?;
-            let dispersion =
-                checked.uncertainty.as_ref().map(|u| linearized(&plan.scenario, u, Some(target))).transpose()?;
-            (plan, None, dispersion)
+            (None, None) => None,
+        };
+        let window = window_asked(request, uncertainty.is_some())?;
+        let planned = plan(&checked.request, work).map_err(|error| match error {
+            PlanError::Invalid(errors) => Problem::invalid(convert::plan_problems(errors)),
+            PlanError::Solve(error) => error.into(),
+        })?;
+        let each = present::numerical_evaluations(&planned.scenario, &planned.impact, work)?;
+        let uncertain = uncertainty.map_or(0, |u| u.uncertain_inputs() as u64);
+        let mut cost = Cost::new().solves("", 2, planned.impact.stats.evaluations as u64, "falls");
+        if let Some(range) = optimize {
+            let headings = heading_evaluations(range) as u64;
+            cost = cost.solves("/optimize", headings * (2 + 2 * uncertain), each, "solves of the heading search");
         }
-    };
-    let mut response = present::release_point(&plan, &checked.request, &checked.placement)?;
-    response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d));
-    response.optimization = optimization;
-    response.release_window = window(request, &checked, &plan)?;
-    Ok(response)
+        if uncertainty.is_some() {
+            cost = cost.solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion");
+        }
+        if let Some(window) = window {
+            let probable = if window.probability.is_some() { WINDOW_SOLVES + 2 * uncertain } else { 0 };
+            cost = cost.solves("/target_radius_m", WINDOW_SOLVES + probable, each, "solves of the release window");
+        }
+        Ok(Self { checked, planned, optimize, window, cost })
+    }
+
+    /// The answer: the plan (on the best heading when optimizing), its dispersion and window.
+    pub fn answer(self, work: &Work) -> Result<ReleasePointResponse, Problem> {
+        let Self { checked, planned, optimize, window, .. } = self;
+        let target = checked.request.target;
+        let (plan, optimization, dispersion) = match (optimize, &checked.uncertainty) {
+            (Some(range), Some(uncertainty)) => {
+                let best = optimal_heading(&checked.request, uncertainty, range, work)?;
+                let optimization = OptimizationOutput {
+                    heading_deg: best.heading_deg,
+                    cep90_m: best.dispersion.cep_around_target.cep90_m,
+                    into_wind_heading_deg: best.into_wind.map(|h| h.heading_deg),
+                    into_wind_cep90_m: best.into_wind.map(|h| h.cep90_m),
+                    headings_evaluated: best.headings_evaluated,
+                };
+                (best.plan, Some(optimization), Some(best.dispersion))
+            }
+            (_, uncertainty) => {
+                let dispersion =
+                    uncertainty.as_ref().map(|u| linearized(&planned.scenario, u, Some(target), work)).transpose()?;
+                (planned, None, dispersion)
+            }
+        };
+        let mut response = present::release_point(&plan, &checked.request, &checked.placement)?;
+        response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d));
+        response.optimization = optimization;
+        response.release_window = match window {
+            Some(window) => Some(release_window_output(window, &checked, &plan, work)?),
+            None => None,
+        };
+        Ok(response)
+    }
 }
 
-/// The release window, when the request gave a landing radius.
-fn window(
-    request: &ReleasePointRequest,
-    checked: &CheckedPlan,
-    plan: &ReleasePlan,
-) -> Result<Option<ReleaseWindowOutput>, Problem> {
+/// The release window `request` asks for with its landing radius, checked.
+fn window_asked(request: &ReleasePointRequest, uncertain: bool) -> Result<Option<WindowAsked>, Problem> {
     let Some(radius_m) = request.target_radius_m else {
         if request.probability.is_some() {
             return Err(Problem::invalid(vec![FieldProblem::new(
@@ -130,27 +190,42 @@ fn window(
         return Ok(None);
     };
     let radius = LandingRadius::new(radius_m).map_err(|e| Problem::invalid(convert::plan_problems(vec![e])))?;
-    let target = checked.request.target;
-    let exact = release_window(plan, target, radius)?;
-    let probable = match (&checked.uncertainty, request.probability) {
-        (Some(uncertainty), probability) => {
-            let probability = Probability::new(probability.unwrap_or(DEFAULT_PROBABILITY))
-                .map_err(|e| Problem::invalid(convert::plan_problems(vec![e])))?;
-            Some(probable_release_window(plan, target, radius, uncertainty, probability)?)
-        }
-        (None, Some(_)) => {
+    let probability = match (uncertain, request.probability) {
+        (true, probability) => Some(
+            Probability::new(probability.unwrap_or(DEFAULT_PROBABILITY))
+                .map_err(|e| Problem::invalid(convert::plan_problems(vec![e])))?,
+        ),
+        (false, Some(_)) => {
             return Err(Problem::invalid(vec![FieldProblem::new(
                 "/probability",
                 "a probability needs an uncertainty",
             )]));
         }
-        (None, None) => None,
+        (false, None) => None,
     };
-    Ok(Some(ReleaseWindowOutput {
-        target_radius_m: radius_m,
+    Ok(Some(WindowAsked { radius, probability }))
+}
+
+/// The release window around `plan`.
+fn release_window_output(
+    window: WindowAsked,
+    checked: &CheckedPlan,
+    plan: &ReleasePlan,
+    work: &Work,
+) -> Result<ReleaseWindowOutput, Problem> {
+    let target = checked.request.target;
+    let exact = release_window(plan, target, window.radius, work)?;
+    let probable = match (&checked.uncertainty, window.probability) {
+        (Some(uncertainty), Some(probability)) => {
+            Some(probable_release_window(plan, target, window.radius, uncertainty, probability, work)?)
+        }
+        _ => None,
+    };
+    Ok(ReleaseWindowOutput {
+        target_radius_m: window.radius.m(),
         exact: exact.as_ref().map(present::window),
         probability: probable.as_ref().map(|p| p.probability),
         probable: probable.as_ref().and_then(|p| p.window.as_ref()).map(present::window),
         best_probability: probable.as_ref().map(|p| p.best_probability),
-    }))
+    })
 }

@@ -1,14 +1,17 @@
 //! `POST /v1/time-to-target`: the time of fall, with the seed paper's analysis.
 
 use axum::Json;
+use axum::extract::State;
 
+use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, ScenarioFields};
 use crate::api::extract::JsonBody;
 use crate::api::present;
 use crate::api::problem::{Problem, Problems};
 use crate::api::requests::ScenarioRequest;
 use crate::api::responses::{ModelTime, TimeToTargetResponse};
-use crate::ballistics::{Model, SolveError, paper_analysis, simulate};
+use crate::api::work::{Budgets, Cost};
+use crate::ballistics::{Impact, Model, SolveError, Work, paper_analysis};
 
 /// Time of fall under the requested model, the paper's t0, B0, Gr and T_t, and the time of every
 /// model, with how far the closed form is from the full model.
@@ -23,56 +26,89 @@ use crate::ballistics::{Model, SolveError, paper_analysis, simulate};
     responses((status = 200, description = "The time to target", body = TimeToTargetResponse), Problems)
 )]
 pub async fn time_to_target(
+    State(state): State<AppState>,
     JsonBody(request): JsonBody<ScenarioRequest>,
 ) -> Result<Json<TimeToTargetResponse>, Problem> {
-    answer(&request).map(Json)
+    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to a time-to-target request.
-pub fn answer(request: &ScenarioRequest) -> Result<TimeToTargetResponse, Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
-    let scenario = &checked.scenario;
-    let requested = simulate(scenario, checked.model)?;
-    let analysis = paper_analysis(scenario, requested.time_of_fall_s());
-    let numerical =
-        if checked.model == Model::Numerical { requested.clone() } else { simulate(scenario, Model::Numerical)? };
-    let analytic = match simulate(scenario, Model::Analytic) {
-        Ok(impact) => Ok(impact),
-        Err(SolveError::Unsupported(reason)) => Err(reason),
-        Err(error) => return Err(error.into()),
-    };
-    let vacuum = simulate(scenario, Model::Vacuum)?;
-    let time = |model: Model, result: Result<f64, String>| match result {
-        Ok(t) => ModelTime {
-            model: model.into(),
-            time_of_fall_s: Some(t),
-            dimensionless_time: Some(t / analysis.t0_s),
-            unavailable: None,
-        },
-        Err(reason) => {
-            ModelTime { model: model.into(), time_of_fall_s: None, dimensionless_time: None, unavailable: Some(reason) }
-        }
-    };
-    let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
-    Ok(TimeToTargetResponse {
-        model: checked.model.into(),
-        time_of_fall_s: requested.time_of_fall_s(),
-        t0_s: analysis.t0_s,
-        b0: analysis.b0,
-        gr: analysis.gr,
-        dimensionless_time: analysis.dimensionless_time,
-        terminal_speed_mps: (drag > 0.0).then(|| (scenario.environment().gravity_mps2() / drag).sqrt()),
-        models: vec![
-            time(Model::Numerical, Ok(numerical.time_of_fall_s())),
-            time(Model::Analytic, analytic.as_ref().map(|a| a.time_of_fall_s()).map_err(Clone::clone)),
-            time(Model::Vacuum, Ok(vacuum.time_of_fall_s())),
-        ],
-        analytic_relative_error: analytic
-            .as_ref()
-            .ok()
-            .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
-        analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
-        dispersion: present::linearized_dispersion(&checked)?,
-        notes: present::notes(scenario, checked.model),
-    })
+pub fn answer(request: &ScenarioRequest, work: &Work, budgets: &Budgets) -> Result<TimeToTargetResponse, Problem> {
+    let prepared = Prepared::new(request, work)?;
+    budgets.admit(&prepared.cost, work)?;
+    prepared.answer(work)
+}
+
+/// A time-to-target request checked and its numerical fall solved, with what the rest will cost.
+pub struct Prepared {
+    checked: CheckedScenario,
+    numerical: Impact,
+    /// The request's cost.
+    pub cost: Cost,
+}
+
+impl Prepared {
+    /// Checks `request` and solves its numerical fall (the reference every model is compared with).
+    pub fn new(request: &ScenarioRequest, work: &Work) -> Result<Self, Problem> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
+        let numerical = work.simulate(&checked.scenario, Model::Numerical)?;
+        let cost = present::dispersion_cost(&checked, &numerical, work)?.solves(
+            "",
+            1,
+            numerical.stats.evaluations as u64,
+            "falls",
+        );
+        Ok(Self { checked, numerical, cost })
+    }
+
+    /// The answer: every model's time, the paper's analysis and the dispersion when asked for.
+    pub fn answer(self, work: &Work) -> Result<TimeToTargetResponse, Problem> {
+        let Self { checked, numerical, .. } = self;
+        let scenario = &checked.scenario;
+        let requested =
+            if checked.model == Model::Numerical { numerical.clone() } else { work.simulate(scenario, checked.model)? };
+        let analysis = paper_analysis(scenario, requested.time_of_fall_s());
+        let analytic = match work.simulate(scenario, Model::Analytic) {
+            Ok(impact) => Ok(impact),
+            Err(SolveError::Unsupported(reason)) => Err(reason),
+            Err(error) => return Err(error.into()),
+        };
+        let vacuum = work.simulate(scenario, Model::Vacuum)?;
+        let time = |model: Model, result: Result<f64, String>| match result {
+            Ok(t) => ModelTime {
+                model: model.into(),
+                time_of_fall_s: Some(t),
+                dimensionless_time: Some(t / analysis.t0_s),
+                unavailable: None,
+            },
+            Err(reason) => ModelTime {
+                model: model.into(),
+                time_of_fall_s: None,
+                dimensionless_time: None,
+                unavailable: Some(reason),
+            },
+        };
+        let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
+        Ok(TimeToTargetResponse {
+            model: checked.model.into(),
+            time_of_fall_s: requested.time_of_fall_s(),
+            t0_s: analysis.t0_s,
+            b0: analysis.b0,
+            gr: analysis.gr,
+            dimensionless_time: analysis.dimensionless_time,
+            terminal_speed_mps: (drag > 0.0).then(|| (scenario.environment().gravity_mps2() / drag).sqrt()),
+            models: vec![
+                time(Model::Numerical, Ok(numerical.time_of_fall_s())),
+                time(Model::Analytic, analytic.as_ref().map(|a| a.time_of_fall_s()).map_err(Clone::clone)),
+                time(Model::Vacuum, Ok(vacuum.time_of_fall_s())),
+            ],
+            analytic_relative_error: analytic
+                .as_ref()
+                .ok()
+                .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
+            analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
+            dispersion: present::linearized_dispersion(&checked, work)?,
+            notes: present::notes(scenario, checked.model),
+        })
+    }
 }

@@ -13,7 +13,8 @@ use crate::api::present;
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{SamplingInput, TrajectoryRequest};
 use crate::api::responses::{SampleOutput, TrajectoryResponse};
-use crate::ballistics::{Sampling, trajectory as sample_path};
+use crate::api::work::{Budgets, Cost};
+use crate::ballistics::{Sampling, Work, trajectory as sample_path};
 
 /// Points when the request gives no sampling.
 const DEFAULT_POINTS: usize = 100;
@@ -54,9 +55,11 @@ pub async fn trajectory(
     JsonBody(request): JsonBody<TrajectoryRequest>,
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
-    let (response, geodetic) = answer(&request, state.max_trajectory_points)?;
+    let limit = state.max_trajectory_points;
+    let (response, geodetic) = state.admission.run(move |work, budgets| answer(&request, limit, work, budgets)).await?;
     Ok(match format {
-        Format::Json => Json(response).into_response(),
+        // NDJSON is not offered here.
+        Format::Json | Format::Ndjson => Json(response).into_response(),
         Format::Csv => {
             let mut csv = String::with_capacity(CSV_HEADER.len() + response.samples.len() * 160);
             csv.push_str(CSV_HEADER);
@@ -73,34 +76,72 @@ pub async fn trajectory(
 
 /// The JSON answer to a trajectory request with at most `limit` samples, and whether its
 /// samples have latitudes and longitudes.
-pub fn answer(request: &TrajectoryRequest, limit: usize) -> Result<(TrajectoryResponse, bool), Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(request));
-    let sampling = match &request.sampling {
-        None => Ok(Sampling::Points(DEFAULT_POINTS.min(limit))),
-        Some(SamplingInput::Interval(s)) => {
-            Sampling::interval(s.interval_s).map_err(|e| FieldProblem::new("/sampling/interval_s", e.message))
-        }
-        Some(SamplingInput::Points(s)) => Sampling::points(usize::try_from(s.points).unwrap_or(usize::MAX), limit)
-            .map_err(|e| FieldProblem::new("/sampling/points", e.message)),
-    };
-    let (checked, sampling) = match (checked, sampling) {
-        (Ok(checked), Ok(sampling)) => (checked, sampling),
-        (checked, sampling) => {
-            let mut problems: Vec<FieldProblem> = checked.err().unwrap_or_default();
-            problems.extend(sampling.err());
-            return Err(Problem::invalid(problems));
-        }
-    };
-    let path = sample_path(&checked.scenario, checked.model, sampling, limit)?;
-    let placement = checked.placement;
-    let mut impact = present::impact(&path.impact, &checked.scenario, &placement);
-    impact.dispersion = present::linearized_dispersion(&checked)?;
-    let response = TrajectoryResponse {
-        model: checked.model.into(),
-        impact,
-        samples: path.samples.iter().map(|s| placement.sample(s)).collect(),
-    };
-    Ok((response, placement.frame.is_some()))
+pub fn answer(
+    request: &TrajectoryRequest,
+    limit: usize,
+    work: &Work,
+    budgets: &Budgets,
+) -> Result<(TrajectoryResponse, bool), Problem> {
+    let prepared = Prepared::new(request, limit, work)?;
+    budgets.admit(&prepared.cost, work)?;
+    prepared.answer(work)
+}
+
+/// A trajectory request checked and its fall probed for the number of samples, with its cost.
+pub struct Prepared {
+    checked: CheckedScenario,
+    sampling: Sampling,
+    limit: usize,
+    /// The request's cost.
+    pub cost: Cost,
+}
+
+impl Prepared {
+    /// Checks `request` (at most `limit` samples) and solves its fall once, for the time of fall
+    /// its sampling needs to count the samples.
+    pub fn new(request: &TrajectoryRequest, limit: usize, work: &Work) -> Result<Self, Problem> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request));
+        let (sampling, sampling_pointer) = match &request.sampling {
+            None => (Ok(Sampling::Points(DEFAULT_POINTS.min(limit))), "/sampling"),
+            Some(SamplingInput::Interval(s)) => (
+                Sampling::interval(s.interval_s).map_err(|e| FieldProblem::new("/sampling/interval_s", e.message)),
+                "/sampling/interval_s",
+            ),
+            Some(SamplingInput::Points(s)) => (
+                Sampling::points(usize::try_from(s.points).unwrap_or(usize::MAX), limit)
+                    .map_err(|e| FieldProblem::new("/sampling/points", e.message)),
+                "/sampling/points",
+            ),
+        };
+        let (checked, sampling) = match (checked, sampling) {
+            (Ok(checked), Ok(sampling)) => (checked, sampling),
+            (checked, sampling) => {
+                let mut problems: Vec<FieldProblem> = checked.err().unwrap_or_default();
+                problems.extend(sampling.err());
+                return Err(Problem::invalid(problems));
+            }
+        };
+        let probe = work.simulate(&checked.scenario, checked.model)?;
+        let cost = present::dispersion_cost(&checked, &probe, work)?
+            .solves("", 2, probe.stats.evaluations as u64, "falls")
+            .points(sampling_pointer, sampling.count(probe.time_of_fall_s()), "trajectory samples");
+        Ok(Self { checked, sampling, limit, cost })
+    }
+
+    /// The sampled trajectory, and whether its samples have latitudes and longitudes.
+    pub fn answer(self, work: &Work) -> Result<(TrajectoryResponse, bool), Problem> {
+        let Self { checked, sampling, limit, .. } = self;
+        let path = sample_path(&checked.scenario, checked.model, sampling, limit, work)?;
+        let placement = checked.placement;
+        let mut impact = present::impact(&path.impact, &checked.scenario, &placement);
+        impact.dispersion = present::linearized_dispersion(&checked, work)?;
+        let response = TrajectoryResponse {
+            model: checked.model.into(),
+            impact,
+            samples: path.samples.iter().map(|s| placement.sample(s)).collect(),
+        };
+        Ok((response, placement.frame.is_some()))
+    }
 }
 
 /// One CSV row, numbers in the shortest form that reads back exactly (as in the JSON).

@@ -16,7 +16,8 @@ use rayon::prelude::*;
 use super::planner::{Approach, PlanRequest, ReleasePlan, plan};
 use crate::ballistics::model::limits::{self, ParamError};
 use crate::ballistics::model::wind;
-use crate::ballistics::solve::impact::{Impact, Model, simulate};
+use crate::ballistics::solve::impact::{Impact, Model};
+use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::{self, Dispersion, DispersionError};
 use crate::ballistics::uncertainty::inputs::Uncertainty;
 
@@ -102,6 +103,7 @@ pub fn optimal_heading(
     request: &PlanRequest,
     uncertainty: &Uncertainty,
     range: Option<HeadingRange>,
+    work: &Work,
 ) -> Result<OptimalRelease, DispersionError> {
     let Approach::Heading { airspeed_mps, .. } = request.aircraft.approach else {
         return Err(ParamError::new(
@@ -110,18 +112,11 @@ pub fn optimal_heading(
         )
         .into());
     };
-    let (start, width) = match range {
-        Some(range) => (range.from_deg, range.width_deg()),
-        None => (0.0, 360.0),
-    };
-    let full_circle = range.is_none();
+    let Scan { start, width, step, count, full_circle } = Scan::of(range);
     let heading_at = |offset: f64| (start + offset).rem_euclid(360.0);
-    let objective = |heading_deg: f64| evaluate(request, airspeed_mps, heading_deg, uncertainty);
+    let objective = |heading_deg: f64| evaluate(request, airspeed_mps, heading_deg, uncertainty, work);
 
     // Coarse scan: offsets from the start of the arc.
-    let intervals = (width / COARSE_STEP_DEG).ceil().max(if width > 0.0 { 2.0 } else { 0.0 }) as usize;
-    let step = if intervals > 0 { width / intervals as f64 } else { 0.0 };
-    let count = if full_circle { intervals } else { intervals + 1 };
     let offsets: Vec<f64> = (0..count).map(|i| i as f64 * step).collect();
     let scan: Vec<Result<f64, DispersionError>> = offsets.par_iter().map(|&o| objective(heading_at(o))).collect();
     let mut evaluated = scan.len();
@@ -179,13 +174,13 @@ pub fn optimal_heading(
     }
     let heading_deg = heading_at(best.0);
 
-    let release = plan(&with_heading(request, airspeed_mps, heading_deg))?;
-    let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target))?;
+    let release = plan(&with_heading(request, airspeed_mps, heading_deg), work)?;
+    let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target), work)?;
     let release_wind = request.environment.wind().at(request.aircraft.up_m);
     let into_wind = if release_wind.norm() > CALM_MPS {
         let heading = wind::from_direction_deg(release_wind);
         evaluated += 1;
-        match evaluate(request, airspeed_mps, heading, uncertainty) {
+        match evaluate(request, airspeed_mps, heading, uncertainty, work) {
             Ok(cep90_m) => Some(HeadingCep { heading_deg: heading, cep90_m }),
             Err(DispersionError::Invalid(_)) => None,
             Err(error) => return Err(error),
@@ -196,15 +191,59 @@ pub fn optimal_heading(
     Ok(OptimalRelease { heading_deg, plan: release, dispersion, into_wind, headings_evaluated: evaluated })
 }
 
+/// The coarse scan of a heading range: the arc's start and width, the scan's spacing and count.
+struct Scan {
+    start: f64,
+    width: f64,
+    step: f64,
+    count: usize,
+    full_circle: bool,
+}
+
+impl Scan {
+    fn of(range: Option<HeadingRange>) -> Self {
+        let (start, width) = match range {
+            Some(range) => (range.from_deg, range.width_deg()),
+            None => (0.0, 360.0),
+        };
+        let full_circle = range.is_none();
+        let intervals = (width / COARSE_STEP_DEG).ceil().max(if width > 0.0 { 2.0 } else { 0.0 }) as usize;
+        let step = if intervals > 0 { width / intervals as f64 } else { 0.0 };
+        let count = if full_circle { intervals } else { intervals + 1 };
+        Self { start, width, step, count, full_circle }
+    }
+}
+
+/// At most how many headings [`optimal_heading`] evaluates over `range`: the coarse scan, the
+/// golden-section refinement over a bracket of two scan spacings, and the into-the-wind heading.
+/// Each evaluation plans a release (two solves) and differentiates it (two solves per uncertain
+/// input); the final heading is planned and its dispersion linearized once more.
+pub fn heading_evaluations(range: Option<HeadingRange>) -> usize {
+    let scan = Scan::of(range);
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let mut bracket = 2.0 * scan.step;
+    let mut golden = 0;
+    if bracket > TOLERANCE_DEG {
+        golden = 2;
+        while bracket > TOLERANCE_DEG {
+            bracket *= ratio;
+            golden += 1;
+        }
+    }
+    scan.count + golden + 1
+}
+
 /// CEP90 around the target of the release planned on `heading_deg`.
 fn evaluate(
     request: &PlanRequest,
     airspeed_mps: f64,
     heading_deg: f64,
     uncertainty: &Uncertainty,
+    work: &Work,
 ) -> Result<f64, DispersionError> {
-    let release = plan(&with_heading(request, airspeed_mps, heading_deg))?;
-    dispersion::linearized_cep90(&release.scenario, &numerical_impact(&release)?, uncertainty, request.target)
+    let release = plan(&with_heading(request, airspeed_mps, heading_deg), work)?;
+    let nominal = numerical_impact(&release, work)?;
+    dispersion::linearized_cep90(&release.scenario, &nominal, uncertainty, request.target, work)
 }
 
 fn with_heading(request: &PlanRequest, airspeed_mps: f64, heading_deg: f64) -> PlanRequest {
@@ -214,11 +253,11 @@ fn with_heading(request: &PlanRequest, airspeed_mps: f64, heading_deg: f64) -> P
 }
 
 /// The plan's impact under the numerical model (simulated again if it was planned otherwise).
-fn numerical_impact(release: &ReleasePlan) -> Result<Impact, DispersionError> {
+fn numerical_impact(release: &ReleasePlan, work: &Work) -> Result<Impact, DispersionError> {
     if release.impact.model == Model::Numerical {
         Ok(release.impact.clone())
     } else {
-        Ok(simulate(&release.scenario, Model::Numerical)?)
+        Ok(work.simulate(&release.scenario, Model::Numerical)?)
     }
 }
 

@@ -10,7 +10,8 @@ use crate::ballistics::model::cargo::Cargo;
 use crate::ballistics::model::limits::{self, ParamError};
 use crate::ballistics::model::scenario::{Environment, ReleaseVelocity, Scenario};
 use crate::ballistics::model::wind;
-use crate::ballistics::solve::impact::{Impact, Model, SolveError, simulate};
+use crate::ballistics::solve::impact::{Impact, Model, SolveError};
+use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::DispersionError;
 
 /// Below this wind speed the air counts as calm, and "into the wind" has no direction, m/s.
@@ -121,7 +122,7 @@ pub struct ReleasePlan {
 }
 
 /// Plans the release of `request.cargo` onto `request.target`.
-pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
+pub fn plan(request: &PlanRequest, work: &Work) -> Result<ReleasePlan, PlanError> {
     let mut errors = Vec::new();
     errors.extend(check_point(request.target, "target"));
     if let Some(current) = request.current_position {
@@ -142,10 +143,10 @@ pub fn plan(request: &PlanRequest) -> Result<ReleasePlan, PlanError> {
             return Err(PlanError::Invalid(errors));
         }
     };
-    let displacement = simulate(&scenario, request.model)?.at.position.xy();
+    let displacement = work.simulate(&scenario, request.model)?.at.position.xy();
     let release = request.target - displacement;
     let scenario = scenario.moved_to(release.x, release.y);
-    let impact = simulate(&scenario, request.model)?;
+    let impact = work.simulate(&scenario, request.model)?;
     let ground = scenario.velocity();
     let track_deg = match aircraft.approach {
         Approach::Track { track_deg: Some(track), .. } => track,

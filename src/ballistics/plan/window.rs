@@ -30,13 +30,18 @@ use super::planner::ReleasePlan;
 use crate::ballistics::model::limits::{Limit, ParamError};
 use crate::ballistics::model::scenario::{ReleaseVelocity, Scenario};
 use crate::ballistics::model::wind;
-use crate::ballistics::solve::impact::simulate;
+use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::{self, DispersionError};
 use crate::ballistics::uncertainty::inputs::Uncertainty;
 use crate::ballistics::uncertainty::normal2d;
 
 /// The required landing radius around the target.
 pub const TARGET_RADIUS_M: Limit = Limit { param: "target_radius_m", min: 0.0, min_inclusive: false, max: 100_000.0 };
+
+/// Solves a window search takes, as a planning figure: two probes of the start, then for each
+/// edge a few doublings of the step and about 40 bisections down to 1e-9 m. (A probable window
+/// adds the linearized covariance: two solves per uncertain input.)
+pub const WINDOW_SOLVES: u64 = 100;
 
 /// A checked required landing radius.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,8 +127,9 @@ pub fn release_window(
     plan: &ReleasePlan,
     target: Vector2<f64>,
     radius: LandingRadius,
+    work: &Work,
 ) -> Result<Option<Window>, DispersionError> {
-    let run_in = RunIn::new(plan, target)?;
+    let run_in = RunIn::new(plan, target, work)?;
     let inside = |s: f64| -> Result<bool, DispersionError> {
         Ok(run_in.impact(s)?.is_some_and(|impact| (impact - target).norm() <= radius.0))
     };
@@ -146,9 +152,10 @@ pub fn probable_release_window(
     radius: LandingRadius,
     uncertainty: &Uncertainty,
     probability: Probability,
+    work: &Work,
 ) -> Result<ProbableWindow, DispersionError> {
-    let run_in = RunIn::new(plan, target)?;
-    let covariance: Matrix2<f64> = dispersion::linearized_covariance(&plan.scenario, uncertainty)?;
+    let run_in = RunIn::new(plan, target, work)?;
+    let covariance: Matrix2<f64> = dispersion::linearized_covariance(&plan.scenario, uncertainty, work)?;
     let chance = |s: f64| -> Result<f64, DispersionError> {
         Ok(run_in
             .impact(s)?
@@ -168,6 +175,7 @@ pub fn probable_release_window(
 /// The geometry of the run-in through a planned release.
 struct RunIn<'a> {
     plan: &'a ReleasePlan,
+    work: &'a Work,
     along: Vector2<f64>,
     /// Height gained per metre along the track.
     climb_per_m: f64,
@@ -176,13 +184,13 @@ struct RunIn<'a> {
 }
 
 impl<'a> RunIn<'a> {
-    fn new(plan: &'a ReleasePlan, target: Vector2<f64>) -> Result<Self, DispersionError> {
+    fn new(plan: &'a ReleasePlan, target: Vector2<f64>, work: &'a Work) -> Result<Self, DispersionError> {
         dispersion::checked_target(Some(target), &plan.impact)?;
         let along = wind::unit_toward(plan.track_deg);
         let speed = plan.ground_speed_mps;
         let climb_per_m = if speed > 0.0 { plan.velocity.z / speed } else { 0.0 };
         let miss = plan.impact.at.position.xy() - target;
-        Ok(Self { plan, along, climb_per_m, best_offset: -miss.dot(&along) })
+        Ok(Self { plan, work, along, climb_per_m, best_offset: -miss.dot(&along) })
     }
 
     /// The impact point of a release at offset `s`; `None` when that release is out of range.
@@ -196,7 +204,7 @@ impl<'a> RunIn<'a> {
             planned.environment().clone(),
         );
         match moved {
-            Ok(scenario) => Ok(Some(simulate(&scenario, self.plan.impact.model)?.at.position.xy())),
+            Ok(scenario) => Ok(Some(self.work.simulate(&scenario, self.plan.impact.model)?.at.position.xy())),
             Err(_) => Ok(None),
         }
     }

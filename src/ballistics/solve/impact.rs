@@ -4,7 +4,8 @@ use std::fmt;
 
 use nalgebra::{Vector2, Vector3};
 
-use super::integrator::{IntegrationError, Stats};
+use super::integrator::{IntegrationError, Stats, Tolerances};
+use super::work::Stop;
 use super::{analytic, numerical, vacuum};
 use crate::ballistics::model::scenario::Scenario;
 
@@ -35,6 +36,8 @@ pub enum SolveError {
     TooManySamples { needed: usize, limit: usize },
     /// The model produced a number that is not finite: a defect, never a property of the input.
     NotFinite(Model),
+    /// The request's work stopped: cancelled, late or over its budget ([`super::work`]).
+    Stopped(Stop),
 }
 
 impl fmt::Display for SolveError {
@@ -56,6 +59,11 @@ impl fmt::Display for SolveError {
                 write!(f, "the sampling needs {needed} points, more than the limit of {limit}")
             }
             Self::NotFinite(model) => write!(f, "the {model:?} model produced a non-finite result"),
+            Self::Stopped(Stop::Cancelled) => f.write_str("the request was cancelled"),
+            Self::Stopped(Stop::DeadlinePassed) => f.write_str("the request's deadline passed before its answer"),
+            Self::Stopped(Stop::OverBudget { limit }) => {
+                write!(f, "the request needed more than the {limit} evaluations of the equations of motion it may do")
+            }
         }
     }
 }
@@ -126,10 +134,16 @@ impl Impact {
     }
 }
 
-/// Where `scenario` lands under `model`.
+/// Where `scenario` lands under `model`, with the default tolerances and no budget (a request's
+/// solves go through [`super::work::Work::simulate`]).
 pub fn simulate(scenario: &Scenario, model: Model) -> Result<Impact, SolveError> {
+    simulate_with(scenario, model, &Tolerances::default())
+}
+
+/// Where `scenario` lands under `model`, the numerical model integrated with `tolerances`.
+pub fn simulate_with(scenario: &Scenario, model: Model, tolerances: &Tolerances) -> Result<Impact, SolveError> {
     let impact = match model {
-        Model::Numerical => numerical::impact(scenario, &Default::default())?,
+        Model::Numerical => numerical::impact(scenario, tolerances)?,
         Model::Analytic => analytic::Fall::new(scenario)?.impact(),
         Model::Vacuum => vacuum::Fall::new(scenario).impact(),
     };

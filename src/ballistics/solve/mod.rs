@@ -9,3 +9,4 @@ pub mod integrator;
 pub mod numerical;
 pub mod trajectory;
 pub mod vacuum;
+pub mod work;

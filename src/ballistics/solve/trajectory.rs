@@ -1,6 +1,7 @@
 //! The path of the fall, sampled in time.
 
-use super::impact::{Impact, Model, Sample, SolveError, simulate};
+use super::impact::{Impact, Model, Sample, SolveError};
+use super::work::Work;
 use super::{analytic, numerical, vacuum};
 use crate::ballistics::model::limits::ParamError;
 use crate::ballistics::model::scenario::Scenario;
@@ -36,25 +37,35 @@ impl Sampling {
         }
     }
 
-    /// The sample times for a fall of `time_of_fall_s`, the last one being the impact.
-    fn times(&self, time_of_fall_s: f64, limit: usize) -> Result<Vec<f64>, SolveError> {
+    /// How many samples a fall of `time_of_fall_s` gets, the impact included.
+    pub fn count(&self, time_of_fall_s: f64) -> u64 {
         match *self {
-            Self::Points(points) => {
-                let last = (points - 1) as f64;
-                Ok((0..points).map(|i| time_of_fall_s * (i as f64 / last)).collect())
-            }
+            Self::Points(points) => points as u64,
             Self::Interval(interval) => {
                 let whole = (time_of_fall_s / interval).floor();
                 // The impact comes after the last whole interval unless it falls on one.
-                let needed = whole + 1.0 + f64::from(whole * interval < time_of_fall_s - 1e-9);
-                if needed > limit as f64 {
-                    return Err(SolveError::TooManySamples { needed: needed as usize, limit });
-                }
-                let mut times: Vec<f64> = (0..needed as usize - 1).map(|i| i as f64 * interval).collect();
-                times.push(time_of_fall_s);
-                Ok(times)
+                (whole + 1.0 + f64::from(whole * interval < time_of_fall_s - 1e-9)) as u64
             }
         }
+    }
+
+    /// The sample times for a fall of `time_of_fall_s`, the last one being the impact.
+    fn times(&self, time_of_fall_s: f64, limit: usize) -> Result<Vec<f64>, SolveError> {
+        let needed = self.count(time_of_fall_s);
+        if needed > limit as u64 {
+            return Err(SolveError::TooManySamples { needed: usize::try_from(needed).unwrap_or(usize::MAX), limit });
+        }
+        Ok(match *self {
+            Self::Points(points) => {
+                let last = (points - 1) as f64;
+                (0..points).map(|i| time_of_fall_s * (i as f64 / last)).collect()
+            }
+            Self::Interval(interval) => {
+                let mut times: Vec<f64> = (0..needed as usize - 1).map(|i| i as f64 * interval).collect();
+                times.push(time_of_fall_s);
+                times
+            }
+        })
     }
 }
 
@@ -73,22 +84,26 @@ pub fn trajectory(
     model: Model,
     sampling: Sampling,
     limit: usize,
+    work: &Work,
 ) -> Result<Trajectory, SolveError> {
     let (impact, mut samples) = match model {
         Model::Numerical => {
-            let (impact, steps) = numerical::impact_with_steps(scenario, &Default::default())?;
+            let tolerances = work.tolerances().map_err(SolveError::Stopped)?;
+            let solved = numerical::impact_with_steps(scenario, &tolerances);
+            let evaluations = solved.as_ref().map_or(0, |(impact, _)| impact.stats.evaluations);
+            let (impact, steps) = work.charge(&tolerances, solved, evaluations)?;
             let times = sampling.times(impact.time_of_fall_s(), limit)?;
             (impact, numerical::sample(&steps, &times[..times.len() - 1]))
         }
         Model::Analytic => {
             let fall = analytic::Fall::new(scenario)?;
-            let impact = simulate(scenario, model)?;
+            let impact = work.simulate(scenario, model)?;
             let times = sampling.times(impact.time_of_fall_s(), limit)?;
             (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
         }
         Model::Vacuum => {
             let fall = vacuum::Fall::new(scenario);
-            let impact = simulate(scenario, model)?;
+            let impact = work.simulate(scenario, model)?;
             let times = sampling.times(impact.time_of_fall_s(), limit)?;
             (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
         }

@@ -30,7 +30,8 @@ use super::inputs::{Errors, Input, Uncertainty, perturb};
 use super::normal2d::{self, Ellipse, Principal};
 use crate::ballistics::model::limits::{self, ParamError};
 use crate::ballistics::model::scenario::Scenario;
-use crate::ballistics::solve::impact::{Impact, Model, SolveError, simulate};
+use crate::ballistics::solve::impact::{Impact, Model, SolveError};
+use crate::ballistics::solve::work::Work;
 
 /// Most samples a Monte Carlo run may take.
 pub const MAX_SAMPLES: usize = 100_000;
@@ -38,6 +39,8 @@ pub const MAX_SAMPLES: usize = 100_000;
 pub const MIN_SAMPLES: usize = 10;
 /// Most sampled impact points a Monte Carlo run keeps for plotting.
 pub const MAX_KEPT_POINTS: usize = 10_000;
+/// Solves of a [`linearized`] dispersion: the nominal fall and two per input.
+pub const LINEARIZED_SOLVES: u64 = 1 + 2 * Input::COUNT as u64;
 
 /// Why no dispersion came out.
 #[derive(Debug, Clone, PartialEq)]
@@ -239,9 +242,10 @@ pub fn monte_carlo(
     uncertainty: &Uncertainty,
     options: &MonteCarloOptions,
     target: Option<Vector2<f64>>,
+    work: &Work,
 ) -> Result<Dispersion, DispersionError> {
     uncertainty.check_against(scenario)?;
-    let nominal = simulate(scenario, Model::Numerical)?;
+    let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let origin = nominal.at.position.xy();
     // The ChaCha key of the seed (rand_core's portable expansion of a u64).
@@ -253,7 +257,7 @@ pub fn monte_carlo(
             let mut rng = ChaCha8Rng::from_seed(key);
             rng.set_stream(index as u64);
             let errors = uncertainty.draw(&mut rng);
-            Ok(sample_impact(scenario, &errors)? - origin)
+            Ok(sample_impact(scenario, &errors, work)? - origin)
         })
         .collect();
     let mut deviations = Vec::with_capacity(results.len());
@@ -293,14 +297,15 @@ pub fn linearized(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
     target: Option<Vector2<f64>>,
+    work: &Work,
 ) -> Result<Dispersion, DispersionError> {
     uncertainty.check_against(scenario)?;
-    let nominal = simulate(scenario, Model::Numerical)?;
+    let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let mut budget = Vec::with_capacity(Input::COUNT);
     for input in Input::ALL {
         let sigma = uncertainty.sigma(input);
-        let sensitivity = sensitivity(scenario, input)?;
+        let sensitivity = sensitivity(scenario, input, work)?;
         let one_sigma_m = sensitivity * sigma;
         budget.push(Contribution {
             input,
@@ -344,8 +349,9 @@ pub(crate) fn linearized_cep90(
     nominal: &Impact,
     uncertainty: &Uncertainty,
     target: Vector2<f64>,
+    work: &Work,
 ) -> Result<f64, DispersionError> {
-    let covariance = linearized_covariance(scenario, uncertainty)?;
+    let covariance = linearized_covariance(scenario, uncertainty, work)?;
     Ok(normal2d::circular_error_probable(nominal.at.position.xy(), &covariance, target, 0.9))
 }
 
@@ -353,13 +359,14 @@ pub(crate) fn linearized_cep90(
 pub(crate) fn linearized_covariance(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
+    work: &Work,
 ) -> Result<Matrix2<f64>, DispersionError> {
     uncertainty.check_against(scenario)?;
     let mut covariance = Matrix2::zeros();
     for input in Input::ALL {
         let sigma = uncertainty.sigma(input);
         if sigma > 0.0 {
-            let one_sigma = sensitivity(scenario, input)? * sigma;
+            let one_sigma = sensitivity(scenario, input, work)? * sigma;
             covariance += one_sigma * one_sigma.transpose();
         }
     }
@@ -367,15 +374,15 @@ pub(crate) fn linearized_covariance(
 }
 
 /// d(impact east, north) / d(input) by a central difference, m per unit.
-fn sensitivity(scenario: &Scenario, input: Input) -> Result<Vector2<f64>, DispersionError> {
+fn sensitivity(scenario: &Scenario, input: Input, work: &Work) -> Result<Vector2<f64>, DispersionError> {
     let h = step(input, scenario);
-    let plus = sample_impact(scenario, &Errors::only(input, h))?;
-    let minus = sample_impact(scenario, &Errors::only(input, -h))?;
+    let plus = sample_impact(scenario, &Errors::only(input, h), work)?;
+    let minus = sample_impact(scenario, &Errors::only(input, -h), work)?;
     Ok((plus - minus) / (2.0 * h))
 }
 
 /// The impact point (east, north) of `scenario` with `errors` applied.
-fn sample_impact(scenario: &Scenario, errors: &Errors) -> Result<Vector2<f64>, DispersionError> {
+fn sample_impact(scenario: &Scenario, errors: &Errors, work: &Work) -> Result<Vector2<f64>, DispersionError> {
     let perturbed = perturb(scenario, errors).map_err(|errors| {
         DispersionError::Invalid(
             errors
@@ -389,7 +396,7 @@ fn sample_impact(scenario: &Scenario, errors: &Errors) -> Result<Vector2<f64>, D
                 .collect(),
         )
     })?;
-    Ok(simulate(&perturbed, Model::Numerical)?.at.position.xy())
+    Ok(work.simulate(&perturbed, Model::Numerical)?.at.position.xy())
 }
 
 /// The target, checked, or the nominal impact point.

@@ -140,6 +140,12 @@ impl Uncertainty {
         self.by_input[input as usize]
     }
 
+    /// How many inputs are uncertain (a nonzero standard deviation): a linearized covariance
+    /// differentiates those, two solves each.
+    pub fn uncertain_inputs(&self) -> usize {
+        self.by_input.iter().filter(|&&sigma| sigma > 0.0).count()
+    }
+
     /// Whether every standard deviation is zero.
     pub fn is_exact(&self) -> bool {
         self.by_input.iter().all(|&sigma| sigma == 0.0)

@@ -1,0 +1,308 @@
+//! The CPU work of requests: what a request will cost before it runs, the budgets it must fit,
+//! and the bounded pool that runs heavy work off the async runtime.
+//!
+//! Every answer is a job, `Fn(&Work) -> Result<T, Problem>`. A job checks its request, probes
+//! the nominal fall where its cost depends on it, states its [`Cost`] and asks
+//! [`Budgets::admit`] whether it may go on; then it does its solves through the [`Work`], which
+//! counts them and stops them once the request is cancelled, late or over its limit.
+//!
+//! [`Admission::run`] first runs the job inline, on the async runtime, with a work limit of
+//! [`LIGHT_EVALUATIONS`]: an impact, a trajectory or a linearized dispersion ends there within a
+//! millisecond. A job whose cost is over that limit, or whose solves run past it (a feather's
+//! fall from 11 km), stops at once and runs again on the heavy pool: a fixed number of threads
+//! with a bounded queue (a full queue is answered 503 at once), under the full budget, the
+//! request's deadline, and a cancellation flag that is set when the request's future is dropped
+//! (its client left, or the timeout answered). So a light request never waits behind heavy work,
+//! and abandoned work stops within one solve.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use axum::http::StatusCode;
+use tokio::sync::{Semaphore, oneshot};
+
+use super::metrics::WorkMetrics;
+use super::problem::{FieldProblem, Problem};
+use crate::ballistics::{SolveError, Stop, Work};
+
+/// The work limit of the inline attempt, evaluations of the equations of motion: about 1 to 3 ms
+/// on the machines we measured. A request expected to cost more runs on the heavy pool.
+pub const LIGHT_EVALUATIONS: u64 = 50_000;
+
+/// How far the counted work may run past an admitted estimate before it is stopped: the
+/// estimate takes every fall to cost what the nominal one did, and perturbed falls vary.
+const ESTIMATE_MARGIN: f64 = 1.5;
+
+/// Seconds a client refused for a full queue is told to wait.
+pub const RETRY_AFTER_S: u64 = 1;
+
+/// What one request may cost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Budgets {
+    /// Most evaluations of the equations of motion one request may take.
+    pub evaluations: u64,
+    /// Most output points one request may produce: trajectory samples over a batch, kept Monte
+    /// Carlo impacts.
+    pub output_points: u64,
+}
+
+/// One part of a request's cost: the field that sets it and what it adds.
+#[derive(Debug, Clone, PartialEq)]
+struct Part {
+    /// JSON pointer of the field that drives it (`/samples`, `/items/3/request/sampling/points`).
+    pointer: String,
+    /// How many units of work (solves, points) the field asks for.
+    count: u64,
+    /// Evaluations per unit (0 for output points).
+    each: u64,
+    /// What a unit is, for a person ("Monte Carlo samples").
+    what: &'static str,
+    /// Whether the units are output points rather than solves.
+    output: bool,
+}
+
+/// What a request will cost, before it runs: evaluations of the equations of motion and output
+/// points, with the fields that drive them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Cost {
+    parts: Vec<Part>,
+}
+
+impl Cost {
+    /// No cost yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// `count` solves (`what`) of about `each` evaluations each, driven by the field at `pointer`.
+    pub fn solves(mut self, pointer: &str, count: u64, each: u64, what: &'static str) -> Self {
+        self.parts.push(Part { pointer: pointer.to_owned(), count, each, what, output: false });
+        self
+    }
+
+    /// `count` output points (`what`), driven by the field at `pointer`.
+    pub fn points(mut self, pointer: &str, count: u64, what: &'static str) -> Self {
+        self.parts.push(Part { pointer: pointer.to_owned(), count, each: 0, what, output: true });
+        self
+    }
+
+    /// The same cost with every pointer put under `prefix` (`/items/3/request`).
+    pub fn within(mut self, prefix: &str) -> Self {
+        self.parts.iter_mut().for_each(|part| part.pointer = format!("{prefix}{}", part.pointer));
+        self
+    }
+
+    /// This cost and `other` together.
+    pub fn add(&mut self, other: Cost) {
+        self.parts.extend(other.parts);
+    }
+
+    /// Evaluations of the equations of motion in all.
+    pub fn evaluations(&self) -> u64 {
+        self.parts.iter().filter(|p| !p.output).map(|p| p.count.saturating_mul(p.each)).fold(0, u64::saturating_add)
+    }
+
+    /// Output points in all.
+    pub fn output_points(&self) -> u64 {
+        self.parts.iter().filter(|p| p.output).map(|p| p.count).fold(0, u64::saturating_add)
+    }
+}
+
+/// Most fields a budget problem lists (the costliest first).
+const LISTED_PARTS: usize = 5;
+
+impl Budgets {
+    /// Whether a request of `cost` may go on under `work`: a 422 naming the fields to change when
+    /// it is over a budget; a stop (which [`Admission::run`] answers by moving the job to the
+    /// heavy pool) when it is only over what `work` allows.
+    pub fn admit(&self, cost: &Cost, work: &Work) -> Result<(), Problem> {
+        let (points, evaluations) = (cost.output_points(), cost.evaluations());
+        if points > self.output_points {
+            return Err(self.refusal(
+                cost,
+                true,
+                format!(
+                    "the request would produce {points} output points, more than this server's output budget of {} \
+                     per request: ask for fewer points or items, or split the request",
+                    self.output_points
+                ),
+            ));
+        }
+        if evaluations > self.evaluations {
+            return Err(self.refusal(
+                cost,
+                false,
+                format!(
+                    "the request would take about {evaluations} evaluations of the equations of motion, more than this \
+                     server's work budget of {} per request: ask for less of what the fields listed ask for, or split \
+                     the request",
+                    self.evaluations
+                ),
+            ));
+        }
+        if evaluations > work.limit() {
+            return Err(SolveError::Stopped(Stop::OverBudget { limit: work.limit() }).into());
+        }
+        Ok(())
+    }
+
+    /// The 422 of a cost over a budget (of output points, or of evaluations).
+    fn refusal(&self, cost: &Cost, output: bool, detail: String) -> Problem {
+        let (total, budget) =
+            if output { (cost.output_points(), self.output_points) } else { (cost.evaluations(), self.evaluations) };
+        let size = |part: &Part| if output { part.count } else { part.count.saturating_mul(part.each) };
+        let mut parts: Vec<&Part> = cost.parts.iter().filter(|p| p.output == output && p.count > 0).collect();
+        parts.sort_by_key(|part| std::cmp::Reverse(size(part)));
+        let errors = parts
+            .into_iter()
+            .take(LISTED_PARTS)
+            .map(|part| {
+                let unit = if output { 1 } else { part.each.max(1) };
+                let others = total.saturating_sub(size(part));
+                let fit = budget.saturating_sub(others) / unit;
+                let each = if output { String::new() } else { format!(" of about {} evaluations each", part.each) };
+                FieldProblem::new(
+                    part.pointer.clone(),
+                    format!(
+                        "{} {}{each}: at most {fit} fit the budget with the rest of the request",
+                        part.count, part.what
+                    ),
+                )
+            })
+            .collect();
+        Problem::invalid(errors).with_detail(detail)
+    }
+}
+
+/// The bounded pool that runs heavy jobs, and its queue.
+#[derive(Debug)]
+pub struct Admission {
+    pool: rayon::ThreadPool,
+    /// Places for jobs running or waiting: the pool's threads plus the queue.
+    places: Arc<Semaphore>,
+    budgets: Budgets,
+    request_timeout: Duration,
+    metrics: WorkMetrics,
+}
+
+/// The settings of an [`Admission`].
+#[derive(Debug, Clone, Copy)]
+pub struct AdmissionSettings {
+    /// Threads of the heavy pool.
+    pub workers: usize,
+    /// Heavy jobs that may wait for a thread.
+    pub queue: usize,
+    /// The budgets.
+    pub budgets: Budgets,
+    /// A heavy job's deadline after it is admitted.
+    pub request_timeout: Duration,
+}
+
+/// Cancels a heavy job's work when dropped: the request's future (or its streamed body) went
+/// away, so nobody waits for the answer.
+#[derive(Debug)]
+pub struct CancelOnDrop(Arc<AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+impl Admission {
+    /// A pool of `settings.workers` threads with a queue of `settings.queue` jobs.
+    pub fn new(settings: AdmissionSettings, metrics: WorkMetrics) -> std::io::Result<Self> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(settings.workers.max(1))
+            .thread_name(|i| format!("heavy-{i}"))
+            .build()
+            .map_err(std::io::Error::other)?;
+        Ok(Self {
+            pool,
+            places: Arc::new(Semaphore::new(settings.workers.max(1) + settings.queue)),
+            budgets: settings.budgets,
+            request_timeout: settings.request_timeout,
+            metrics,
+        })
+    }
+
+    /// The budgets requests must fit.
+    pub fn budgets(&self) -> &Budgets {
+        &self.budgets
+    }
+
+    /// Runs `job` inline under the light limit, and again on the heavy pool if it needs more.
+    pub async fn run<T, F>(&self, job: F) -> Result<T, Problem>
+    where
+        T: Send + 'static,
+        F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
+    {
+        let light = Work::new(LIGHT_EVALUATIONS, None, None);
+        match job(&light, &self.budgets) {
+            Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => {}
+            answered => return answered,
+        }
+        self.run_heavy(job).await
+    }
+
+    /// Runs `job` on the heavy pool (503 at once when its queue is full), stopped when the
+    /// returned future is dropped or the deadline passes.
+    async fn run_heavy<T, F>(&self, job: F) -> Result<T, Problem>
+    where
+        T: Send + 'static,
+        F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
+    {
+        let (answer, answered) = oneshot::channel();
+        let _cancel_on_drop = self.spawn(move |work, budgets| {
+            let result = job(work, budgets);
+            let stop = result.as_ref().err().and_then(Problem::stop);
+            let _ = answer.send(result);
+            stop
+        })?;
+        answered.await.map_err(|_| Problem::internal("a heavy job ended without an answer"))?
+    }
+
+    /// Starts `job` on the heavy pool, under the full budget and the request's deadline; 503 at
+    /// once when the queue is full. The job's work is cancelled when the returned guard is
+    /// dropped. The job tells why it stopped, if it did, for the metrics and the log. A job that
+    /// panics is logged and ends (its answer channel, if it had one, closes).
+    pub fn spawn(
+        &self,
+        job: impl FnOnce(&Work, &Budgets) -> Option<Stop> + Send + 'static,
+    ) -> Result<CancelOnDrop, Problem> {
+        let Ok(place) = self.places.clone().try_acquire_owned() else {
+            self.metrics.refused.inc();
+            tracing::warn!("the heavy work queue is full; refusing the request");
+            return Err(Problem::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                format!("the server's queue of heavy work is full; retry in {RETRY_AFTER_S} s"),
+            )
+            .with_retry_after(RETRY_AFTER_S));
+        };
+        let cancelled = Arc::new(AtomicBool::new(false));
+        let deadline = Instant::now() + self.request_timeout;
+        let limit = (self.budgets.evaluations as f64 * ESTIMATE_MARGIN) as u64;
+        let (budgets, metrics, span) = (self.budgets, self.metrics.clone(), tracing::Span::current());
+        let flag = cancelled.clone();
+        metrics.queued.inc();
+        self.pool.spawn(move || {
+            let _place = place;
+            let _span = span.enter();
+            metrics.queued.dec();
+            metrics.running.inc();
+            let work = Work::new(limit, Some(deadline), Some(flag));
+            let stop = std::panic::catch_unwind(AssertUnwindSafe(|| job(&work, &budgets))).unwrap_or_else(|_| {
+                tracing::error!("a heavy job panicked");
+                None
+            });
+            metrics.running.dec();
+            if let Some(stop @ (Stop::Cancelled | Stop::DeadlinePassed)) = stop {
+                metrics.cancelled.inc();
+                tracing::info!(reason = ?stop, evaluations = work.spent(), "heavy work stopped before its answer");
+            }
+        });
+        Ok(CancelOnDrop(cancelled))
+    }
+}

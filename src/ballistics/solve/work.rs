@@ -1,0 +1,180 @@
+//! The work one request may do: a budget of evaluations of the equations of motion, a deadline,
+//! and a flag that cancels it.
+//!
+//! Every solve of a request goes through [`Work::simulate`] (or takes its step limit from
+//! [`Work::tolerances`] and reports back with [`Work::charge`]). Before a solve starts, the
+//! flag, the deadline and the budget are checked; its integration may take no more steps than
+//! the budget has left; afterwards its evaluations are counted. A loop of solves (Monte Carlo
+//! samples, sensitivities, headings, window edges) therefore stops at its next solve once the
+//! request is cancelled, late or over budget. Shared by reference across threads: the counter and
+//! the flag are atomic.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Instant;
+
+use super::impact::{Impact, Model, SolveError, simulate_with};
+use super::integrator::{IntegrationError, Tolerances};
+use crate::ballistics::model::scenario::Scenario;
+
+/// Why a request's work stopped before its answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The request was cancelled (its client went away, or it was given up).
+    Cancelled,
+    /// Its deadline passed.
+    DeadlinePassed,
+    /// It did more work than it may: `limit` evaluations.
+    OverBudget {
+        /// The evaluations it may do.
+        limit: u64,
+    },
+}
+
+/// The budget, deadline and cancellation flag of one request's solves, and what they spent.
+#[derive(Debug)]
+pub struct Work {
+    limit: u64,
+    spent: AtomicU64,
+    deadline: Option<Instant>,
+    cancelled: Option<Arc<AtomicBool>>,
+}
+
+impl Default for Work {
+    fn default() -> Self {
+        Self::unlimited()
+    }
+}
+
+impl Work {
+    /// Work without a budget, a deadline or a way to cancel it (tests, benchmarks, tools).
+    pub fn unlimited() -> Self {
+        Self { limit: u64::MAX, spent: AtomicU64::new(0), deadline: None, cancelled: None }
+    }
+
+    /// At most `limit` evaluations, until `deadline`, stopped once `cancelled` is set.
+    pub fn new(limit: u64, deadline: Option<Instant>, cancelled: Option<Arc<AtomicBool>>) -> Self {
+        Self { limit, spent: AtomicU64::new(0), deadline, cancelled }
+    }
+
+    /// The most evaluations this work may do.
+    pub fn limit(&self) -> u64 {
+        self.limit
+    }
+
+    /// Evaluations done so far.
+    pub fn spent(&self) -> u64 {
+        self.spent.load(Ordering::Relaxed)
+    }
+
+    /// Whether more work may be done now: not cancelled, not late, not over budget.
+    pub fn check(&self) -> Result<(), Stop> {
+        if self.cancelled.as_ref().is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+            return Err(Stop::Cancelled);
+        }
+        if self.deadline.is_some_and(|deadline| Instant::now() >= deadline) {
+            return Err(Stop::DeadlinePassed);
+        }
+        if self.spent() >= self.limit {
+            return Err(Stop::OverBudget { limit: self.limit });
+        }
+        Ok(())
+    }
+
+    /// The default tolerances, with no more steps than the budget has left (each step takes at
+    /// least [`MIN_EVALUATIONS_PER_STEP`] evaluations); an error when no more work may be done.
+    pub fn tolerances(&self) -> Result<Tolerances, Stop> {
+        self.check()?;
+        let tolerances = Tolerances::default();
+        let left = (self.limit - self.spent()) / MIN_EVALUATIONS_PER_STEP + 1;
+        Ok(Tolerances {
+            max_steps: tolerances.max_steps.min(usize::try_from(left).unwrap_or(usize::MAX)),
+            ..tolerances
+        })
+    }
+
+    /// Counts the `evaluations` of a solve done with `tolerances` (from [`Work::tolerances`]),
+    /// and turns a step limit that was the budget's, not the model's, into [`Stop::OverBudget`].
+    pub fn charge<T>(
+        &self,
+        tolerances: &Tolerances,
+        result: Result<T, SolveError>,
+        evaluations: usize,
+    ) -> Result<T, SolveError> {
+        let (spent, result) = match result {
+            Err(SolveError::Integration(IntegrationError::StepLimit { steps, t })) => {
+                let stop = if tolerances.max_steps < Tolerances::default().max_steps {
+                    SolveError::Stopped(Stop::OverBudget { limit: self.limit })
+                } else {
+                    SolveError::Integration(IntegrationError::StepLimit { steps, t })
+                };
+                (steps as u64 * MIN_EVALUATIONS_PER_STEP, Err(stop))
+            }
+            other => (evaluations as u64, other),
+        };
+        self.spent.fetch_add(spent, Ordering::Relaxed);
+        result
+    }
+
+    /// Where `scenario` lands under `model`, counted against this work.
+    pub fn simulate(&self, scenario: &Scenario, model: Model) -> Result<Impact, SolveError> {
+        let tolerances = self.tolerances().map_err(SolveError::Stopped)?;
+        let result = simulate_with(scenario, model, &tolerances);
+        let evaluations = result.as_ref().map_or(0, |impact| impact.stats.evaluations);
+        self.charge(&tolerances, result, evaluations)
+    }
+}
+
+/// Fewest evaluations an accepted or rejected step of the integrator takes.
+pub const MIN_EVALUATIONS_PER_STEP: u64 = 9;
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+    use crate::ballistics::{Atmosphere, Cargo, Environment, ReleaseVelocity, Wind};
+
+    fn seed() -> Scenario {
+        let environment = Environment::new(None, Atmosphere::constant(1.225).unwrap(), Wind::Calm).unwrap();
+        let velocity = ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0));
+        Scenario::new(Cargo::new(10.0, 1.05, 0.09).unwrap(), Vector3::new(0.0, 0.0, 200.0), velocity, environment)
+            .unwrap()
+    }
+
+    #[test]
+    fn solves_are_counted_and_the_answer_is_the_plain_one() {
+        let work = Work::unlimited();
+        let counted = work.simulate(&seed(), Model::Numerical).unwrap();
+        assert_eq!(counted, crate::ballistics::simulate(&seed(), Model::Numerical).unwrap());
+        assert_eq!(work.spent(), counted.stats.evaluations as u64);
+        work.simulate(&seed(), Model::Numerical).unwrap();
+        assert_eq!(work.spent(), 2 * counted.stats.evaluations as u64);
+    }
+
+    #[test]
+    fn a_budget_stops_the_integration_that_would_exceed_it() {
+        let evaluations = crate::ballistics::simulate(&seed(), Model::Numerical).unwrap().stats.evaluations as u64;
+        let work = Work::new(evaluations / 2, None, None);
+        assert_eq!(
+            work.simulate(&seed(), Model::Numerical),
+            Err(SolveError::Stopped(Stop::OverBudget { limit: evaluations / 2 }))
+        );
+        assert_eq!(work.check(), Err(Stop::OverBudget { limit: evaluations / 2 }));
+        // One that fits goes through, and the next one finds the budget spent.
+        let work = Work::new(evaluations + 1, None, None);
+        assert!(work.simulate(&seed(), Model::Numerical).is_ok());
+        assert!(matches!(work.simulate(&seed(), Model::Numerical), Err(SolveError::Stopped(Stop::OverBudget { .. }))));
+    }
+
+    #[test]
+    fn the_flag_and_the_deadline_stop_the_next_solve() {
+        let flag = Arc::new(AtomicBool::new(false));
+        let work = Work::new(u64::MAX, None, Some(flag.clone()));
+        assert!(work.simulate(&seed(), Model::Vacuum).is_ok());
+        flag.store(true, Ordering::Relaxed);
+        assert_eq!(work.simulate(&seed(), Model::Vacuum), Err(SolveError::Stopped(Stop::Cancelled)));
+        let late = Work::new(u64::MAX, Some(Instant::now()), None);
+        assert_eq!(late.simulate(&seed(), Model::Vacuum), Err(SolveError::Stopped(Stop::DeadlinePassed)));
+    }
+}
