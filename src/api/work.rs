@@ -68,6 +68,8 @@ struct Part {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cost {
     parts: Vec<Part>,
+    /// The items of a batch, whose costs this sums (0: not a batch).
+    items: usize,
 }
 
 impl Cost {
@@ -94,9 +96,10 @@ impl Cost {
         self
     }
 
-    /// This cost and `other` together.
-    pub fn add(&mut self, other: Cost) {
+    /// This cost and `other`, the cost of one more item of a batch.
+    pub fn add_item(&mut self, other: Cost) {
         self.parts.extend(other.parts);
+        self.items += 1;
     }
 
     /// Evaluations of the equations of motion in all.
@@ -155,23 +158,28 @@ impl Budgets {
         let size = |part: &Part| if output { part.count } else { part.count.saturating_mul(part.each) };
         let mut parts: Vec<&Part> = cost.parts.iter().filter(|p| p.output == output && p.count > 0).collect();
         parts.sort_by_key(|part| std::cmp::Reverse(size(part)));
-        let errors = parts
-            .into_iter()
-            .take(LISTED_PARTS)
-            .map(|part| {
-                let unit = if output { 1 } else { part.each.max(1) };
+        let mut errors = Vec::new();
+        if cost.items > 0 {
+            errors.push(FieldProblem::new(
+                "/items",
+                format!(
+                    "{} items ask for {total} in all, against a budget of {budget}: send fewer items or ask less of \
+                     each; the costliest follow",
+                    cost.items
+                ),
+            ));
+        }
+        errors.extend(parts.into_iter().take(LISTED_PARTS).map(|part| {
+            let each = if output { String::new() } else { format!(" of about {} evaluations each", part.each) };
+            let advice = if cost.items > 0 {
+                format!("{:.1} % of the request", 100.0 * size(part) as f64 / total as f64)
+            } else {
                 let others = total.saturating_sub(size(part));
-                let fit = budget.saturating_sub(others) / unit;
-                let each = if output { String::new() } else { format!(" of about {} evaluations each", part.each) };
-                FieldProblem::new(
-                    part.pointer.clone(),
-                    format!(
-                        "{} {}{each}: at most {fit} fit the budget with the rest of the request",
-                        part.count, part.what
-                    ),
-                )
-            })
-            .collect();
+                let fit = budget.saturating_sub(others) / if output { 1 } else { part.each.max(1) };
+                format!("at most {fit} fit the budget with the rest of the request")
+            };
+            FieldProblem::new(part.pointer.clone(), format!("{} {}{each}: {advice}", part.count, part.what))
+        }));
         Problem::invalid(errors).with_detail(detail)
     }
 }

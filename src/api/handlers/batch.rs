@@ -256,7 +256,7 @@ fn run(
         let item = match item {
             Err(problem) if problem.stop().is_some() => return Err(problem),
             Ok(item) => {
-                cost.add(item.cost().clone().within(&format!("/items/{index}/request")));
+                cost.add_item(item.cost().clone().within(&format!("/items/{index}/request")));
                 Ok(item)
             }
             Err(problem) => Err(problem),

@@ -12,7 +12,8 @@ use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
 use crate::api::work::{Budgets, Cost};
 use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
-use crate::ballistics::{Model, MonteCarloOptions, Work, linearized, monte_carlo};
+use crate::ballistics::{Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
+use nalgebra::Vector2;
 
 /// Monte Carlo samples when the request names none.
 const DEFAULT_SAMPLES: u64 = 10_000;
@@ -41,59 +42,87 @@ pub async fn dispersion(
 
 /// The answer to a dispersion request.
 pub fn answer(request: &DispersionRequest, work: &Work, budgets: &Budgets) -> Result<DispersionResponse, Problem> {
-    let checked = CheckedScenario::try_from(ScenarioFields::from(request));
-    let target = GroundTarget::try_from(request.target.as_ref());
-    let method = request.method.unwrap_or_default();
-    let options = match method {
-        DispersionMethodName::MonteCarlo => {
-            let count =
-                |value: Option<u64>, default: u64| usize::try_from(value.unwrap_or(default)).unwrap_or(usize::MAX);
-            MonteCarloOptions::new(
-                count(request.samples, DEFAULT_SAMPLES),
-                request.seed.unwrap_or(0),
-                count(request.keep_points, 0),
-            )
-            .map(Some)
-            .map_err(|errors| {
-                errors.into_iter().map(|e| FieldProblem::new(format!("/{}", e.param), e.message)).collect()
-            })
-        }
-        DispersionMethodName::Linearized => {
-            let stray: Vec<FieldProblem> =
-                [("samples", request.samples), ("seed", request.seed), ("keep_points", request.keep_points)]
-                    .into_iter()
-                    .filter(|(_, value)| value.is_some())
-                    .map(|(name, _)| FieldProblem::new(format!("/{name}"), "only the monte_carlo method takes it"))
-                    .collect();
-            if stray.is_empty() { Ok(None) } else { Err(stray) }
-        }
-    };
-    let (checked, target, options) = match (checked, target, options) {
-        (Ok(checked), Ok(target), Ok(options)) => (checked, target, options),
-        (checked, target, options) => {
-            let problems: Vec<FieldProblem> =
-                [checked.err(), target.err(), options.err()].into_iter().flatten().flatten().collect();
-            return Err(Problem::invalid(problems));
-        }
-    };
-    let uncertainty = checked.uncertainty.as_ref().ok_or_else(|| {
-        Problem::invalid(vec![FieldProblem::new("/uncertainty", "a dispersion needs an uncertainty")])
-    })?;
-    let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
-    let each = work.simulate(&checked.scenario, Model::Numerical)?.stats.evaluations as u64;
-    let cost = match &options {
-        Some(options) => Cost::new()
-            .solves("/samples", options.samples() as u64 + 1, each, "Monte Carlo samples")
-            .points("/keep_points", options.keep_points().min(options.samples()) as u64, "kept impact points"),
-        None => Cost::new().solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"),
-    };
-    budgets.admit(&cost, work)?;
-    let dispersion = match options {
-        Some(options) => monte_carlo(&checked.scenario, uncertainty, &options, target, work)?,
-        None => linearized(&checked.scenario, uncertainty, target, work)?,
-    };
-    Ok(DispersionResponse {
-        nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement),
-        dispersion: checked.placement.dispersion(&dispersion),
-    })
+    let prepared = Prepared::new(request, work)?;
+    budgets.admit(&prepared.cost, work)?;
+    prepared.answer(work)
+}
+
+/// A dispersion request checked and its nominal fall probed, with what the rest will cost.
+pub struct Prepared {
+    checked: CheckedScenario,
+    uncertainty: Uncertainty,
+    target: Option<Vector2<f64>>,
+    /// The Monte Carlo options; `None` for the linearized method.
+    options: Option<MonteCarloOptions>,
+    /// The request's cost.
+    pub cost: Cost,
+}
+
+impl Prepared {
+    /// Checks `request` and solves its nominal fall, whose evaluations every sample or
+    /// sensitivity is expected to take.
+    pub fn new(request: &DispersionRequest, work: &Work) -> Result<Self, Problem> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request));
+        let target = GroundTarget::try_from(request.target.as_ref());
+        let options = match request.method.unwrap_or_default() {
+            DispersionMethodName::MonteCarlo => {
+                let count =
+                    |value: Option<u64>, default: u64| usize::try_from(value.unwrap_or(default)).unwrap_or(usize::MAX);
+                MonteCarloOptions::new(
+                    count(request.samples, DEFAULT_SAMPLES),
+                    request.seed.unwrap_or(0),
+                    count(request.keep_points, 0),
+                )
+                .map(Some)
+                .map_err(|errors| {
+                    errors.into_iter().map(|e| FieldProblem::new(format!("/{}", e.param), e.message)).collect()
+                })
+            }
+            DispersionMethodName::Linearized => {
+                let stray: Vec<FieldProblem> =
+                    [("samples", request.samples), ("seed", request.seed), ("keep_points", request.keep_points)]
+                        .into_iter()
+                        .filter(|(_, value)| value.is_some())
+                        .map(|(name, _)| FieldProblem::new(format!("/{name}"), "only the monte_carlo method takes it"))
+                        .collect();
+                if stray.is_empty() { Ok(None) } else { Err(stray) }
+            }
+        };
+        let (checked, target, options) = match (checked, target, options) {
+            (Ok(checked), Ok(target), Ok(options)) => (checked, target, options),
+            (checked, target, options) => {
+                let problems: Vec<FieldProblem> =
+                    [checked.err(), target.err(), options.err()].into_iter().flatten().flatten().collect();
+                return Err(Problem::invalid(problems));
+            }
+        };
+        let uncertainty = checked.uncertainty.ok_or_else(|| {
+            Problem::invalid(vec![FieldProblem::new("/uncertainty", "a dispersion needs an uncertainty")])
+        })?;
+        let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
+        let each = work.simulate(&checked.scenario, Model::Numerical)?.stats.evaluations as u64;
+        let cost = Cost::new().solves("", 1, each, "falls");
+        let cost = match &options {
+            Some(options) => cost.solves("/samples", options.samples() as u64, each, "Monte Carlo samples").points(
+                "/keep_points",
+                options.keep_points().min(options.samples()) as u64,
+                "kept impact points",
+            ),
+            None => cost.solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"),
+        };
+        Ok(Self { checked, uncertainty, target, options, cost })
+    }
+
+    /// The dispersion and the nominal impact.
+    pub fn answer(self, work: &Work) -> Result<DispersionResponse, Problem> {
+        let Self { checked, uncertainty, target, options, .. } = self;
+        let dispersion = match options {
+            Some(options) => monte_carlo(&checked.scenario, &uncertainty, &options, target, work)?,
+            None => linearized(&checked.scenario, &uncertainty, target, work)?,
+        };
+        Ok(DispersionResponse {
+            nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement),
+            dispersion: checked.placement.dispersion(&dispersion),
+        })
+    }
 }
