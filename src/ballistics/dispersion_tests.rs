@@ -7,6 +7,7 @@ use chacha20::ChaCha8Rng;
 use chacha20::rand_core::SeedableRng;
 use nalgebra::{Matrix2, Vector2, Vector3};
 
+use super::plan::optimal::heading_evaluations;
 use super::uncertainty::dispersion::MAX_KEPT_POINTS;
 use super::uncertainty::inputs::Errors;
 use super::*;
@@ -282,7 +283,9 @@ fn with_timing_dominant_the_best_heading_is_into_the_wind() {
     assert!((best.plan.ground_speed_mps - 22.0).abs() < 0.01, "{}", best.plan.ground_speed_mps);
     assert!(best.plan.miss_distance_m < 1e-6);
     assert_eq!(best.dispersion.target, request.target);
-    assert!(best.headings_evaluated > 36);
+    // The full circle: 36 coarse headings, 18 of the golden-section refinement, into the wind.
+    assert_eq!(best.headings_evaluated, 55);
+    assert_eq!(heading_evaluations(None), best.headings_evaluated);
     // Downwind is much worse: 38 m/s against 22 m/s of ground speed.
     let mut downwind = request.clone();
     downwind.aircraft.approach = Approach::Heading { airspeed_mps: 30.0, heading_deg: Some(60.0) };
@@ -301,6 +304,8 @@ fn a_heading_range_bounds_the_search() {
     let best = optimal_heading(&request, &uncertainty, Some(range), &Work::unlimited()).unwrap();
     assert!(range.contains(best.heading_deg));
     assert!(bearing_difference(best.heading_deg, 300.0) < 0.05, "heading {}", best.heading_deg);
+    // The refinement's bracket is clipped at the arc's end, so the count is an upper bound here.
+    assert!(best.headings_evaluated <= heading_evaluations(Some(range)));
     assert!(best.into_wind.unwrap().cep90_m < best.dispersion.cep_around_target.cep90_m);
     // A single allowed heading.
     let only =

@@ -194,7 +194,15 @@ pub async fn batch(
     }
     let (lines, receiver) = mpsc::channel::<Vec<u8>>(STREAM_BUFFER_LINES);
     let (admitted, outcome) = oneshot::channel::<Result<(), Problem>>();
+    let runtime = tokio::runtime::Handle::current();
     let cancel = state.admission.spawn(move |work, budgets| {
+        // A reader slower than the work holds it back, but never past the deadline.
+        let send = |line: Vec<u8>| match work.deadline() {
+            Some(deadline) => runtime
+                .block_on(tokio::time::timeout_at(deadline.into(), lines.send(line)))
+                .is_ok_and(|sent| sent.is_ok()),
+            None => lines.blocking_send(line).is_ok(),
+        };
         let mut admitted = Some(admitted);
         let mut on_admitted = || {
             if let Some(admitted) = admitted.take() {
@@ -203,7 +211,7 @@ pub async fn batch(
         };
         let mut emit = |result: &BatchResult| {
             let mut line = Vec::new();
-            ndjson_line(&mut line, result) && lines.blocking_send(line).is_ok()
+            ndjson_line(&mut line, result) && send(line)
         };
         let result = run(&items, limit, work, budgets, &mut on_admitted, &mut emit);
         let stop = result.as_ref().err().and_then(Problem::stop);
@@ -223,7 +231,7 @@ pub async fn batch(
                     problem: Some(problem.document()),
                 };
                 if ndjson_line(&mut line, &stopped) {
-                    let _ = lines.blocking_send(line);
+                    send(line);
                 }
             }
             (Ok(_), _) => {}

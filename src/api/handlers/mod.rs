@@ -1,4 +1,6 @@
-//! One file per endpoint.
+//! One file per endpoint. Each ballistics endpoint checks its request and states its cost in a
+//! `Prepared` value, is admitted against the budgets, and answers through a [`crate::ballistics::Work`]
+//! (see [`crate::api::work`]).
 
 pub mod batch;
 pub mod dispersion;
@@ -8,13 +10,3 @@ pub mod metrics;
 pub mod release_point;
 pub mod time_to_target;
 pub mod trajectory;
-
-use crate::api::problem::Problem;
-
-/// Runs CPU-heavy work (a batch, a Monte Carlo run, a heading search) on the blocking pool, off
-/// the async runtime.
-pub async fn off_runtime<T: Send + 'static>(
-    work: impl FnOnce() -> Result<T, Problem> + Send + 'static,
-) -> Result<T, Problem> {
-    tokio::task::spawn_blocking(work).await.map_err(|error| Problem::internal(&format!("a worker failed: {error}")))?
-}

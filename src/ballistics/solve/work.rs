@@ -62,6 +62,11 @@ impl Work {
         self.limit
     }
 
+    /// When the work must stop, if ever.
+    pub fn deadline(&self) -> Option<Instant> {
+        self.deadline
+    }
+
     /// Evaluations done so far.
     pub fn spent(&self) -> u64 {
         self.spent.load(Ordering::Relaxed)
