@@ -180,17 +180,33 @@ async fn heavy_work_whose_request_went_away_stops_within_a_solve() {
 }
 
 #[tokio::test]
-async fn a_request_past_its_deadline_is_stopped_and_answered_408() {
+async fn heavy_work_does_not_run_past_its_deadline() {
+    let config = Config { workers: 1, request_timeout: Duration::from_millis(300), ..Config::default() };
+    let router = app(&config);
+    // Expected to end in time (about 50 ms at the pool's assumed speed), it takes longer than the
+    // deadline in a debug build: answered 408, and its work stopped there. (An optimized build
+    // may answer it in time.)
+    let started = Instant::now();
+    let reply = call(&router, "/v1/dispersion", &monte_carlo(5_000), None).await;
+    assert!(matches!(reply.status.as_u16(), 200 | 408), "{}", reply.text);
+    assert!(started.elapsed() < Duration::from_secs(2));
+    while metric(&router, "work_running").await > 0.0 {
+        assert!(started.elapsed() < Duration::from_secs(2), "the work kept running past its deadline");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+}
+
+#[tokio::test]
+async fn heavy_work_that_would_miss_its_deadline_is_refused_at_once() {
     let config = Config { workers: 1, request_timeout: Duration::from_millis(300), ..Config::default() };
     let router = app(&config);
     let started = Instant::now();
-    call(&router, "/v1/dispersion", &monte_carlo(50_000), None).await.problem(408);
-    assert!(started.elapsed() < Duration::from_secs(2));
-    let stopped = Instant::now();
-    while metric(&router, "work_running").await > 0.0 {
-        assert!(stopped.elapsed() < Duration::from_secs(2), "the work kept running past its deadline");
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
+    let reply = call(&router, "/v1/dispersion", &monte_carlo(50_000), None).await;
+    let problem = reply.problem(503);
+    assert!(problem["detail"].as_str().unwrap().contains("past its deadline"), "{problem}");
+    assert!(reply.headers.get(header::RETRY_AFTER).is_some());
+    assert!(started.elapsed() < Duration::from_millis(500));
+    assert_eq!(metric(&router, "work_refused_total").await, 1.0);
 }
 
 /// The lines of an NDJSON answer, parsed.
@@ -230,4 +246,25 @@ async fn batches_stream_as_ndjson_one_result_per_line_in_order_small_and_large()
     assert_eq!(lines(&reply).len(), 2);
     let router = app(&Config { work_budget_evaluations: 10_000, ..Config::default() });
     call(&router, "/v1/batch", &items(400), Some("application/x-ndjson")).await.problem(422);
+}
+
+#[tokio::test]
+async fn a_reader_that_never_reads_a_stream_holds_its_worker_no_longer_than_the_deadline() {
+    let config = Config { workers: 1, request_timeout: Duration::from_millis(500), ..Config::default() };
+    let router = app(&config);
+    let items: Vec<Value> = (0..400).map(|_| json!({"kind": "impact", "request": reference()})).collect();
+    let request = Request::post("/v1/batch")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::ACCEPT, "application/x-ndjson")
+        .body(Body::from(json!({ "items": items }).to_string()))
+        .unwrap();
+    // The answer's head arrives; its body is never read.
+    let response = router.clone().oneshot(request).await.unwrap();
+    assert_eq!(response.status(), 200);
+    let started = Instant::now();
+    while metric(&router, "work_running").await > 0.0 {
+        assert!(started.elapsed() < Duration::from_secs(2), "the stream held its worker");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    drop(response);
 }

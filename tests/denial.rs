@@ -98,14 +98,20 @@ fn abandoned_heavy_work_stops_and_leaves_the_cores_to_the_next_request() {
     let response = post_json(&server, "/v1/dispersion", &seed);
     assert_eq!(response.status, 200, "{}", String::from_utf8_lossy(&response.body));
     assert!(started.elapsed() < Duration::from_secs(2), "took {:?}", started.elapsed());
+    // Each of the twelve was either stopped when its client left, or refused at once because the
+    // work admitted before it would have kept it past its deadline.
     let metrics = Connection::open(&server.address).unwrap().request(&get("/metrics", true)).unwrap();
     let metrics = String::from_utf8(metrics.body).unwrap();
-    let cancelled: f64 = metrics
-        .lines()
-        .find_map(|line| line.strip_prefix("work_cancelled_total "))
-        .and_then(|v| v.parse().ok())
-        .expect("work_cancelled_total");
-    assert_eq!(cancelled, 12.0, "{metrics}");
+    let counter = |name: &str| -> f64 {
+        metrics
+            .lines()
+            .find_map(|line| line.strip_prefix(&format!("{name} ")))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no {name} in {metrics}"))
+    };
+    let (cancelled, refused) = (counter("work_cancelled_total"), counter("work_refused_total"));
+    assert!(cancelled >= 1.0, "{metrics}");
+    assert_eq!(cancelled + refused, 12.0, "{metrics}");
 }
 
 #[test]

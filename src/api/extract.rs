@@ -53,8 +53,8 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
     Err(Problem::invalid(vec![problem]))
 }
 
-/// Deserializes a JSON value: 422 with the pointer of the offending field.
-pub fn from_value<T: DeserializeOwned>(value: Value) -> Result<T, Problem> {
+/// Deserializes a JSON value (without copying it): 422 with the pointer of the offending field.
+pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T, Problem> {
     serde_path_to_error::deserialize(value).map_err(|error| {
         let pointer = pointer(error.path());
         Problem::invalid(vec![FieldProblem::new(pointer, error.into_inner().to_string())])

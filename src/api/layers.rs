@@ -141,10 +141,12 @@ impl<B> OnResponse<B> for LogResponse {
         let status = response.status().as_u16();
         // Whole microseconds, as milliseconds.
         let latency_ms = latency.as_micros() as f64 / 1000.0;
-        if response.status().is_server_error() {
-            tracing::error!(status, latency_ms, "request answered");
-        } else {
-            tracing::info!(status, latency_ms, "request answered");
+        // A 503 is load shedding: an operational event (its cause is logged at WARN where it
+        // happens), not an error of ours.
+        match response.status() {
+            StatusCode::SERVICE_UNAVAILABLE => tracing::warn!(status, latency_ms, "request answered"),
+            code if code.is_server_error() => tracing::error!(status, latency_ms, "request answered"),
+            _ => tracing::info!(status, latency_ms, "request answered"),
         }
     }
 }

@@ -62,12 +62,15 @@ pub struct Problem {
     retry_after_s: Option<u64>,
     /// Why the request's work stopped, when that is what this problem reports.
     stop: Option<Stop>,
+    /// The request's estimated evaluations, when a light attempt stopped because it needs more
+    /// (the heavy pool's admission uses it).
+    estimate: Option<u64>,
 }
 
 impl Problem {
     /// A problem with `status` and a `detail` for a person.
     pub fn new(status: StatusCode, detail: impl Into<String>) -> Self {
-        Self { status, detail: detail.into(), errors: Vec::new(), retry_after_s: None, stop: None }
+        Self { status, detail: detail.into(), errors: Vec::new(), retry_after_s: None, stop: None, estimate: None }
     }
 
     /// 422: the listed fields are invalid.
@@ -101,6 +104,16 @@ impl Problem {
     /// Why the request's work stopped, when this problem says that.
     pub fn stop(&self) -> Option<Stop> {
         self.stop
+    }
+
+    /// The same problem, carrying the request's estimated evaluations.
+    pub fn with_estimate(self, evaluations: u64) -> Self {
+        Self { estimate: Some(evaluations), ..self }
+    }
+
+    /// The request's estimated evaluations, when this problem carries them.
+    pub fn estimate(&self) -> Option<u64> {
+        self.estimate
     }
 
     /// 500: our fault; the cause is logged, not shown.

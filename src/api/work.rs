@@ -17,7 +17,7 @@
 
 use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use axum::http::StatusCode;
@@ -31,12 +31,26 @@ use crate::ballistics::{SolveError, Stop, Work};
 /// on the machines we measured. A request expected to cost more runs on the heavy pool.
 pub const LIGHT_EVALUATIONS: u64 = 50_000;
 
+/// Evaluations of a typical fall (the seed drop takes 231): what a request's shape suggests it
+/// costs before its falls are probed.
+pub const TYPICAL_FALL_EVALUATIONS: u64 = 200;
+
 /// How far the counted work may run past an admitted estimate before it is stopped: the
 /// estimate takes every fall to cost what the nominal one did, and perturbed falls vary.
 const ESTIMATE_MARGIN: f64 = 1.5;
 
 /// Seconds a client refused for a full queue is told to wait.
 pub const RETRY_AFTER_S: u64 = 1;
+
+/// The share of its deadline a heavy job may expect to spend waiting for and doing its work: one
+/// whose expected end is later is refused at once rather than run to be stopped at its deadline.
+const WAIT_SHARE: f64 = 0.8;
+
+/// The pool's speed before any job has been measured: evaluations per second (40 ns each).
+const INITIAL_RATE: f64 = 25.0e6;
+
+/// Jobs shorter than this are not timed for the pool's speed: their overheads dominate.
+const TIMED_JOB: Duration = Duration::from_millis(20);
 
 /// What one request may cost.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,7 +160,9 @@ impl Budgets {
             ));
         }
         if evaluations > work.limit() {
-            return Err(SolveError::Stopped(Stop::OverBudget { limit: work.limit() }).into());
+            return Err(
+                Problem::from(SolveError::Stopped(Stop::OverBudget { limit: work.limit() })).with_estimate(evaluations)
+            );
         }
         Ok(())
     }
@@ -156,7 +172,9 @@ impl Budgets {
         let (total, budget) =
             if output { (cost.output_points(), self.output_points) } else { (cost.evaluations(), self.evaluations) };
         let size = |part: &Part| if output { part.count } else { part.count.saturating_mul(part.each) };
-        let mut parts: Vec<&Part> = cost.parts.iter().filter(|p| p.output == output && p.count > 0).collect();
+        // The nominal fall of a single request (pointer "") is not a field to change.
+        let mut parts: Vec<&Part> =
+            cost.parts.iter().filter(|p| p.output == output && p.count > 0 && !p.pointer.is_empty()).collect();
         parts.sort_by_key(|part| std::cmp::Reverse(size(part)));
         let mut errors = Vec::new();
         if cost.items > 0 {
@@ -193,6 +211,38 @@ pub struct Admission {
     budgets: Budgets,
     request_timeout: Duration,
     metrics: WorkMetrics,
+    backlog: Arc<Backlog>,
+}
+
+/// The heavy work admitted and not finished, and how fast the pool gets through it.
+#[derive(Debug)]
+struct Backlog {
+    /// Estimated evaluations of the jobs admitted and not finished.
+    evaluations: AtomicU64,
+    /// Evaluations per second of the finished jobs, a moving average (the bits of an f64).
+    rate: AtomicU64,
+}
+
+impl Backlog {
+    fn new() -> Self {
+        Self { evaluations: AtomicU64::new(0), rate: AtomicU64::new(INITIAL_RATE.to_bits()) }
+    }
+
+    /// Seconds until the pool has done the work admitted so far and `more`.
+    fn seconds_with(&self, more: u64) -> f64 {
+        let evaluations = self.evaluations.load(Ordering::Relaxed).saturating_add(more);
+        evaluations as f64 / f64::from_bits(self.rate.load(Ordering::Relaxed))
+    }
+
+    /// A job of `estimate` evaluations is finished, having done `spent` of them in `run_time`.
+    fn finished(&self, estimate: u64, spent: u64, run_time: Duration) {
+        self.evaluations.fetch_sub(estimate, Ordering::Relaxed);
+        if run_time >= TIMED_JOB && spent > 0 {
+            let measured = spent as f64 / run_time.as_secs_f64();
+            let average = 0.8 * f64::from_bits(self.rate.load(Ordering::Relaxed)) + 0.2 * measured;
+            self.rate.store(average.to_bits(), Ordering::Relaxed);
+        }
+    }
 }
 
 /// The settings of an [`Admission`].
@@ -233,6 +283,7 @@ impl Admission {
             budgets: settings.budgets,
             request_timeout: settings.request_timeout,
             metrics,
+            backlog: Arc::new(Backlog::new()),
         })
     }
 
@@ -242,28 +293,35 @@ impl Admission {
     }
 
     /// Runs `job` inline under the light limit, and again on the heavy pool if it needs more.
-    pub async fn run<T, F>(&self, job: F) -> Result<T, Problem>
+    /// `falls` is how many falls the request asks for, as far as its shape tells (Monte Carlo
+    /// samples, batch items): when those at [`TYPICAL_FALL_EVALUATIONS`] each are over the light
+    /// limit, the job goes to the heavy pool at once rather than being tried inline first.
+    pub async fn run<T, F>(&self, falls: u64, job: F) -> Result<T, Problem>
     where
         T: Send + 'static,
         F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
     {
-        let light = Work::new(LIGHT_EVALUATIONS, None, None);
-        match job(&light, &self.budgets) {
-            Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => {}
-            answered => return answered,
+        let expected = falls.saturating_mul(TYPICAL_FALL_EVALUATIONS);
+        if expected > LIGHT_EVALUATIONS {
+            return self.run_heavy(Some(expected), job).await;
         }
-        self.run_heavy(job).await
+        let light = Work::new(LIGHT_EVALUATIONS, None, None);
+        let estimate = match job(&light, &self.budgets) {
+            Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => problem.estimate(),
+            answered => return answered,
+        };
+        self.run_heavy(estimate, job).await
     }
 
-    /// Runs `job` on the heavy pool (503 at once when its queue is full), stopped when the
-    /// returned future is dropped or the deadline passes.
-    async fn run_heavy<T, F>(&self, job: F) -> Result<T, Problem>
+    /// Runs `job` on the heavy pool (see [`Admission::spawn`]), stopped when the returned future
+    /// is dropped or the deadline passes.
+    async fn run_heavy<T, F>(&self, estimate: Option<u64>, job: F) -> Result<T, Problem>
     where
         T: Send + 'static,
         F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
     {
         let (answer, answered) = oneshot::channel();
-        let _cancel_on_drop = self.spawn(move |work, budgets| {
+        let _cancel_on_drop = self.spawn(estimate, move |work, budgets| {
             let result = job(work, budgets);
             let stop = result.as_ref().err().and_then(Problem::stop);
             let _ = answer.send(result);
@@ -272,23 +330,47 @@ impl Admission {
         answered.await.map_err(|_| Problem::internal("a heavy job ended without an answer"))?
     }
 
-    /// Starts `job` on the heavy pool, under the full budget and the request's deadline; 503 at
-    /// once when the queue is full. The job's work is cancelled when the returned guard is
-    /// dropped. The job tells why it stopped, if it did, for the metrics and the log. A job that
-    /// panics is logged and ends (its answer channel, if it had one, closes).
+    /// Starts `job`, estimated at `estimate` evaluations (`None`: unknown, taken as the whole
+    /// budget), on the heavy pool, under the full budget and the request's deadline. It is refused
+    /// at once with 503 when the queue is full, or when the work admitted before it would keep it
+    /// from ending within most of its deadline (so that no admitted job is starved into a 408).
+    /// The job's work is cancelled when the returned guard is dropped. The job tells why it
+    /// stopped, if it did, for the metrics and the log. A job that panics is logged and ends (its
+    /// answer channel, if it had one, closes).
     pub fn spawn(
         &self,
+        estimate: Option<u64>,
         job: impl FnOnce(&Work, &Budgets) -> Option<Stop> + Send + 'static,
     ) -> Result<CancelOnDrop, Problem> {
-        let Ok(place) = self.places.clone().try_acquire_owned() else {
-            self.metrics.refused.inc();
-            tracing::warn!("the heavy work queue is full; refusing the request");
-            return Err(Problem::new(
-                StatusCode::SERVICE_UNAVAILABLE,
-                format!("the server's queue of heavy work is full; retry in {RETRY_AFTER_S} s"),
-            )
-            .with_retry_after(RETRY_AFTER_S));
+        let estimate = estimate.unwrap_or(self.budgets.evaluations);
+        let expected_s = self.backlog.seconds_with(estimate);
+        let refusal = if expected_s > WAIT_SHARE * self.request_timeout.as_secs_f64() {
+            let retry_s = (expected_s - WAIT_SHARE * self.request_timeout.as_secs_f64()).ceil().max(1.0) as u64;
+            Some((
+                retry_s,
+                format!(
+                    "the heavy work already admitted would keep this request past its deadline (about {expected_s:.1} s to its answer); retry in {retry_s} s"
+                ),
+            ))
+        } else {
+            None
         };
+        let place = match refusal {
+            None => self.places.clone().try_acquire_owned().map_err(|_| {
+                (RETRY_AFTER_S, format!("the server's queue of heavy work is full; retry in {RETRY_AFTER_S} s"))
+            }),
+            Some(refusal) => Err(refusal),
+        };
+        let place = match place {
+            Ok(place) => place,
+            Err((retry_s, detail)) => {
+                self.metrics.refused.inc();
+                tracing::warn!(estimate, expected_s, "refusing heavy work: {detail}");
+                return Err(Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).with_retry_after(retry_s));
+            }
+        };
+        let backlog = self.backlog.clone();
+        backlog.evaluations.fetch_add(estimate, Ordering::Relaxed);
         let cancelled = Arc::new(AtomicBool::new(false));
         let deadline = Instant::now() + self.request_timeout;
         let limit = (self.budgets.evaluations as f64 * ESTIMATE_MARGIN) as u64;
@@ -300,11 +382,13 @@ impl Admission {
             let _span = span.enter();
             metrics.queued.dec();
             metrics.running.inc();
+            let started = Instant::now();
             let work = Work::new(limit, Some(deadline), Some(flag));
             let stop = std::panic::catch_unwind(AssertUnwindSafe(|| job(&work, &budgets))).unwrap_or_else(|_| {
                 tracing::error!("a heavy job panicked");
                 None
             });
+            backlog.finished(estimate, work.spent(), started.elapsed());
             metrics.running.dec();
             if let Some(stop @ (Stop::Cancelled | Stop::DeadlinePassed)) = stop {
                 metrics.cancelled.inc();

@@ -8,6 +8,7 @@ use axum::body::{Body, Bytes};
 use axum::extract::{RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use serde::de::IgnoredAny;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tokio::sync::{mpsc, oneshot};
@@ -19,7 +20,7 @@ use crate::api::handlers::{impact, release_point, time_to_target, trajectory};
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{ReleasePointRequest, ScenarioRequest, TrajectoryRequest};
 use crate::api::responses::{ImpactResponse, ReleasePointResponse, TimeToTargetResponse, TrajectoryResponse};
-use crate::api::work::{Budgets, CancelOnDrop, Cost, LIGHT_EVALUATIONS};
+use crate::api::work::{Budgets, CancelOnDrop, Cost, LIGHT_EVALUATIONS, TYPICAL_FALL_EVALUATIONS};
 use crate::ballistics::{SolveError, Stop, Work};
 
 /// Most items one batch may hold.
@@ -172,7 +173,7 @@ pub async fn batch(
     if !streamed {
         let body = state
             .admission
-            .run(move |work, budgets| {
+            .run(count as u64, move |work, budgets| {
                 let mut json = Json::default();
                 run(&items, limit, work, budgets, &mut || {}, &mut |result| json.push(result))?;
                 Ok(json.finish())
@@ -181,25 +182,28 @@ pub async fn batch(
         return Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response());
     }
     // Small batches are answered inline, their lines buffered; larger ones stream from the pool.
-    let inline = {
+    let expected = count as u64 * TYPICAL_FALL_EVALUATIONS;
+    let estimate = if expected > LIGHT_EVALUATIONS {
+        Some(expected)
+    } else {
         let mut lines = Vec::new();
         let mut emit = |result: &BatchResult| ndjson_line(&mut lines, result);
-        run(&items, limit, &Work::new(LIGHT_EVALUATIONS, None, None), state.admission.budgets(), &mut || {}, &mut emit)
-            .map(|_| lines)
+        let light = Work::new(LIGHT_EVALUATIONS, None, None);
+        match run(&items, limit, &light, state.admission.budgets(), &mut || {}, &mut emit) {
+            Ok(()) => return Ok(ndjson_response(Body::from(lines))),
+            Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => problem.estimate(),
+            Err(problem) => return Err(problem),
+        }
     };
-    match inline {
-        Ok(lines) => return Ok(ndjson_response(Body::from(lines))),
-        Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => {}
-        Err(problem) => return Err(problem),
-    }
     let (lines, receiver) = mpsc::channel::<Vec<u8>>(STREAM_BUFFER_LINES);
     let (admitted, outcome) = oneshot::channel::<Result<(), Problem>>();
     let runtime = tokio::runtime::Handle::current();
-    let cancel = state.admission.spawn(move |work, budgets| {
+    let cancel = state.admission.spawn(estimate, move |work, budgets| {
         // A reader slower than the work holds it back, but never past the deadline.
         let send = |line: Vec<u8>| match work.deadline() {
+            // The timer is made inside the runtime's context.
             Some(deadline) => runtime
-                .block_on(tokio::time::timeout_at(deadline.into(), lines.send(line)))
+                .block_on(async { tokio::time::timeout_at(deadline.into(), lines.send(line)).await })
                 .is_ok_and(|sent| sent.is_ok()),
             None => lines.blocking_send(line).is_ok(),
         };
@@ -325,28 +329,39 @@ impl Prepared {
     }
 }
 
+/// The shape of an item, its request left in place (read from it without copying it).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ItemShape {
+    kind: BatchKind,
+    #[serde(default)]
+    id: Option<String>,
+    #[serde(rename = "request")]
+    _request: IgnoredAny,
+}
+
 /// Item `index` parsed, checked and probed (its id, when it has one, even if it is invalid).
 fn prepare(index: usize, item: &Value, limit: usize, work: &Work) -> (Option<String>, Result<Prepared, Problem>) {
     let prefix = format!("/items/{index}");
-    let parsed = from_value::<BatchItem>(item.clone()).map_err(|problem| problem.within(&prefix));
-    let id = parsed.as_ref().ok().and_then(|item| item.id.clone());
-    let prepared = parsed.and_then(|item| {
-        let within = |problem: Problem| problem.within(&format!("{prefix}/request"));
-        match item.kind {
+    let shape = from_value::<ItemShape>(item).map_err(|problem| problem.within(&prefix));
+    let id = shape.as_ref().ok().and_then(|shape| shape.id.clone());
+    let prepared = shape.and_then(|shape| {
+        let request = &item["request"];
+        match shape.kind {
             BatchKind::Impact => {
-                from_value(item.request).and_then(|r| impact::Prepared::new(&r, work)).map(Prepared::Impact)
+                from_value(request).and_then(|r| impact::Prepared::new(&r, work)).map(Prepared::Impact)
             }
-            BatchKind::TimeToTarget => from_value(item.request)
-                .and_then(|r| time_to_target::Prepared::new(&r, work))
-                .map(Prepared::TimeToTarget),
-            BatchKind::ReleasePoint => from_value(item.request)
+            BatchKind::TimeToTarget => {
+                from_value(request).and_then(|r| time_to_target::Prepared::new(&r, work)).map(Prepared::TimeToTarget)
+            }
+            BatchKind::ReleasePoint => from_value(request)
                 .and_then(|r| release_point::Prepared::new(&r, work))
                 .map(|p| Prepared::ReleasePoint(Box::new(p))),
-            BatchKind::Trajectory => from_value(item.request)
-                .and_then(|r| trajectory::Prepared::new(&r, limit, work))
-                .map(Prepared::Trajectory),
+            BatchKind::Trajectory => {
+                from_value(request).and_then(|r| trajectory::Prepared::new(&r, limit, work)).map(Prepared::Trajectory)
+            }
         }
-        .map_err(within)
+        .map_err(|problem| problem.within(&format!("{prefix}/request")))
     });
     (id, prepared)
 }

@@ -37,7 +37,11 @@ pub async fn dispersion(
     State(state): State<AppState>,
     JsonBody(request): JsonBody<DispersionRequest>,
 ) -> Result<Json<DispersionResponse>, Problem> {
-    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
+    let falls = match request.method.unwrap_or_default() {
+        DispersionMethodName::MonteCarlo => request.samples.unwrap_or(DEFAULT_SAMPLES),
+        DispersionMethodName::Linearized => LINEARIZED_SOLVES,
+    };
+    state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to a dispersion request.

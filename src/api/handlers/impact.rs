@@ -28,7 +28,7 @@ pub async fn impact(
     State(state): State<AppState>,
     JsonBody(request): JsonBody<ScenarioRequest>,
 ) -> Result<Json<ImpactResponse>, Problem> {
-    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
+    state.admission.run(1, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to an impact request.

@@ -58,7 +58,7 @@ pub async fn release_point(
     JsonBody(request): JsonBody<ReleasePointRequest>,
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
-    let response = state.admission.run(move |work, budgets| answer(&request, work, budgets)).await?;
+    let response = state.admission.run(1, move |work, budgets| answer(&request, work, budgets)).await?;
     Ok(match format {
         Format::Geojson => {
             let collection = geojson::release_point(&response)?;

@@ -29,7 +29,7 @@ pub async fn time_to_target(
     State(state): State<AppState>,
     JsonBody(request): JsonBody<ScenarioRequest>,
 ) -> Result<Json<TimeToTargetResponse>, Problem> {
-    state.admission.run(move |work, budgets| answer(&request, work, budgets)).await.map(Json)
+    state.admission.run(1, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
 
 /// The answer to a time-to-target request.

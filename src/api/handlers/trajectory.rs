@@ -56,7 +56,8 @@ pub async fn trajectory(
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
     let limit = state.max_trajectory_points;
-    let (response, geodetic) = state.admission.run(move |work, budgets| answer(&request, limit, work, budgets)).await?;
+    let (response, geodetic) =
+        state.admission.run(1, move |work, budgets| answer(&request, limit, work, budgets)).await?;
     Ok(match format {
         // NDJSON is not offered here.
         Format::Json | Format::Ndjson => Json(response).into_response(),
