@@ -268,3 +268,11 @@ async fn a_reader_that_never_reads_a_stream_holds_its_worker_no_longer_than_the_
     }
     drop(response);
 }
+
+#[tokio::test]
+async fn an_impossible_sample_count_is_a_422_not_a_refusal_of_the_pool() {
+    // Found by schemathesis: 2^63 samples once read as a heavy run's size.
+    let router = app(&Config::default());
+    let reply = call(&router, "/v1/dispersion", &monte_carlo(1 << 63), None).await;
+    assert_eq!(reply.pointers(), ["/samples"]);
+}

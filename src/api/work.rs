@@ -345,7 +345,9 @@ impl Admission {
         let estimate = estimate.unwrap_or(self.budgets.evaluations);
         let expected_s = self.backlog.seconds_with(estimate);
         let refusal = if expected_s > WAIT_SHARE * self.request_timeout.as_secs_f64() {
-            let retry_s = (expected_s - WAIT_SHARE * self.request_timeout.as_secs_f64()).ceil().max(1.0) as u64;
+            let retry_s = (expected_s - WAIT_SHARE * self.request_timeout.as_secs_f64())
+                .clamp(1.0, self.request_timeout.as_secs_f64().max(1.0))
+                .ceil() as u64;
             Some((
                 retry_s,
                 format!(

@@ -11,7 +11,7 @@ use crate::api::problem::{FieldProblem, Problem, Problems};
 use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
 use crate::api::work::{Budgets, Cost};
-use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
+use crate::ballistics::uncertainty::dispersion::{LINEARIZED_SOLVES, MAX_SAMPLES};
 use crate::ballistics::{Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
 use nalgebra::Vector2;
 
@@ -37,8 +37,12 @@ pub async fn dispersion(
     State(state): State<AppState>,
     JsonBody(request): JsonBody<DispersionRequest>,
 ) -> Result<Json<DispersionResponse>, Problem> {
+    // A sample count out of range is refused inline, at once: no hint from it.
     let falls = match request.method.unwrap_or_default() {
-        DispersionMethodName::MonteCarlo => request.samples.unwrap_or(DEFAULT_SAMPLES),
+        DispersionMethodName::MonteCarlo => match request.samples.unwrap_or(DEFAULT_SAMPLES) {
+            samples if samples <= MAX_SAMPLES as u64 => samples,
+            _ => 0,
+        },
         DispersionMethodName::Linearized => LINEARIZED_SOLVES,
     };
     state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
