@@ -30,4 +30,6 @@ pub use uncertainty::normal2d::Ellipse;
 #[cfg(test)]
 mod dispersion_tests;
 #[cfg(test)]
+mod parachute_tests;
+#[cfg(test)]
 mod tests;

@@ -47,7 +47,7 @@ fn vertical_fall_matches_the_closed_form_in_both_drag_models() {
             let (t, speed) = vertical_closed_form(mass, cd, area, 1.225, h, v0);
             let cargo = Cargo::new(mass, cd, area).unwrap();
             let velocity = Vector3::new(0.0, 0.0, -v0);
-            let s = scenario(cargo, h, velocity, environment(1.225, Wind::Calm));
+            let s = scenario(cargo.clone(), h, velocity, environment(1.225, Wind::Calm));
             for model in [Model::Numerical, Model::Analytic] {
                 let impact = simulate(&s, model).unwrap();
                 assert!(
@@ -82,7 +82,7 @@ fn the_seed_vertical_case_has_the_papers_numbers() {
 fn a_release_faster_than_terminal_speed_slows_down_to_it() {
     let cargo = Cargo::new(1.0, 1.0, 0.2).unwrap();
     let vt = cargo.terminal_speed_mps(1.225, G);
-    let s = scenario(cargo, 300.0, Vector3::new(0.0, 0.0, -2.0 * vt), environment(1.225, Wind::Calm));
+    let s = scenario(cargo.clone(), 300.0, Vector3::new(0.0, 0.0, -2.0 * vt), environment(1.225, Wind::Calm));
     let numerical = simulate(&s, Model::Numerical).unwrap();
     let analytic = simulate(&s, Model::Analytic).unwrap();
     assert!(relative(analytic.time_of_fall_s(), numerical.time_of_fall_s()) < 1e-9);
@@ -147,8 +147,8 @@ fn zero_drag_numerical_equals_vacuum_and_conserves_energy() {
 #[test]
 fn a_wind_from_270_moves_the_cargo_east_and_both_forms_agree() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
-    let from = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()));
-    let vector = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()));
+    let from = scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()));
+    let vector = scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()));
     let a = simulate(&from, Model::Numerical).unwrap();
     let b = simulate(&vector, Model::Numerical).unwrap();
     assert!(a.at.position.x > 10.0, "east {}", a.at.position.x);
@@ -161,7 +161,7 @@ fn mirroring_the_crosswind_mirrors_the_impact() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |north: f64| {
         let wind = Wind::constant_vector(0.0, north).unwrap();
-        simulate(&scenario(cargo, 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind)), Model::Numerical)
+        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind)), Model::Numerical)
             .unwrap()
     };
     let (left, right) = (at(6.0), at(-6.0));
@@ -232,10 +232,10 @@ fn one_layer_equals_a_constant_wind() {
     let layered = Wind::layers(vec![Layer::new(80.0, 7.0, 200.0).unwrap()]).unwrap();
     let constant = Wind::constant_from(7.0, 200.0).unwrap();
     let a =
-        simulate(&scenario(cargo, 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, layered)), Model::Numerical)
+        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, layered)), Model::Numerical)
             .unwrap();
     let b =
-        simulate(&scenario(cargo, 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, constant)), Model::Numerical)
+        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, constant)), Model::Numerical)
             .unwrap();
     assert!((a.at.position - b.at.position).norm() < 1e-9);
 }
@@ -244,7 +244,7 @@ fn one_layer_equals_a_constant_wind() {
 fn sheared_wind_drifts_less_than_its_release_height_value() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let shear = Wind::shear(200.0, 10.0, 270.0, ShearLaw::Power { exponent: 0.143 }).unwrap();
-    let s = scenario(cargo, 200.0, Vector3::zeros(), environment(1.225, shear));
+    let s = scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, shear));
     let impact = simulate(&s, Model::Numerical).unwrap();
     let uniform = 10.0 * impact.time_of_fall_s();
     assert!(impact.drift.x > 0.5 * uniform && impact.drift.x < uniform, "{}", impact.drift.x);
@@ -255,7 +255,7 @@ fn isa_density_falls_with_altitude_and_lengthens_nothing_unexpected() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |elevation: f64| {
         let environment = Environment::new(None, Atmosphere::isa(elevation, 0.0).unwrap(), Wind::Calm).unwrap();
-        simulate(&scenario(cargo, 200.0, Vector3::zeros(), environment), Model::Numerical).unwrap().time_of_fall_s()
+        simulate(&scenario(cargo.clone(), 200.0, Vector3::zeros(), environment), Model::Numerical).unwrap().time_of_fall_s()
     };
     // Thinner air in the mountains: a faster fall.
     assert!(at(3000.0) < at(0.0));
@@ -426,7 +426,7 @@ mod properties {
                     approach: Approach::Track { ground_speed_mps: v.xy().norm(), track_deg: Some(model::wind::bearing_deg(v.xy())) },
                     vertical_speed_mps: v.z,
                 },
-                cargo: *s.cargo(),
+                cargo: s.cargo().clone(),
                 environment: s.environment().clone(),
                 model: Model::Numerical,
                 current_position: None,

@@ -1,12 +1,15 @@
-//! The cargo: a point mass with quadratic drag.
+//! The cargo: a point mass with quadratic drag, and its parachute stages.
 
 use super::limits::{self, ParamError};
+use super::parachute::{self, Stage};
 
-/// A cargo's mass and drag area (drag coefficient times reference area).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A cargo's mass, its own drag area (drag coefficient times reference area) and its parachute
+/// stages, in the order they open (none for a free fall).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Cargo {
     mass_kg: f64,
     drag_area_m2: f64,
+    stages: Vec<Stage>,
 }
 
 impl Cargo {
@@ -17,7 +20,7 @@ impl Cargo {
             (limits::DRAG_COEFFICIENT, drag_coefficient),
             (limits::REFERENCE_AREA_M2, reference_area_m2),
         ])?;
-        Ok(Self { mass_kg, drag_area_m2: drag_coefficient * reference_area_m2 })
+        Ok(Self { mass_kg, drag_area_m2: drag_coefficient * reference_area_m2, stages: Vec::new() })
     }
 
     /// A cargo of `mass_kg` given by its ballistic coefficient m / (Cd S), kg/m^2.
@@ -26,7 +29,35 @@ impl Cargo {
             (limits::MASS_KG, mass_kg),
             (limits::BALLISTIC_COEFFICIENT_KG_M2, ballistic_coefficient_kg_m2),
         ])?;
-        Ok(Self { mass_kg, drag_area_m2: mass_kg / ballistic_coefficient_kg_m2 })
+        Ok(Self { mass_kg, drag_area_m2: mass_kg / ballistic_coefficient_kg_m2, stages: Vec::new() })
+    }
+
+    /// The same cargo under 1 to [`parachute::MAX_STAGES`] parachute stages, opening in order.
+    pub fn with_stages(self, stages: Vec<Stage>) -> Result<Self, ParamError> {
+        parachute::check_count(stages.len())?;
+        Ok(Self { stages, ..self })
+    }
+
+    /// The parachute stages, in the order they open.
+    pub fn stages(&self) -> &[Stage] {
+        &self.stages
+    }
+
+    /// The same cargo without stage `index` (what happens if it fails to open).
+    pub fn without_stage(&self, index: usize) -> Self {
+        let mut stages = self.stages.clone();
+        stages.remove(index);
+        Self { stages, ..self.clone() }
+    }
+
+    /// The same cargo with its stages replaced (an uncertainty's draw of them).
+    pub(crate) fn with_stages_unchecked(&self, stages: Vec<Stage>) -> Self {
+        Self { stages, ..self.clone() }
+    }
+
+    /// The drag area of the last stage once fully open, or the cargo's own without stages, m^2.
+    pub fn final_drag_area_m2(&self) -> f64 {
+        self.stages.last().map_or(self.drag_area_m2, Stage::drag_area_m2)
     }
 
     /// Mass, kg.

@@ -4,5 +4,6 @@
 pub mod atmosphere;
 pub mod cargo;
 pub mod limits;
+pub mod parachute;
 pub mod scenario;
 pub mod wind;

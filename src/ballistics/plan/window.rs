@@ -198,7 +198,7 @@ impl<'a> RunIn<'a> {
         let planned = &self.plan.scenario;
         let position = planned.position() + Vector3::new(self.along.x * s, self.along.y * s, self.climb_per_m * s);
         let moved = Scenario::new(
-            *planned.cargo(),
+            planned.cargo().clone(),
             position,
             ReleaseVelocity::Vector(planned.velocity()),
             planned.environment().clone(),

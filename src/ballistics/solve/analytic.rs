@@ -8,11 +8,18 @@
 //! `u0 cosh(a) / cosh(a + t / tau)`. Wind and density are held at their release-height values.
 //! The result is exact for a vertical drop from rest in calm air and drifts away from the full
 //! model as the release speed through the air grows against the terminal speed.
+//!
+//! With parachutes the fall is a chain of such phases, stage by stage: each stage opens in full
+//! at the end of its line stretch (no inflation), and its phase starts from the state where the
+//! previous one ended (a downward speed above the new terminal speed decelerates, the coth
+//! branch). Triggers, line stretch and the ordering rule are the numerical model's.
 
 use nalgebra::{Vector2, Vector3};
 
 use super::impact::{Impact, Model, Sample, SolveError};
 use super::integrator::Stats;
+use super::stages::{Inflation, Opening, StageOutcome};
+use crate::ballistics::model::parachute::Trigger;
 use super::vacuum;
 use crate::ballistics::model::scenario::Scenario;
 
@@ -27,37 +34,27 @@ enum Regime {
     Terminal,
 }
 
-/// The closed-form fall of one scenario.
-pub struct Fall {
+/// The closed form over one phase of constant drag, from the state at its start.
+struct Phase {
     regime: Regime,
     /// Terminal speed at release density, m/s.
     terminal_speed: f64,
     /// Characteristic time V_T / g, s.
     tau: f64,
+    /// Position at the phase's start.
     position: Vector3<f64>,
     /// Wind at release height, m/s.
     wind: Vector2<f64>,
-    /// Horizontal velocity through the air at release, m/s.
+    /// Horizontal velocity through the air at the phase's start, m/s.
     relative: Vector2<f64>,
     /// Drag-free fall, used when the drag is negligible (no air, or next to none).
     vacuum: Option<vacuum::Fall>,
-    height: f64,
-    mass_kg: f64,
 }
 
-impl Fall {
-    /// The closed form for `scenario`; it covers level and descending releases only.
-    pub fn new(scenario: &Scenario) -> Result<Self, SolveError> {
-        let velocity = scenario.velocity();
-        if velocity.z > 0.0 {
-            return Err(SolveError::Unsupported(format!(
-                "the analytic model covers level and descending releases only, and this release climbs at {} m/s; use \
-                 the numerical model",
-                velocity.z
-            )));
-        }
-        let gravity = scenario.environment().gravity_mps2();
-        let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
+impl Phase {
+    /// The phase that starts at `position` with `velocity` (descending or level), with a drag
+    /// factor k / m of `drag`, in gravity `gravity` and wind `wind`.
+    fn new(position: Vector3<f64>, velocity: Vector3<f64>, drag: f64, gravity: f64, wind: Vector2<f64>) -> Self {
         let terminal_speed = (gravity / drag).sqrt();
         let ratio = -velocity.z / terminal_speed;
         let regime = if ratio < 1.0 {
@@ -67,29 +64,27 @@ impl Fall {
         } else {
             Regime::Terminal
         };
-        let wind = scenario.release_wind();
-        Ok(Self {
+        Self {
             regime,
             terminal_speed,
             tau: terminal_speed / gravity,
-            position: scenario.position(),
+            position,
             wind,
             relative: velocity.xy() - wind,
             // With B0 = h k / m below 1e-15 the drag changes the fall by less than the last bit
             // of a double, and the closed form's V_T and tau would overflow.
-            vacuum: (scenario.height_m() * drag < 1e-15 * gravity).then(|| vacuum::Fall::new(scenario)),
-            height: scenario.height_m(),
-            mass_kg: scenario.cargo().mass_kg(),
-        })
+            vacuum: (position.z * drag < 1e-15 * gravity).then(|| vacuum::Fall::from_state(position, velocity, gravity)),
+        }
     }
 
-    /// Time of fall, s: the paper's eq. 30, corrected, in an overflow-safe form.
-    pub fn time_of_fall_s(&self) -> f64 {
+    /// Time to descend `distance` from the phase's start, s: the paper's eq. 30, corrected, in
+    /// an overflow-safe form.
+    fn time_to_descend(&self, distance: f64) -> f64 {
         if let Some(vacuum) = &self.vacuum {
-            return vacuum.time_of_fall_s();
+            return vacuum.time_to_descend(distance);
         }
-        // h k / m = h g / V_T^2: the height in units of V_T * tau.
-        let b = self.height / (self.terminal_speed * self.tau);
+        // d k / m = d g / V_T^2: the distance in units of V_T * tau.
+        let b = distance / (self.terminal_speed * self.tau);
         let x = match self.regime {
             Regime::Accelerating { a } => {
                 // cosh(a + x) = cosh(a) e^b, solved with logarithms.
@@ -105,11 +100,10 @@ impl Fall {
         x * self.tau
     }
 
-    /// Position and velocity `t` seconds after release, with the drift and throw so far.
-    fn state(&self, t: f64) -> (Sample, Vector2<f64>, Vector2<f64>) {
+    /// Position and velocity `t` seconds after the phase's start (`t` stamped with `at`).
+    fn sample(&self, t: f64, at: f64) -> Sample {
         if let Some(vacuum) = &self.vacuum {
-            let sample = vacuum.sample(t);
-            return (sample, Vector2::zeros(), (sample.position - self.position).xy());
+            return Sample { t: at, ..vacuum.sample(t) };
         }
         let (tau, x) = (self.tau, t / self.tau);
         // Downward speed, distance fallen, air-relative speed factor and its time integral.
@@ -131,25 +125,120 @@ impl Fall {
         let drift = self.wind * t;
         let throw = self.relative * throw_time;
         let horizontal = self.wind + self.relative * decay;
-        let sample = Sample {
-            t,
+        Sample {
+            t: at,
             position: self.position
                 + Vector3::new(drift.x + throw.x, drift.y + throw.y, -fallen * self.terminal_speed * tau),
             velocity: Vector3::new(horizontal.x, horizontal.y, -speed * self.terminal_speed),
-        };
-        (sample, drift, throw)
+        }
+    }
+}
+
+/// The closed-form fall of one scenario: one phase, or one per parachute stage that opens, each
+/// stage opening in full at the end of its line stretch.
+pub struct Fall {
+    /// The phases and the times they start at.
+    phases: Vec<(f64, Phase)>,
+    /// When the cargo reaches the ground, s.
+    time_of_fall_s: f64,
+    stages: Vec<StageOutcome>,
+    release: Vector3<f64>,
+    wind: Vector2<f64>,
+    mass_kg: f64,
+}
+
+impl Fall {
+    /// The closed form for `scenario`; it covers level and descending releases only.
+    pub fn new(scenario: &Scenario) -> Result<Self, SolveError> {
+        let velocity = scenario.velocity();
+        if velocity.z > 0.0 {
+            return Err(SolveError::Unsupported(format!(
+                "the analytic model covers level and descending releases only, and this release climbs at {} m/s; use \
+                 the numerical model",
+                velocity.z
+            )));
+        }
+        let gravity = scenario.environment().gravity_mps2();
+        let density = scenario.release_density_kg_m3();
+        let cargo = scenario.cargo();
+        let mass_kg = cargo.mass_kg();
+        let wind = scenario.release_wind();
+        let first = Phase::new(scenario.position(), velocity, cargo.drag_per_mass(density), gravity, wind);
+        let mut ground_s = first.time_to_descend(scenario.height_m());
+        let mut phases = vec![(0.0, first)];
+        let mut stages = vec![StageOutcome::default(); cargo.stages().len()];
+        for (outcome, stage) in stages.iter_mut().zip(cargo.stages()) {
+            let (start_s, phase) = phases.last().expect("the first phase");
+            let armed_at = *start_s;
+            let deploy_s = match stage.trigger() {
+                Trigger::AfterRelease(seconds) => seconds.max(armed_at),
+                Trigger::AtHeight(up_m) if phase.position.z <= up_m => armed_at,
+                Trigger::AtHeight(up_m) => armed_at + phase.time_to_descend(phase.position.z - up_m),
+            };
+            if deploy_s >= ground_s {
+                break;
+            }
+            let deploy = phase.sample(deploy_s - start_s, deploy_s);
+            let airspeed = (deploy.velocity - Vector3::new(wind.x, wind.y, 0.0)).norm();
+            let open_s = deploy_s + stage.line_stretch_s();
+            *outcome = StageOutcome {
+                opening: Some(Opening { deploy, deploy_airspeed_mps: airspeed, inflation: None }),
+            };
+            if open_s >= ground_s {
+                break;
+            }
+            let open = phase.sample(open_s - start_s, open_s);
+            let relative = open.velocity - Vector3::new(wind.x, wind.y, 0.0);
+            let dynamic_pressure_pa = 0.5 * density * relative.norm_squared();
+            if let Some(opening) = outcome.opening.as_mut() {
+                opening.inflation = Some(Inflation {
+                    start: open,
+                    dynamic_pressure_pa,
+                    peak_drag_force_n: dynamic_pressure_pa * stage.drag_area_m2(),
+                    full_open: Some(open),
+                });
+            }
+            let drag = 0.5 * density * stage.drag_area_m2() / mass_kg;
+            let next = Phase::new(open.position, open.velocity, drag, gravity, wind);
+            ground_s = open_s + next.time_to_descend(open.position.z);
+            phases.push((open_s, next));
+        }
+        Ok(Self {
+            phases,
+            time_of_fall_s: ground_s,
+            stages,
+            release: scenario.position(),
+            wind,
+            mass_kg,
+        })
+    }
+
+    /// Time of fall, s.
+    pub fn time_of_fall_s(&self) -> f64 {
+        self.time_of_fall_s
     }
 
     /// Position and velocity `t` seconds after release.
     pub fn sample(&self, t: f64) -> Sample {
-        self.state(t).0
+        let index = self.phases.partition_point(|(start, _)| *start <= t).saturating_sub(1);
+        let (start, phase) = &self.phases[index];
+        phase.sample(t - start, t)
     }
 
     /// The impact.
     pub fn impact(&self) -> Impact {
-        let (mut at, drift, forward_throw) = self.state(self.time_of_fall_s());
+        let mut at = self.sample(self.time_of_fall_s);
         at.position.z = 0.0;
-        Impact { model: Model::Analytic, at, drift, forward_throw, mass_kg: self.mass_kg, stats: Stats::default() }
+        let drift = self.wind * self.time_of_fall_s;
+        Impact {
+            model: Model::Analytic,
+            at,
+            drift,
+            forward_throw: (at.position - self.release).xy() - drift,
+            mass_kg: self.mass_kg,
+            stats: Stats::default(),
+            stages: self.stages.clone(),
+        }
     }
 }
 

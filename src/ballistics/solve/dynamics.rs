@@ -5,8 +5,11 @@
 //! path. The derivative reads only the first four, so they come first (`System::COUPLED`).
 //!
 //! ```text
-//! r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho Cd S / 2
+//! r' = v,    v' = g_vec - (k/m) |v - w| (v - w),    drift' = w,    k = rho D / 2
 //! ```
+//!
+//! The drag area D is the cargo's own, a parachute stage's, or one growing while a stage
+//! inflates ([`DragLaw`]): the solver sets it phase by phase, and a phase never spans a change of law.
 
 use nalgebra::{SVector, Vector2, Vector3};
 
@@ -23,14 +26,38 @@ pub const UP: usize = 0;
 /// The state vector of the full model.
 pub type State = SVector<f64, STATE_LEN>;
 
+/// The drag area over one phase of the fall, as D / (2 m) (times the density, the drag factor
+/// k / m): constant, or growing by Pflanz's law while a stage inflates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DragLaw {
+    /// The same all phase.
+    Constant(f64),
+    /// From `from` at `start_s` to `to` at `start_s + 1 / inverse_duration`, as
+    /// `from + (to - from) ((t - start_s) inverse_duration)^exponent`.
+    Inflating { start_s: f64, inverse_duration: f64, from: f64, to: f64, exponent: f64 },
+}
+
+impl DragLaw {
+    /// D / (2 m) at time `t`.
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> f64 {
+        match *self {
+            Self::Constant(value) => value,
+            Self::Inflating { start_s, inverse_duration, from, to, exponent } => {
+                let x = ((t - start_s) * inverse_duration).clamp(0.0, 1.0);
+                from + (to - from) * if exponent == 1.0 { x } else { x.powf(exponent) }
+            }
+        }
+    }
+}
+
 /// The full model of one scenario as an ODE system.
 pub struct Dynamics<'a> {
     scenario: &'a Scenario,
     density: DensityProfile,
     wind: &'a Wind,
     gravity: f64,
-    /// Cd S / (2 m): times the density, the drag factor k / m.
-    drag_per_density: f64,
+    drag: DragLaw,
 }
 
 impl<'a> Dynamics<'a> {
@@ -47,8 +74,35 @@ impl<'a> Dynamics<'a> {
             density: environment.atmosphere().profile(-margin, apex + margin),
             wind: environment.wind(),
             gravity: environment.gravity_mps2(),
-            drag_per_density: scenario.cargo().drag_per_mass(1.0),
+            drag: DragLaw::Constant(scenario.cargo().drag_per_mass(1.0)),
         }
+    }
+
+    /// The cargo's mass, kg.
+    pub fn mass_kg(&self) -> f64 {
+        self.scenario.cargo().mass_kg()
+    }
+
+    /// Sets the drag law of the next phase.
+    pub fn set_drag(&mut self, drag: DragLaw) {
+        self.drag = drag;
+    }
+
+    /// The drag law of this phase.
+    pub fn drag(&self) -> DragLaw {
+        self.drag
+    }
+
+    /// The air-relative velocity and the air density at a state.
+    pub fn air(&self, y: &State) -> (Vector3<f64>, f64) {
+        let wind = self.wind.at(y[UP]);
+        (Vector3::new(y[1] - wind.x, y[2] - wind.y, y[3]), self.density.density(y[UP]))
+    }
+
+    /// The drag force on the cargo at time `t` in state `y`, N: 0.5 rho D |v - w|^2.
+    pub fn drag_force_n(&self, t: f64, y: &State) -> f64 {
+        let (relative, density) = self.air(y);
+        self.drag.at(t) * self.scenario.cargo().mass_kg() * density * relative.norm_squared()
     }
 
     /// The state at release: zero drift.
@@ -68,11 +122,11 @@ impl System<STATE_LEN> for Dynamics<'_> {
     const COUPLED: usize = 4;
 
     #[inline(always)]
-    fn derivative(&self, _t: f64, y: &State) -> State {
+    fn derivative(&self, t: f64, y: &State) -> State {
         let up = y[UP];
         let wind = self.wind.at(up);
         let relative = Vector3::new(y[1] - wind.x, y[2] - wind.y, y[3]);
-        let drag = self.drag_per_density * self.density.density(up) * relative.norm();
+        let drag = self.drag.at(t) * self.density.density(up) * relative.norm();
         let acceleration = -relative * drag - Vector3::new(0.0, 0.0, self.gravity);
         State::from([y[3], acceleration.x, acceleration.y, acceleration.z, y[1], y[2], wind.x, wind.y])
     }

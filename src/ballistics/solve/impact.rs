@@ -5,6 +5,7 @@ use std::fmt;
 use nalgebra::{Vector2, Vector3};
 
 use super::integrator::{IntegrationError, Stats, Tolerances};
+use super::stages::StageOutcome;
 use super::work::Stop;
 use super::{analytic, numerical, vacuum};
 use crate::ballistics::model::scenario::Scenario;
@@ -101,6 +102,8 @@ pub struct Impact {
     pub mass_kg: f64,
     /// Work the solver did (zero for the closed forms).
     pub stats: Stats,
+    /// What each parachute stage did, in the cargo's order (empty without parachutes).
+    pub stages: Vec<StageOutcome>,
 }
 
 impl Sample {
@@ -116,6 +119,7 @@ impl Impact {
         self.at.is_finite()
             && self.drift.iter().chain(self.forward_throw.iter()).all(|v| v.is_finite())
             && self.energy_j().is_finite()
+            && self.stages.iter().all(StageOutcome::is_finite)
     }
 
     /// Time of fall, s.
@@ -142,6 +146,12 @@ pub fn simulate(scenario: &Scenario, model: Model) -> Result<Impact, SolveError>
 
 /// Where `scenario` lands under `model`, the numerical model integrated with `tolerances`.
 pub fn simulate_with(scenario: &Scenario, model: Model, tolerances: &Tolerances) -> Result<Impact, SolveError> {
+    if model == Model::Vacuum && !scenario.cargo().stages().is_empty() {
+        return Err(SolveError::Unsupported(
+            "the vacuum model has no air, so no parachute can open in it: use the numerical or the analytic model"
+                .to_owned(),
+        ));
+    }
     let impact = match model {
         Model::Numerical => numerical::impact(scenario, tolerances)?,
         Model::Analytic => analytic::Fall::new(scenario)?.impact(),

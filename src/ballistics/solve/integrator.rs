@@ -1,4 +1,5 @@
-//! Adaptive Runge-Kutta integration with dense output and zero-crossing location.
+//! Adaptive Runge-Kutta integration with dense output, ending at a time or where a component
+//! falls to a level (located on the dense output).
 //!
 //! The method is Verner's "most efficient" 7(6) pair RKV766e: ten stages, a seventh-order
 //! solution with a sixth-order error estimate, and a sixth-order continuous extension that
@@ -61,11 +62,13 @@ pub enum IntegrationError {
     NonFinite { t: f64 },
 }
 
-/// The continuous extension of one accepted step over `[t, t + h]`.
+/// The continuous extension of one accepted step over `[t, t + h]`, valid up to its end (the
+/// step's, or an event's inside it after which the equations change).
 #[derive(Debug, Clone, Copy)]
 pub struct DenseStep<const N: usize> {
     t: f64,
     h: f64,
+    end: f64,
     start: SVector<f64, N>,
     /// `y(t + theta h) = start + sum_j coefficients[j] theta^(j + 1)`.
     coefficients: [SVector<f64, N>; DENSE_DEGREE],
@@ -77,9 +80,14 @@ impl<const N: usize> DenseStep<N> {
         self.t
     }
 
-    /// End of the step.
+    /// End of the step's validity.
     pub fn end(&self) -> f64 {
-        self.t + self.h
+        self.end
+    }
+
+    /// The same step, valid only up to `end` (an event inside it).
+    pub fn until(self, end: f64) -> Self {
+        Self { end: end.min(self.end), ..self }
     }
 
     /// The interpolated state at `t` (meant for `t` inside the step).
@@ -96,12 +104,33 @@ impl<const N: usize> DenseStep<N> {
     }
 }
 
-/// Where and when the watched component reached zero.
+/// Where an integration ends: where component `watch` falls to `level` (from above), or at
+/// `time` if that comes first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct End {
+    /// The watched component.
+    pub watch: usize,
+    /// The level it must fall to.
+    pub level: f64,
+    /// The time to stop at otherwise (`f64::INFINITY`: none).
+    pub time: f64,
+}
+
+impl End {
+    /// When component `watch` falls to zero.
+    pub fn at_zero(watch: usize) -> Self {
+        Self { watch, level: 0.0, time: f64::INFINITY }
+    }
+}
+
+/// Where an integration ended.
 #[derive(Debug, Clone, Copy)]
-pub struct Crossing<const N: usize> {
-    /// Time of the crossing.
+pub struct Ending<const N: usize> {
+    /// Whether the watched component reached its level (else the end time came first).
+    pub at_level: bool,
+    /// The time it ended.
     pub t: f64,
-    /// State at the crossing (the watched component is zero to rounding).
+    /// The state then (at the level, the watched component equals it exactly).
     pub state: SVector<f64, N>,
     /// Work done.
     pub stats: Stats,
@@ -243,7 +272,7 @@ impl<const N: usize> Step<N> {
         let coefficients = std::array::from_fn(|j| {
             SVector::from_fn(|c, _| h * (0..DENSE_STAGES).map(|i| method.dense[i][j] * self.k[i][c]).sum::<f64>())
         });
-        DenseStep { t, h, start: *y, coefficients }
+        DenseStep { t, h, end: t + h, start: *y, coefficients }
     }
 }
 
@@ -265,20 +294,25 @@ fn initial_step<S: System<N>, const N: usize>(
     (100.0 * h0).min(h1)
 }
 
-/// Integrates `system` from `(t0, y0)` until component `watch` of the state reaches zero from
-/// above. When there is an `observer`, it is called with the dense output of every accepted
-/// step (the last one extends past the crossing). `y0[watch]` must be positive.
-pub fn integrate_to_zero<S: System<N>, const N: usize>(
+/// Integrates `system` from `(t0, y0)` to `end`: until component `end.watch` of the state falls to
+/// `end.level` from above, or to `end.time`, whichever comes first; a step never crosses
+/// `end.time`. When there is an `observer`, it is called with the dense output of every accepted
+/// step (the last one may extend past the level's crossing). `y0[end.watch]` must be above the level.
+pub fn integrate<S: System<N>, const N: usize>(
     system: &S,
     t0: f64,
     y0: SVector<f64, N>,
-    watch: usize,
+    end: End,
     tolerances: &Tolerances,
     mut observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
-) -> Result<Crossing<N>, IntegrationError> {
+) -> Result<Ending<N>, IntegrationError> {
     let method = &*METHOD;
     let mut stats = Stats::default();
     let (mut t, mut y) = (t0, y0);
+    if t >= end.time {
+        return Ok(Ending { at_level: false, t, state: y, stats });
+    }
+    let watch = end.watch;
     let mut step = Step::new();
     step.k[0] = system.derivative(t, &y);
     let mut h = initial_step(system, t, &y, &step.k[0], tolerances);
@@ -292,6 +326,10 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
         }
         if t + h <= t || h.is_nan() {
             return Err(IntegrationError::StepSizeUnderflow { t });
+        }
+        let last = t + h >= end.time;
+        if last {
+            h = end.time - t;
         }
         step.take(system, method, t, &y, h);
         stats.evaluations += STAGES - 1;
@@ -312,7 +350,7 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
         stats.steps += 1;
         step.finish(system, t, h);
         stats.evaluations += 1;
-        let crossed = step.y1[watch] <= 0.0;
+        let crossed = step.y1[watch] <= end.level;
         if crossed || observer.is_some() {
             let dense = step.dense(system, method, t, &y, h);
             stats.evaluations += DENSE_STAGES - STAGES - 1;
@@ -320,8 +358,11 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
                 observe(&dense);
             }
             if crossed {
-                return locate_crossing(system, &dense, &y, watch, stats);
+                return locate_crossing(system, &dense, &y, watch, end.level, stats);
             }
+        }
+        if last {
+            return Ok(Ending { at_level: false, t: end.time, state: step.y1, stats });
         }
         let factor = ((ALPHA * ln_error - BETA * previous_ln_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
         let mut next = h / factor;
@@ -337,8 +378,8 @@ pub fn integrate_to_zero<S: System<N>, const N: usize>(
     }
 }
 
-/// Finds the zero of component `watch` inside `step` by regula falsi (Illinois) on the dense
-/// output, then refines it with one Newton correction in time from the derivative there. (A
+/// Finds where component `watch` equals `level` inside `step` by regula falsi (Illinois) on the
+/// dense output, then refines it with one Newton correction in time from the derivative there. (A
 /// full-order partial step to the root, tried, changed the result by under 1e-12 s: the
 /// extension is as accurate as the steps are.)
 fn locate_crossing<S: System<N>, const N: usize>(
@@ -346,17 +387,19 @@ fn locate_crossing<S: System<N>, const N: usize>(
     step: &DenseStep<N>,
     y: &SVector<f64, N>,
     watch: usize,
+    level: f64,
     mut stats: Stats,
-) -> Result<Crossing<N>, IntegrationError> {
+) -> Result<Ending<N>, IntegrationError> {
+    let above = |theta: f64| step.component_at_fraction(watch, theta) - level;
     let (mut a, mut b) = (0.0_f64, 1.0_f64);
-    let (mut fa, mut fb) = (step.component_at_fraction(watch, a), step.component_at_fraction(watch, b));
+    let (mut fa, mut fb) = (above(a), above(b));
     let mut side = 0;
     for _ in 0..100 {
         if fb == 0.0 || (b - a) <= 1e-15 {
             break;
         }
         let c = (a * fb - b * fa) / (fb - fa);
-        let fc = step.component_at_fraction(watch, c);
+        let fc = above(c);
         if fc > 0.0 {
             (a, fa) = (c, fc);
             if side == -1 {
@@ -370,7 +413,7 @@ fn locate_crossing<S: System<N>, const N: usize>(
             }
             side = 1;
         }
-        if fc.abs() <= f64::EPSILON * (y[watch].abs() + 1.0) * 1e-3 {
+        if fc.abs() <= f64::EPSILON * ((y[watch] - level).abs() + 1.0) * 1e-3 {
             break;
         }
     }
@@ -378,12 +421,12 @@ fn locate_crossing<S: System<N>, const N: usize>(
     let state = step.state_at(step.t + h);
     let derivative = system.derivative(step.t + h, &state);
     stats.evaluations += 1;
-    let correction = if derivative[watch] != 0.0 { -state[watch] / derivative[watch] } else { 0.0 };
+    let correction = if derivative[watch] != 0.0 { -(state[watch] - level) / derivative[watch] } else { 0.0 };
     let t = step.t + h + correction;
     let mut state = state + derivative * correction;
-    state[watch] = 0.0;
+    state[watch] = level;
     if state.iter().all(|v| v.is_finite()) && t.is_finite() {
-        Ok(Crossing { t, state, stats })
+        Ok(Ending { at_level: true, t, state, stats })
     } else {
         Err(IntegrationError::NonFinite { t })
     }
@@ -458,7 +501,7 @@ mod tests {
     #[test]
     fn finds_the_zero_of_cosine_at_half_pi() {
         let crossing =
-            integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &Tolerances::default(), None).unwrap();
+            integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), End::at_zero(0), &Tolerances::default(), None).unwrap();
         assert!((crossing.t - std::f64::consts::FRAC_PI_2).abs() < 1e-10, "{}", crossing.t);
         assert!((crossing.state[1] + 1.0).abs() < 1e-9);
         assert!(crossing.stats.steps > 3);
@@ -476,7 +519,7 @@ mod tests {
             }
         };
         let crossing =
-            integrate_to_zero(&Decay, 0.0, Vector2::new(1.0, 3.0), 1, &Tolerances::default(), Some(&mut check))
+            integrate(&Decay, 0.0, Vector2::new(1.0, 3.0), End::at_zero(1), &Tolerances::default(), Some(&mut check))
                 .unwrap();
         assert!((crossing.t - 3.0).abs() < 1e-12);
         assert!(worst < 1e-8, "dense output error {worst}");
@@ -486,7 +529,7 @@ mod tests {
     fn tightening_the_tolerance_converges() {
         let error = |relative: f64| {
             let tolerances = Tolerances { relative, absolute: relative, ..Tolerances::default() };
-            let crossing = integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &tolerances, None).unwrap();
+            let crossing = integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), End::at_zero(0), &tolerances, None).unwrap();
             (crossing.state[1] + 1.0).abs()
         };
         assert!(error(1e-10) < error(1e-6));
@@ -494,9 +537,28 @@ mod tests {
     }
 
     #[test]
+    fn an_integration_ends_exactly_at_its_end_time_or_where_the_level_is_reached() {
+        let tolerances = Tolerances::default();
+        let to_time = End { watch: 0, level: -2.0, time: 1.0 };
+        let ending = integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), to_time, &tolerances, None).unwrap();
+        assert!(!ending.at_level);
+        assert_eq!(ending.t, 1.0);
+        assert!((ending.state[0] - 1f64.cos()).abs() < 1e-10);
+        // cos t falls to 0.5 at pi / 3, before the end time.
+        let to_level = End { watch: 0, level: 0.5, time: 2.0 };
+        let ending = integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), to_level, &tolerances, None).unwrap();
+        assert!(ending.at_level);
+        assert!((ending.t - std::f64::consts::FRAC_PI_3).abs() < 1e-10, "{}", ending.t);
+        assert_eq!(ending.state[0], 0.5);
+        // Nothing to do when the start is the end.
+        let ending = integrate(&Oscillator, 2.0, Vector2::new(1.0, 0.0), to_level, &tolerances, None).unwrap();
+        assert_eq!((ending.at_level, ending.t, ending.stats.steps), (false, 2.0, 0));
+    }
+
+    #[test]
     fn the_step_limit_turns_a_runaway_into_an_error() {
         let tolerances = Tolerances { max_steps: 3, ..Tolerances::default() };
-        let result = integrate_to_zero(&Oscillator, 0.0, Vector2::new(1.0, 0.0), 0, &tolerances, None);
+        let result = integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), End::at_zero(0), &tolerances, None);
         assert!(matches!(result, Err(IntegrationError::StepLimit { .. })));
     }
 }

@@ -78,7 +78,8 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
 }
 
-/// The path of `scenario` under `model`, with at most `limit` samples.
+/// The path of `scenario` under `model`, with at most `limit` samples as `sampling` asks, and a
+/// sample at every stage event (trigger, start and end of inflation) besides.
 pub fn trajectory(
     scenario: &Scenario,
     model: Model,
@@ -92,20 +93,20 @@ pub fn trajectory(
             let solved = numerical::impact_with_steps(scenario, &tolerances);
             let evaluations = solved.as_ref().map_or(0, |(impact, _)| impact.stats.evaluations);
             let (impact, steps) = work.charge(&tolerances, solved, evaluations)?;
-            let times = sampling.times(impact.time_of_fall_s(), limit)?;
-            (impact, numerical::sample(&steps, &times[..times.len() - 1]))
+            let times = times(&impact, sampling, limit)?;
+            (impact, numerical::sample_at(&steps, &times))
         }
         Model::Analytic => {
             let fall = analytic::Fall::new(scenario)?;
             let impact = work.simulate(scenario, model)?;
-            let times = sampling.times(impact.time_of_fall_s(), limit)?;
-            (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
+            let times = times(&impact, sampling, limit)?;
+            (impact, times.iter().map(|&t| fall.sample(t)).collect())
         }
         Model::Vacuum => {
             let fall = vacuum::Fall::new(scenario);
             let impact = work.simulate(scenario, model)?;
-            let times = sampling.times(impact.time_of_fall_s(), limit)?;
-            (impact, times[..times.len() - 1].iter().map(|&t| fall.sample(t)).collect())
+            let times = times(&impact, sampling, limit)?;
+            (impact, times.iter().map(|&t| fall.sample(t)).collect())
         }
     };
     samples.push(impact.at);
@@ -114,4 +115,18 @@ pub fn trajectory(
     } else {
         Err(SolveError::NotFinite(model))
     }
+}
+
+/// The sample times before the impact: the sampling's and the stage events', in order.
+fn times(impact: &Impact, sampling: Sampling, limit: usize) -> Result<Vec<f64>, SolveError> {
+    let mut times = sampling.times(impact.time_of_fall_s(), limit)?;
+    times.pop();
+    let events = impact.stages.iter().filter_map(|stage| stage.opening.as_ref()).flat_map(|opening| {
+        let inflation = opening.inflation.as_ref();
+        [Some(opening.deploy.t), inflation.map(|i| i.start.t), inflation.and_then(|i| i.full_open.map(|s| s.t))]
+    });
+    times.extend(events.flatten().filter(|&t| t < impact.time_of_fall_s()));
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    Ok(times)
 }

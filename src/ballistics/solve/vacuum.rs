@@ -25,9 +25,20 @@ impl Fall {
         }
     }
 
+    /// The parabola from `position` with `velocity` in gravity `gravity` (its mass left at 0:
+    /// a part of a longer fall, whose impact is not this one's).
+    pub fn from_state(position: Vector3<f64>, velocity: Vector3<f64>, gravity: f64) -> Self {
+        Self { position, velocity, gravity, mass_kg: 0.0 }
+    }
+
     /// Time until the parabola meets the ground plane, s.
     pub fn time_of_fall_s(&self) -> f64 {
-        let (h, vz, g) = (self.position.z, self.velocity.z, self.gravity);
+        self.time_to_descend(self.position.z)
+    }
+
+    /// Time until the parabola is `distance` below its start, s.
+    pub fn time_to_descend(&self, distance: f64) -> f64 {
+        let (h, vz, g) = (distance, self.velocity.z, self.gravity);
         // The positive root of h + vz t - g t^2 / 2 = 0, in the form without cancellation.
         let discriminant = (vz * vz + 2.0 * g * h).sqrt();
         if vz >= 0.0 { (vz + discriminant) / g } else { 2.0 * h / (discriminant - vz) }
@@ -55,6 +66,7 @@ impl Fall {
             forward_throw: self.velocity.xy() * t,
             mass_kg: self.mass_kg,
             stats: Stats::default(),
+            stages: Vec::new(),
         }
     }
 }

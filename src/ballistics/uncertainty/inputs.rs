@@ -352,7 +352,7 @@ fn perturb_wind(wind: &Wind, rotation_deg: f64, offset: Vector2<f64>) -> Wind {
 /// the model's range; a factor that is not positive is refused.
 fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Cargo, Vec<ParamError>> {
     if mass_error == 0.0 && drag_error == 0.0 {
-        return Ok(*cargo);
+        return Ok(cargo.clone());
     }
     let errors: Vec<ParamError> = [(MASS_RELATIVE.param, mass_error), (DRAG_COEFFICIENT_RELATIVE.param, drag_error)]
         .into_iter()
@@ -365,7 +365,7 @@ fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Carg
     let (mass, ballistic) = (limits::MASS_KG, limits::BALLISTIC_COEFFICIENT_KG_M2);
     let mass_kg = (cargo.mass_kg() * (1.0 + mass_error)).clamp(mass.min, mass.max);
     let ballistic_kg_m2 = (mass_kg / (cargo.drag_area_m2() * (1.0 + drag_error))).clamp(ballistic.min, ballistic.max);
-    Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)
+    Ok(Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)?.with_stages_unchecked(cargo.stages().to_vec()))
 }
 
 #[cfg(test)]
