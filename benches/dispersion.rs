@@ -36,6 +36,7 @@ fn uncertainty() -> Uncertainty {
         release_velocity_mps: 1.0,
         drag_coefficient_relative: 0.05,
         mass_relative: 0.02,
+        ..Sigmas::default()
     })
     .unwrap()
 }

@@ -10,7 +10,7 @@ use serde_json::{Map, Value, json};
 use utoipa::ToSchema;
 
 use super::problem::{FieldProblem, Problem};
-use super::responses::{ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput};
+use super::responses::{ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput, StageOutput};
 
 /// The media type of GeoJSON.
 pub const GEO_JSON: &str = "application/geo+json";
@@ -137,7 +137,31 @@ pub fn trajectory(samples: &[SampleOutput], impact: &ImpactResponse) -> Result<F
             "impact_angle_deg": impact.impact_angle_deg, "marker-color": "#d62728", "marker-symbol": "cross"
         }),
     )?;
-    Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features: vec![line, release, landing] })
+    let mut features = vec![line, release, landing];
+    features.extend(stage_points(&impact.stages)?);
+    Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features })
+}
+
+/// The deployment and full-open points of the parachute stages.
+fn stage_points(stages: &[StageOutput]) -> Result<Vec<Feature>, Problem> {
+    let mut features = Vec::new();
+    for stage in stages {
+        if let (Some(at), Some(t)) = (&stage.deploy_position, stage.deploy_time_s) {
+            let properties = json!({
+                "kind": "deploy", "stage": stage.name, "deploy_time_s": t, "deploy_speed_mps": stage.deploy_speed_mps,
+                "marker-color": "#9467bd", "marker-symbol": "triangle"
+            });
+            features.push(point(at, properties)?);
+        }
+        if let (Some(at), Some(t)) = (&stage.full_open_position, stage.full_open_time_s) {
+            let properties = json!({
+                "kind": "full_open", "stage": stage.name, "full_open_time_s": t, "height_lost_m": stage.height_lost_m,
+                "peak_drag_force_n": stage.peak_drag_force_n, "marker-color": "#9467bd", "marker-symbol": "circle"
+            });
+            features.push(point(at, properties)?);
+        }
+    }
+    Ok(features)
 }
 
 /// The target, the release point, the predicted impact and the run-in from the current
@@ -173,5 +197,6 @@ pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, P
             }),
         ));
     }
+    features.extend(stage_points(&plan.stages)?);
     Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features })
 }

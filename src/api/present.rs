@@ -6,17 +6,17 @@ use super::convert::{self, Placement};
 use super::problem::{FieldProblem, Problem};
 use super::requests::DispersionMethodName;
 use super::responses::{
-    CepOutput, ContributionOutput, CovarianceOutput, DispersionOutput, DisplacementOutput, EllipseOutput, FrameOutput,
-    ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, SolverOutput, VelocityOutput,
-    WindOutput, WindowOutput,
+    CepOutput, ContributionOutput, CovarianceOutput, DispersionOutput, DisplacementOutput, EllipseOutput,
+    FailureOutput, FrameOutput, ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput,
+    SolverOutput, StageOutput, VelocityOutput, WindOutput, WindowOutput,
 };
 use super::work::Cost;
 use crate::ballistics::model::wind;
 use crate::ballistics::solve::integrator::IntegrationError;
-use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
+use crate::ballistics::uncertainty::dispersion::linearized_solves;
 use crate::ballistics::{
-    Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, Sample, Scenario,
-    SolveError, Window, Work, linearized,
+    Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, STANDARD_GRAVITY,
+    Sample, Scenario, SolveError, Window, Work, linearized,
 };
 
 impl From<DispersionError> for Problem {
@@ -38,7 +38,12 @@ pub fn linearized_dispersion(
         return Ok(None);
     };
     let dispersion = linearized(&checked.scenario, uncertainty, None, work)?;
-    Ok(Some(checked.placement.dispersion(&dispersion)))
+    Ok(Some(checked.placement.dispersion(&dispersion, &stage_names(&checked.scenario))))
+}
+
+/// The names of the parachute stages of `scenario`, in order.
+pub fn stage_names(scenario: &Scenario) -> Vec<String> {
+    scenario.cargo().stages().iter().map(|stage| stage.name().to_owned()).collect()
 }
 
 /// The evaluations of one numerical fall of `scenario`, from `impact` when that was numerical
@@ -51,14 +56,31 @@ pub fn numerical_evaluations(scenario: &Scenario, impact: &Impact, work: &Work) 
     Ok(impact as u64)
 }
 
-/// The cost of the linearized dispersion a scenario request asks for with its uncertainty (none
-/// without one), `impact` being its fall under its model.
-pub fn dispersion_cost(checked: &convert::CheckedScenario, impact: &Impact, work: &Work) -> Result<Cost, Problem> {
+/// The cost of what a scenario request asks for beside its fall: the linearized dispersion of
+/// its uncertainty, and the failure case of each parachute stage; `impact` is its fall under its
+/// model.
+pub fn extra_cost(checked: &convert::CheckedScenario, impact: &Impact, work: &Work) -> Result<Cost, Problem> {
+    let stages = checked.scenario.cargo().stages().len();
+    let cost = failure_cost(stages, impact.stats.evaluations as u64);
     if checked.uncertainty.is_none() {
-        return Ok(Cost::new());
+        return Ok(cost);
     }
     let each = numerical_evaluations(&checked.scenario, impact, work)?;
-    Ok(Cost::new().solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"))
+    Ok(cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion"))
+}
+
+/// The cost of the failure cases of `stages` parachute stages, falls of `each` evaluations.
+pub fn failure_cost(stages: usize, each: u64) -> Cost {
+    Cost::new().solves("/cargo/parachutes", stages as u64, each, "falls of the failure cases (if_fails)")
+}
+
+/// The impact of `scenario` under `model` with each of its parachute stages left out in turn
+/// (empty without parachutes).
+pub fn failures(scenario: &Scenario, model: Model, work: &Work) -> Result<Vec<Impact>, Problem> {
+    let cargo = scenario.cargo();
+    (0..cargo.stages().len())
+        .map(|i| work.simulate(&scenario.with_cargo(cargo.without_stage(i)), model).map_err(Problem::from))
+        .collect()
 }
 
 impl From<SolveError> for Problem {
@@ -101,8 +123,9 @@ impl Placement {
         })
     }
 
-    /// A landing dispersion, its points placed like every other position.
-    pub fn dispersion(&self, d: &Dispersion) -> DispersionOutput {
+    /// A landing dispersion of a drop whose parachute stages are named `stage_names`, its
+    /// points placed like every other position.
+    pub fn dispersion(&self, d: &Dispersion, stage_names: &[String]) -> DispersionOutput {
         let (method, samples, seed) = match d.method {
             Method::MonteCarlo { samples, seed } => (DispersionMethodName::MonteCarlo, Some(samples), Some(seed)),
             Method::Linearized => (DispersionMethodName::Linearized, None, None),
@@ -112,6 +135,7 @@ impl Placement {
             .iter()
             .map(|c| ContributionOutput {
                 input: c.input.name().to_owned(),
+                stage: c.input.stage().and_then(|i| stage_names.get(i)).cloned(),
                 unit: c.input.unit().to_owned(),
                 sigma: c.sigma,
                 sensitivity_east_m_per_unit: c.sensitivity.x,
@@ -151,8 +175,8 @@ impl Placement {
         }
     }
 
-    /// One trajectory sample.
-    pub fn sample(&self, s: &Sample) -> SampleOutput {
+    /// One trajectory sample, under the stage named `stage` (none in free fall).
+    pub fn sample(&self, s: &Sample, stage: Option<&str>) -> SampleOutput {
         let position = self.position(s.position);
         SampleOutput {
             t_s: s.t,
@@ -166,6 +190,7 @@ impl Placement {
             speed_mps: s.velocity.norm(),
             lat_deg: position.lat_deg,
             lon_deg: position.lon_deg,
+            stage: stage.map(str::to_owned),
         }
     }
 }
@@ -241,8 +266,74 @@ pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
     notes
 }
 
-/// The impact response of `impact`, released as in `scenario`.
-pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement) -> ImpactResponse {
+/// What each parachute stage of `scenario` did in `impact`, with where the cargo lands if it
+/// fails (`failures`, one impact per stage, from [`failures`]).
+pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failures: &[Impact]) -> Vec<StageOutput> {
+    let release_up = scenario.height_m();
+    let weight = scenario.cargo().mass_kg() * STANDARD_GRAVITY;
+    scenario
+        .cargo()
+        .stages()
+        .iter()
+        .zip(&impact.stages)
+        .zip(failures)
+        .map(|((stage, outcome), failure)| {
+            let opening = outcome.opening.as_ref();
+            let inflation = opening.and_then(|o| o.inflation.as_ref());
+            let full_open = inflation.and_then(|i| i.full_open);
+            StageOutput {
+                name: stage.name().to_owned(),
+                deployed: opening.is_some(),
+                deploy_time_s: opening.map(|o| o.deploy.t),
+                deploy_position: opening.map(|o| placement.position(o.deploy.position)),
+                deploy_speed_mps: opening.map(|o| o.deploy_airspeed_mps),
+                inflation_start_time_s: inflation.map(|i| i.start.t),
+                full_open_time_s: full_open.map(|s| s.t),
+                full_open_position: full_open.map(|s| placement.position(s.position)),
+                height_lost_m: full_open.map(|s| release_up - s.position.z),
+                peak_drag_force_n: inflation.map(|i| i.peak_drag_force_n),
+                peak_deceleration_g: inflation.map(|i| i.peak_drag_force_n / weight),
+                opening_force_estimate_n: inflation
+                    .map(|i| stage.opening_force_coefficient() * i.dynamic_pressure_pa * stage.drag_area_m2()),
+                if_fails: FailureOutput {
+                    impact: placement.position(failure.at.position),
+                    time_of_fall_s: failure.time_of_fall_s(),
+                    impact_velocity: velocity(failure.at.velocity),
+                    impact_energy_j: failure.energy_j(),
+                },
+            }
+        })
+        .collect()
+}
+
+/// What the parachute stages of `scenario` did that a planner should know, in words.
+fn stage_notes(impact: &Impact, scenario: &Scenario) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (stage, outcome) in scenario.cargo().stages().iter().zip(&impact.stages) {
+        let name = stage.name();
+        match outcome.opening.as_ref().map(|o| (o, o.inflation.as_ref().and_then(|i| i.full_open.as_ref()))) {
+            None => notes.push(format!(
+                "stage \"{name}\" did not deploy: its trigger, or the stage before it opening fully, came after the \
+                 impact at {:.2} s",
+                impact.time_of_fall_s()
+            )),
+            Some((opening, None)) => notes.push(format!(
+                "stage \"{name}\" deployed at {:.2} s but was not fully open at the impact",
+                opening.deploy.t
+            )),
+            Some((_, Some(_))) => {}
+        }
+    }
+    if impact.model == Model::Analytic && !impact.stages.is_empty() {
+        notes
+            .push("the analytic model opens each stage in full at the end of its line stretch (no filling)".to_owned());
+    }
+    notes
+}
+
+/// The impact response of `impact`, released as in `scenario`, with its parachute stages and
+/// their failure cases (`failures`, see [`failures`]).
+pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement, failures: &[Impact]) -> ImpactResponse {
     let offset = impact.at.position - scenario.position();
     let v = impact.at.velocity;
     ImpactResponse {
@@ -265,17 +356,24 @@ pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement) -> Im
         },
         frame: placement.frame_output(),
         dispersion: None,
-        notes: notes(scenario, impact.model),
+        stages: stages(impact, scenario, placement, failures),
+        notes: notes(scenario, impact.model).into_iter().chain(stage_notes(impact, scenario)).collect(),
     }
 }
 
-/// The release-point response of `plan` for `request`.
+/// The release-point response of `plan` for `request`, with its parachute stages and their
+/// failure cases (`failures`) and, under parachutes, the figures of a computed air release point.
 pub fn release_point(
     plan: &ReleasePlan,
     request: &PlanRequest,
     placement: &Placement,
+    failures: &[Impact],
 ) -> Result<ReleasePointResponse, Problem> {
     let run_in = plan.run_in;
+    let last_open = plan.impact.stages.last().and_then(|outcome| {
+        let inflation = outcome.opening.as_ref()?.inflation.as_ref()?;
+        Some((inflation.full_open?, inflation.drift_at_full_open))
+    });
     let response = ReleasePointResponse {
         model: plan.impact.model.into(),
         release_point: placement.position(plan.release_point),
@@ -304,7 +402,14 @@ pub fn release_point(
         dispersion: None,
         optimization: None,
         release_window: None,
-        notes: notes(&plan.scenario, plan.impact.model),
+        height_lost_m: last_open.map(|(open, _)| plan.release_point.z - open.position.z),
+        forward_travel_m: last_open.map(|(open, drift)| ((open.position - plan.release_point).xy() - drift).norm()),
+        time_under_canopy_s: last_open.map(|(open, _)| plan.impact.time_of_fall_s() - open.t),
+        stages: stages(&plan.impact, &plan.scenario, placement, failures),
+        notes: notes(&plan.scenario, plan.impact.model)
+            .into_iter()
+            .chain(stage_notes(&plan.impact, &plan.scenario))
+            .collect(),
     };
     let numbers = [
         response.track_deg,

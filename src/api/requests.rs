@@ -171,6 +171,74 @@ pub struct ReleaseInput {
     pub velocity: VelocityInput,
 }
 
+/// One parachute stage. Its full drag area (the whole system's, canopy and load, once this stage
+/// is fully open) in exactly one form: `drag_area_m2`; or `drag_coefficient` with
+/// `nominal_diameter_m` (Cd pi D0^2 / 4, the load's own drag neglected as ballistic tables do);
+/// or `rate_of_descent_mps` (the steady still-air descent speed of this load at 1.225 kg/m^3 and
+/// standard gravity: 2 m g0 / (1.225 v^2)). Its trigger, exactly one of `deploy_after_s` and
+/// `deploy_at_up_m`. Its filling, at most one of `inflation_time_s` and `fill_constant`
+/// (neither: instant). Stages open in their list order, each never before the one before it is
+/// fully open (a trigger met earlier fires at that instant).
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ParachuteInput {
+    /// A name of yours, echoed in the answer (1 to 64 characters).
+    #[schema(example = "main")]
+    pub name: String,
+    /// Full drag area of the system once this stage is open, Cd S, m^2, (0, 10000].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 40.0)]
+    pub drag_area_m2: Option<f64>,
+    /// Drag coefficient of the canopy on its nominal area pi D0^2 / 4, [0.01, 10]; needs
+    /// `nominal_diameter_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub drag_coefficient: Option<f64>,
+    /// Nominal diameter D0 of the canopy, m, (0, 200]: with `drag_coefficient` it gives the drag
+    /// area; with `fill_constant` the filling time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub nominal_diameter_m: Option<f64>,
+    /// Steady descent speed of this load under this stage in still air at 1.225 kg/m^3, m/s,
+    /// [0.1, 100], as manufacturers and ballistic tables quote it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub rate_of_descent_mps: Option<f64>,
+    /// Trigger: seconds after release, [0, 3600] (static line, timer; 0 = at release).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.0)]
+    pub deploy_after_s: Option<f64>,
+    /// Trigger: when the cargo descends through this height above the ground plane, m (an
+    /// altimeter zeroed on the drop zone); above 0 and below the release height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub deploy_at_up_m: Option<f64>,
+    /// From the trigger to the start of inflation, s, [0, 60] (default 0); the drag area stays
+    /// what it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.5)]
+    pub line_stretch_s: Option<f64>,
+    /// Filling time, s, [0, 60] (0: instant).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.5)]
+    pub inflation_time_s: Option<f64>,
+    /// Knacke's fill constant n, (0, 100]: the filling time is n D0 / V, V the speed through the
+    /// air at the start of inflation (4 to 8 for solid round canopies); needs `nominal_diameter_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub fill_constant: Option<f64>,
+    /// Pflanz's exponent j of the drag area's growth, (0, 20] (default 1): about 6 for flat
+    /// circular canopies, 2 for extended skirts, 1 for ribbon and ring-slot canopies (Knacke, NWC
+    /// TP 6575, section 5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 2.0)]
+    pub inflation_exponent: Option<f64>,
+    /// Knacke's opening-force coefficient Cx, (0, 5] (default 1.5), for `opening_force_estimate_n`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub opening_force_coefficient: Option<f64>,
+}
+
 /// Cargo described by its drag coefficient and reference area.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -184,6 +252,9 @@ pub struct CargoDrag {
     /// Reference (frontal, midsection) area, m^2.
     #[schema(example = 0.09)]
     pub reference_area_m2: f64,
+    /// Parachute stages, 1 to 4, in the order they open (absent: a free fall).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parachutes: Option<Vec<ParachuteInput>>,
 }
 
 /// Cargo described by its ballistic coefficient.
@@ -196,6 +267,9 @@ pub struct CargoBallistic {
     /// Ballistic coefficient m / (Cd S), kg/m^2.
     #[schema(example = 105.8)]
     pub ballistic_coefficient_kg_m2: f64,
+    /// Parachute stages, 1 to 4, in the order they open (absent: a free fall).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parachutes: Option<Vec<ParachuteInput>>,
 }
 
 /// The cargo: mass and drag, in one of two forms.
@@ -439,6 +513,15 @@ pub struct UncertaintyInput {
     #[serde(default)]
     #[schema(example = 0.01)]
     pub mass_relative: f64,
+    /// Deployment instant error of each parachute stage, s, [0, 10] (one draw per stage; never
+    /// before release nor before the ordering rule allows).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub deployment_delay_s: f64,
+    /// Relative error of each parachute stage's full drag area, [0, 0.2] (one draw per stage).
+    #[serde(default)]
+    #[schema(example = 0.0)]
+    pub drag_area_relative: f64,
 }
 
 /// Declares a request body made of the scenario fields that every scenario endpoint shares,

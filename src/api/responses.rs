@@ -104,6 +104,78 @@ pub struct SolverOutput {
     pub evaluations: usize,
 }
 
+/// Where and how hard the cargo lands if one parachute stage does not open (every other stage
+/// doing what the ordering rule says).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct FailureOutput {
+    /// Impact point.
+    pub impact: PositionOutput,
+    /// Time from release to impact, s.
+    #[schema(example = 12.4)]
+    pub time_of_fall_s: f64,
+    /// Ground velocity at impact.
+    pub impact_velocity: VelocityOutput,
+    /// Kinetic energy at impact, J.
+    #[schema(example = 61000.0)]
+    pub impact_energy_j: f64,
+}
+
+/// What one parachute stage did: its deployment, its filling and the load of its opening.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct StageOutput {
+    /// The stage's name, as the request gave it.
+    #[schema(example = "main")]
+    pub name: String,
+    /// Whether its trigger fired before the impact.
+    #[schema(example = true)]
+    pub deployed: bool,
+    /// When the trigger fired, s after release.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.0)]
+    pub deploy_time_s: Option<f64>,
+    /// Where the trigger fired.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deploy_position: Option<PositionOutput>,
+    /// Speed through the air when the trigger fired, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 42.0)]
+    pub deploy_speed_mps: Option<f64>,
+    /// When the line stretch ended and the filling began, s after release.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.5)]
+    pub inflation_start_time_s: Option<f64>,
+    /// When the stage was fully open, s after release; absent when the impact came first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 3.0)]
+    pub full_open_time_s: Option<f64>,
+    /// Where the stage was fully open.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full_open_position: Option<PositionOutput>,
+    /// Release height minus the height when fully open, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 34.0)]
+    pub height_lost_m: Option<f64>,
+    /// The largest drag force 0.5 rho D(t) |v - w|^2 of the simulation over the filling, N. A
+    /// drag area that grows monotonically never gives more than the dynamic pressure at the
+    /// start of filling times the full drag area; real canopies overshoot (see
+    /// `opening_force_estimate_n`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 21000.0)]
+    pub peak_drag_force_n: Option<f64>,
+    /// That force over the weight m g0: what an accelerometer on the load reads, g.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 21.4)]
+    pub peak_deceleration_g: Option<f64>,
+    /// Knacke's opening force, Cx q D: the opening-force coefficient times the dynamic pressure
+    /// at the start of filling times the full drag area, N. Rig for this figure: it allows for
+    /// the overshoot of a real canopy, which the simulated peak cannot show.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 48000.0)]
+    pub opening_force_estimate_n: Option<f64>,
+    /// Where and how hard the cargo lands if this stage does not open.
+    pub if_fails: FailureOutput,
+}
+
 /// Where, when and how hard the cargo lands.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct ImpactResponse {
@@ -147,6 +219,9 @@ pub struct ImpactResponse {
     /// The landing dispersion (linearized), when the request gave an uncertainty.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
+    /// What each parachute stage did, in the cargo's order (absent without parachutes).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageOutput>,
     /// Assumptions the model made for this request, in words.
     pub notes: Vec<String>,
 }
@@ -294,12 +369,28 @@ pub struct ReleasePointResponse {
     /// The release window, with `target_radius_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub release_window: Option<ReleaseWindowOutput>,
+    /// Under parachutes: release height minus the height when the last stage is fully open, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 34.0)]
+    pub height_lost_m: Option<f64>,
+    /// Under parachutes: the horizontal distance travelled through the air from release until
+    /// the last stage is fully open, m (the forward travel of a computed air release point).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 95.0)]
+    pub forward_travel_m: Option<f64>,
+    /// Under parachutes: from the last stage fully open to the impact, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 16.5)]
+    pub time_under_canopy_s: Option<f64>,
+    /// What each parachute stage did, in the cargo's order (absent without parachutes).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageOutput>,
     /// Assumptions the model made, in words.
     pub notes: Vec<String>,
 }
 
 /// One sample of a trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct SampleOutput {
     /// Time since release, s.
     #[schema(example = 0.0)]
@@ -336,6 +427,11 @@ pub struct SampleOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = json!(null))]
     pub lon_deg: Option<f64>,
+    /// The parachute stage last deployed at this time (its lines stretching, filling or open);
+    /// absent in free fall.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub stage: Option<String>,
 }
 
 /// A sampled trajectory and its impact.
@@ -395,9 +491,14 @@ pub struct CovarianceOutput {
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct ContributionOutput {
     /// The input: wind_east, wind_north, wind_direction, release_timing, release_east,
-    /// release_north, release_up, velocity_east, velocity_north, velocity_up, drag_coefficient, mass.
+    /// release_north, release_up, velocity_east, velocity_north, velocity_up, drag_coefficient, mass,
+    /// and per parachute stage deployment_delay and drag_area.
     #[schema(example = "wind_east")]
     pub input: String,
+    /// The parachute stage of a `deployment_delay` or `drag_area` input.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub stage: Option<String>,
     /// Its unit.
     #[schema(example = "m/s")]
     pub unit: String,

@@ -42,6 +42,7 @@ fn small() -> Uncertainty {
         release_velocity_mps: 0.4,
         drag_coefficient_relative: 0.03,
         mass_relative: 0.02,
+        ..Sigmas::default()
     })
     .unwrap()
 }
@@ -144,7 +145,7 @@ fn monte_carlo_samples_follow_the_linearization_draw_by_draw() {
     for (index, point) in mc.points.iter().enumerate() {
         let mut rng = ChaCha8Rng::from_seed(key);
         rng.set_stream(index as u64);
-        let errors = uncertainty.draw(&mut rng);
+        let errors = uncertainty.draw(&mut rng, 0);
         let predicted =
             lin.budget.iter().fold(lin.nominal.at.position.xy(), |sum, c| sum + c.sensitivity * errors.get(c.input));
         squares += (point - predicted).norm_squared();
@@ -163,7 +164,7 @@ fn the_linearized_covariance_is_the_covariance_of_the_draws() {
     for index in 0..n {
         let mut rng = ChaCha8Rng::from_seed(key);
         rng.set_stream(index);
-        let errors = small().draw(&mut rng);
+        let errors = small().draw(&mut rng, 0);
         let d = lin.budget.iter().fold(Vector2::zeros(), |sum, c| sum + c.sensitivity * errors.get(c.input));
         covariance += d * d.transpose();
     }

@@ -100,7 +100,8 @@ fn a_filling_of_zero_and_of_a_microsecond_agree() {
     let (instant, micro) = (with(0.0), with(1e-6));
     assert!((instant.time_of_fall_s() - micro.time_of_fall_s()).abs() < 1e-6);
     assert!((instant.at.position - micro.at.position).norm() < 1e-4);
-    let peak = |impact: &Impact| impact.stages[0].opening.as_ref().unwrap().inflation.as_ref().unwrap().peak_drag_force_n;
+    let peak =
+        |impact: &Impact| impact.stages[0].opening.as_ref().unwrap().inflation.as_ref().unwrap().peak_drag_force_n;
     assert!(relative(peak(&micro), peak(&instant)) < 1e-4, "{} vs {}", peak(&micro), peak(&instant));
 }
 
@@ -139,9 +140,10 @@ fn a_height_trigger_fires_at_its_height_and_the_ordering_rule_holds() {
     // the drogue is open: the timer waits for the drogue.
     let drogue = StageSpec { filling: Some(Filling::Time(2.0)), ..stage("drogue", 2.0, Trigger::AfterRelease(0.0)) };
     let main = StageSpec { filling: Some(Filling::Time(1.0)), ..stage("main", 60.0, Trigger::AtHeight(400.0)) };
-    let timed = StageSpec { filling: Some(Filling::Time(1.0)), ..stage("timed main", 60.0, Trigger::AfterRelease(0.5)) };
-    let by_height = simulate(&calm(cargo(150.0, vec![drogue.clone(), main]), 1200.0, Vector3::zeros()), Model::Numerical)
-        .unwrap();
+    let timed =
+        StageSpec { filling: Some(Filling::Time(1.0)), ..stage("timed main", 60.0, Trigger::AfterRelease(0.5)) };
+    let by_height =
+        simulate(&calm(cargo(150.0, vec![drogue.clone(), main]), 1200.0, Vector3::zeros()), Model::Numerical).unwrap();
     let deploy = &by_height.stages[1].opening.as_ref().unwrap().deploy;
     assert!((deploy.position.z - 400.0).abs() < 1e-9, "deployed at {} m", deploy.position.z);
     let by_timer =
@@ -157,8 +159,9 @@ fn a_trigger_after_the_impact_never_fires_and_a_failed_stage_is_left_out() {
     let s = calm(cargo(10.0, vec![late]), 100.0, Vector3::new(20.0, 0.0, 0.0));
     let impact = simulate(&s, Model::Numerical).unwrap();
     assert!(impact.stages[0].opening.is_none());
-    let free = simulate(&calm(Cargo::new(10.0, 1.05, 0.09).unwrap(), 100.0, Vector3::new(20.0, 0.0, 0.0)), Model::Numerical)
-        .unwrap();
+    let free =
+        simulate(&calm(Cargo::new(10.0, 1.05, 0.09).unwrap(), 100.0, Vector3::new(20.0, 0.0, 0.0)), Model::Numerical)
+            .unwrap();
     assert!((impact.at.position - free.at.position).norm() < 1e-9, "it fell as without a parachute");
     // Left out, the first stage of two makes the second follow the release.
     let two = cargo(

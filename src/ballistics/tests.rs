@@ -147,8 +147,10 @@ fn zero_drag_numerical_equals_vacuum_and_conserves_energy() {
 #[test]
 fn a_wind_from_270_moves_the_cargo_east_and_both_forms_agree() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
-    let from = scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()));
-    let vector = scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()));
+    let from =
+        scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_from(8.0, 270.0).unwrap()));
+    let vector =
+        scenario(cargo.clone(), 200.0, Vector3::zeros(), environment(1.225, Wind::constant_vector(8.0, 0.0).unwrap()));
     let a = simulate(&from, Model::Numerical).unwrap();
     let b = simulate(&vector, Model::Numerical).unwrap();
     assert!(a.at.position.x > 10.0, "east {}", a.at.position.x);
@@ -161,8 +163,11 @@ fn mirroring_the_crosswind_mirrors_the_impact() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |north: f64| {
         let wind = Wind::constant_vector(0.0, north).unwrap();
-        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind)), Model::Numerical)
-            .unwrap()
+        simulate(
+            &scenario(cargo.clone(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind)),
+            Model::Numerical,
+        )
+        .unwrap()
     };
     let (left, right) = (at(6.0), at(-6.0));
     assert!((left.at.position.x - right.at.position.x).abs() < 1e-9);
@@ -231,12 +236,16 @@ fn one_layer_equals_a_constant_wind() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let layered = Wind::layers(vec![Layer::new(80.0, 7.0, 200.0).unwrap()]).unwrap();
     let constant = Wind::constant_from(7.0, 200.0).unwrap();
-    let a =
-        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, layered)), Model::Numerical)
-            .unwrap();
-    let b =
-        simulate(&scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, constant)), Model::Numerical)
-            .unwrap();
+    let a = simulate(
+        &scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, layered)),
+        Model::Numerical,
+    )
+    .unwrap();
+    let b = simulate(
+        &scenario(cargo.clone(), 200.0, Vector3::new(20.0, 0.0, 0.0), environment(1.225, constant)),
+        Model::Numerical,
+    )
+    .unwrap();
     assert!((a.at.position - b.at.position).norm() < 1e-9);
 }
 
@@ -255,7 +264,9 @@ fn isa_density_falls_with_altitude_and_lengthens_nothing_unexpected() {
     let cargo = Cargo::new(10.0, 1.05, 0.09).unwrap();
     let at = |elevation: f64| {
         let environment = Environment::new(None, Atmosphere::isa(elevation, 0.0).unwrap(), Wind::Calm).unwrap();
-        simulate(&scenario(cargo.clone(), 200.0, Vector3::zeros(), environment), Model::Numerical).unwrap().time_of_fall_s()
+        simulate(&scenario(cargo.clone(), 200.0, Vector3::zeros(), environment), Model::Numerical)
+            .unwrap()
+            .time_of_fall_s()
     };
     // Thinner air in the mountains: a faster fall.
     assert!(at(3000.0) < at(0.0));

@@ -11,7 +11,7 @@ use crate::api::problem::{FieldProblem, Problem, Problems};
 use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
 use crate::api::work::{Budgets, Cost};
-use crate::ballistics::uncertainty::dispersion::{LINEARIZED_SOLVES, MAX_SAMPLES};
+use crate::ballistics::uncertainty::dispersion::{MAX_SAMPLES, linearized_solves};
 use crate::ballistics::{Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
 use nalgebra::Vector2;
 
@@ -43,7 +43,7 @@ pub async fn dispersion(
             samples if samples <= MAX_SAMPLES as u64 => samples,
             _ => 0,
         },
-        DispersionMethodName::Linearized => LINEARIZED_SOLVES,
+        DispersionMethodName::Linearized => linearized_solves(0),
     };
     state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
@@ -109,14 +109,15 @@ impl Prepared {
         })?;
         let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
         let each = work.simulate(&checked.scenario, Model::Numerical)?.stats.evaluations as u64;
-        let cost = Cost::new().solves("", 1, each, "falls");
+        let stages = checked.scenario.cargo().stages().len();
+        let cost = present::failure_cost(stages, each).solves("", 1, each, "falls");
         let cost = match &options {
             Some(options) => cost.solves("/samples", options.samples() as u64, each, "Monte Carlo samples").points(
                 "/keep_points",
                 options.keep_points().min(options.samples()) as u64,
                 "kept impact points",
             ),
-            None => cost.solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion"),
+            None => cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion"),
         };
         Ok(Self { checked, uncertainty, target, options, cost })
     }
@@ -128,9 +129,10 @@ impl Prepared {
             Some(options) => monte_carlo(&checked.scenario, &uncertainty, &options, target, work)?,
             None => linearized(&checked.scenario, &uncertainty, target, work)?,
         };
+        let failures = present::failures(&checked.scenario, Model::Numerical, work)?;
         Ok(DispersionResponse {
-            nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement),
-            dispersion: checked.placement.dispersion(&dispersion),
+            nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &failures),
+            dispersion: checked.placement.dispersion(&dispersion, &present::stage_names(&checked.scenario)),
         })
     }
 }

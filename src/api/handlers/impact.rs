@@ -52,13 +52,16 @@ impl Prepared {
         let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
         let impact = work.simulate(&checked.scenario, checked.model)?;
         let cost =
-            present::dispersion_cost(&checked, &impact, work)?.solves("", 1, impact.stats.evaluations as u64, "falls");
+            present::extra_cost(&checked, &impact, work)?.solves("", 1, impact.stats.evaluations as u64, "falls");
         Ok(Self { checked, impact, cost })
     }
 
-    /// The answer, with the linearized dispersion when the request gave an uncertainty.
+    /// The answer, with the parachute stages' failure cases and the linearized dispersion when
+    /// the request gave an uncertainty.
     pub fn answer(self, work: &Work) -> Result<ImpactResponse, Problem> {
-        let mut response = present::impact(&self.impact, &self.checked.scenario, &self.checked.placement);
+        let scenario = &self.checked.scenario;
+        let failures = present::failures(scenario, self.checked.model, work)?;
+        let mut response = present::impact(&self.impact, scenario, &self.checked.placement, &failures);
         response.dispersion = present::linearized_dispersion(&self.checked, work)?;
         Ok(response)
     }

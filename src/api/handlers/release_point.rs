@@ -16,7 +16,7 @@ use crate::api::responses::{OptimizationOutput, ReleasePointResponse, ReleaseWin
 use crate::api::work::{Budgets, Cost};
 use crate::ballistics::plan::optimal::heading_evaluations;
 use crate::ballistics::plan::window::WINDOW_SOLVES;
-use crate::ballistics::uncertainty::dispersion::LINEARIZED_SOLVES;
+use crate::ballistics::uncertainty::dispersion::linearized_solves;
 use crate::ballistics::{
     HeadingRange, LandingRadius, PlanError, Probability, ReleasePlan, Work, linearized, optimal_heading, plan,
     probable_release_window, release_window,
@@ -129,14 +129,16 @@ impl Prepared {
             PlanError::Solve(error) => error.into(),
         })?;
         let each = present::numerical_evaluations(&planned.scenario, &planned.impact, work)?;
-        let uncertain = uncertainty.map_or(0, |u| u.uncertain_inputs() as u64);
-        let mut cost = Cost::new().solves("", 2, planned.impact.stats.evaluations as u64, "falls");
+        let stages = planned.scenario.cargo().stages().len();
+        let uncertain = uncertainty.map_or(0, |u| u.uncertain_inputs(stages) as u64);
+        let falls = planned.impact.stats.evaluations as u64;
+        let mut cost = present::failure_cost(stages, falls).solves("", 2, falls, "falls");
         if let Some(range) = optimize {
             let headings = heading_evaluations(range) as u64;
             cost = cost.solves("/optimize", headings * (2 + 2 * uncertain), each, "solves of the heading search");
         }
         if uncertainty.is_some() {
-            cost = cost.solves("/uncertainty", LINEARIZED_SOLVES, each, "solves of the linearized dispersion");
+            cost = cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion");
         }
         if let Some(window) = window {
             let probable = if window.probability.is_some() { WINDOW_SOLVES + 2 * uncertain } else { 0 };
@@ -167,8 +169,10 @@ impl Prepared {
                 (planned, None, dispersion)
             }
         };
-        let mut response = present::release_point(&plan, &checked.request, &checked.placement)?;
-        response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d));
+        let failures = present::failures(&plan.scenario, plan.impact.model, work)?;
+        let mut response = present::release_point(&plan, &checked.request, &checked.placement, &failures)?;
+        let names = present::stage_names(&plan.scenario);
+        response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d, &names));
         response.optimization = optimization;
         response.release_window = match window {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),

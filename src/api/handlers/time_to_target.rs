@@ -52,12 +52,8 @@ impl Prepared {
     pub fn new(request: &ScenarioRequest, work: &Work) -> Result<Self, Problem> {
         let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
         let numerical = work.simulate(&checked.scenario, Model::Numerical)?;
-        let cost = present::dispersion_cost(&checked, &numerical, work)?.solves(
-            "",
-            1,
-            numerical.stats.evaluations as u64,
-            "falls",
-        );
+        let cost =
+            present::extra_cost(&checked, &numerical, work)?.solves("", 1, numerical.stats.evaluations as u64, "falls");
         Ok(Self { checked, numerical, cost })
     }
 
@@ -68,12 +64,15 @@ impl Prepared {
         let requested =
             if checked.model == Model::Numerical { numerical.clone() } else { work.simulate(scenario, checked.model)? };
         let analysis = paper_analysis(scenario, requested.time_of_fall_s());
-        let analytic = match work.simulate(scenario, Model::Analytic) {
-            Ok(impact) => Ok(impact),
-            Err(SolveError::Unsupported(reason)) => Err(reason),
-            Err(error) => return Err(error.into()),
+        // A model that cannot describe this drop (the closed form and a climb, the vacuum and a
+        // parachute) is listed with its reason.
+        let unless_unsupported = |model: Model| match work.simulate(scenario, model) {
+            Ok(impact) => Ok(Ok(impact)),
+            Err(SolveError::Unsupported(reason)) => Ok(Err(reason)),
+            Err(error) => Err(Problem::from(error)),
         };
-        let vacuum = work.simulate(scenario, Model::Vacuum)?;
+        let analytic = unless_unsupported(Model::Analytic)?;
+        let vacuum = unless_unsupported(Model::Vacuum)?;
         let time = |model: Model, result: Result<f64, String>| match result {
             Ok(t) => ModelTime {
                 model: model.into(),
@@ -88,7 +87,18 @@ impl Prepared {
                 unavailable: Some(reason),
             },
         };
-        let drag = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3());
+        // Under parachutes, the paper's figures are those of the last stage's full drag area.
+        let cargo = scenario.cargo();
+        let drag = 0.5 * scenario.release_density_kg_m3() * cargo.final_drag_area_m2() / cargo.mass_kg();
+        let mut notes = present::notes(scenario, checked.model);
+        if let Some(last) = cargo.stages().last() {
+            notes.push(format!(
+                "t0_s, b0, gr and terminal_speed_mps are those of the last stage's full drag area (\"{}\", {} m^2); the \
+                 time of fall is the staged one",
+                last.name(),
+                last.drag_area_m2()
+            ));
+        }
         Ok(TimeToTargetResponse {
             model: checked.model.into(),
             time_of_fall_s: requested.time_of_fall_s(),
@@ -100,7 +110,7 @@ impl Prepared {
             models: vec![
                 time(Model::Numerical, Ok(numerical.time_of_fall_s())),
                 time(Model::Analytic, analytic.as_ref().map(|a| a.time_of_fall_s()).map_err(Clone::clone)),
-                time(Model::Vacuum, Ok(vacuum.time_of_fall_s())),
+                time(Model::Vacuum, vacuum.as_ref().map(|v| v.time_of_fall_s()).map_err(Clone::clone)),
             ],
             analytic_relative_error: analytic
                 .as_ref()
@@ -108,7 +118,7 @@ impl Prepared {
                 .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
             analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
             dispersion: present::linearized_dispersion(&checked, work)?,
-            notes: present::notes(scenario, checked.model),
+            notes,
         })
     }
 }

@@ -22,7 +22,8 @@ const DEFAULT_POINTS: usize = 100;
 /// The formats this operation answers in, the default first.
 const FORMATS: [Format; 3] = [Format::Json, Format::Csv, Format::Geojson];
 
-/// The CSV header, in the order of [`csv_row`]; `lat_deg,lon_deg` follow when the frame is on the earth.
+/// The CSV header, in the order of [`csv_row`]; `lat_deg,lon_deg` follow when the frame is on
+/// the earth, and `stage` when the cargo has parachutes.
 const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps";
 
 /// The trajectory sampled in time from release to impact, as JSON (default), as CSV with a
@@ -64,8 +65,10 @@ pub async fn trajectory(
         Format::Csv => {
             let mut csv = String::with_capacity(CSV_HEADER.len() + response.samples.len() * 160);
             csv.push_str(CSV_HEADER);
-            csv.push_str(if geodetic { ",lat_deg,lon_deg\n" } else { "\n" });
-            response.samples.iter().for_each(|s| csv_row(&mut csv, s));
+            csv.push_str(if geodetic { ",lat_deg,lon_deg" } else { "" });
+            let staged = !response.impact.stages.is_empty();
+            csv.push_str(if staged { ",stage\n" } else { "\n" });
+            response.samples.iter().for_each(|s| csv_row(&mut csv, s, staged));
             ([(header::CONTENT_TYPE, HeaderValue::from_static("text/csv; charset=utf-8"))], csv).into_response()
         }
         Format::Geojson => {
@@ -123,7 +126,7 @@ impl Prepared {
             }
         };
         let probe = work.simulate(&checked.scenario, checked.model)?;
-        let cost = present::dispersion_cost(&checked, &probe, work)?
+        let cost = present::extra_cost(&checked, &probe, work)?
             .solves("", 2, probe.stats.evaluations as u64, "falls")
             .points(sampling_pointer, sampling.count(probe.time_of_fall_s()), "trajectory samples");
         Ok(Self { checked, sampling, limit, cost })
@@ -134,19 +137,31 @@ impl Prepared {
         let Self { checked, sampling, limit, .. } = self;
         let path = sample_path(&checked.scenario, checked.model, sampling, limit, work)?;
         let placement = checked.placement;
-        let mut impact = present::impact(&path.impact, &checked.scenario, &placement);
+        let failures = present::failures(&checked.scenario, checked.model, work)?;
+        let mut impact = present::impact(&path.impact, &checked.scenario, &placement, &failures);
         impact.dispersion = present::linearized_dispersion(&checked, work)?;
+        // The stage last deployed at each sample's time.
+        let deployed: Vec<(f64, &str)> = checked
+            .scenario
+            .cargo()
+            .stages()
+            .iter()
+            .zip(&path.impact.stages)
+            .filter_map(|(stage, outcome)| outcome.opening.as_ref().map(|o| (o.deploy.t, stage.name())))
+            .collect();
+        let stage_at = |t: f64| deployed.iter().rev().find(|(deploy_t, _)| *deploy_t <= t).map(|(_, name)| *name);
         let response = TrajectoryResponse {
             model: checked.model.into(),
             impact,
-            samples: path.samples.iter().map(|s| placement.sample(s)).collect(),
+            samples: path.samples.iter().map(|s| placement.sample(s, stage_at(s.t))).collect(),
         };
         Ok((response, placement.frame.is_some()))
     }
 }
 
-/// One CSV row, numbers in the shortest form that reads back exactly (as in the JSON).
-fn csv_row(csv: &mut String, s: &SampleOutput) {
+/// One CSV row, numbers in the shortest form that reads back exactly (as in the JSON), and the
+/// stage's name (RFC 4180 quoted when it needs to be) when the cargo has parachutes.
+fn csv_row(csv: &mut String, s: &SampleOutput, staged: bool) {
     let mut buffer = ryu::Buffer::new();
     let values = [s.t_s, s.east_m, s.north_m, s.up_m, s.altitude_msl_m, s.east_mps, s.north_mps, s.up_mps, s.speed_mps];
     let geodetic = s.lat_deg.into_iter().chain(s.lon_deg);
@@ -155,6 +170,17 @@ fn csv_row(csv: &mut String, s: &SampleOutput) {
             csv.push(',');
         }
         csv.push_str(buffer.format_finite(value));
+    }
+    if staged {
+        csv.push(',');
+        let name = s.stage.as_deref().unwrap_or_default();
+        if name.contains([',', '"', '\n', '\r']) {
+            csv.push('"');
+            csv.push_str(&name.replace('"', "\"\""));
+            csv.push('"');
+        } else {
+            csv.push_str(name);
+        }
     }
     csv.push('\n');
 }

@@ -166,6 +166,11 @@ impl Scenario {
         self.environment.wind.at(self.position.z)
     }
 
+    /// The same release of another cargo (a stage left out, or drawn with errors).
+    pub fn with_cargo(&self, cargo: Cargo) -> Self {
+        Self { cargo, ..self.clone() }
+    }
+
     /// The same scenario released at another horizontal position (same height and velocity).
     pub fn moved_to(&self, east_m: f64, north_m: f64) -> Self {
         Self { position: Vector3::new(east_m, north_m, self.position.z), ..self.clone() }

@@ -132,8 +132,13 @@ pub fn plan(request: &PlanRequest, work: &Work) -> Result<ReleasePlan, PlanError
     let release_wind = request.environment.wind().at(aircraft.up_m);
     let velocity = resolve(aircraft, release_wind).map_err(|e| e.within("aircraft/velocity"));
     let scenario = velocity.map_err(|e| vec![e]).and_then(|velocity| {
-        Scenario::new(request.cargo.clone(), Vector3::new(0.0, 0.0, aircraft.up_m), velocity, request.environment.clone())
-            .map_err(|errors| errors.into_iter().map(rename_scenario_param).collect())
+        Scenario::new(
+            request.cargo.clone(),
+            Vector3::new(0.0, 0.0, aircraft.up_m),
+            velocity,
+            request.environment.clone(),
+        )
+        .map_err(|errors| errors.into_iter().map(rename_scenario_param).collect())
     });
     let scenario = match scenario {
         Ok(scenario) if errors.is_empty() => scenario,

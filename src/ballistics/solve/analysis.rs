@@ -16,11 +16,15 @@ pub struct PaperAnalysis {
     pub dimensionless_time: f64,
 }
 
-/// The analysis of `scenario` for a fall lasting `time_of_fall_s`.
+/// The analysis of `scenario` for a fall lasting `time_of_fall_s`. Under parachutes, B0 and Gr
+/// are those of the last stage's full drag area ([`Cargo::final_drag_area_m2`]).
+///
+/// [`Cargo::final_drag_area_m2`]: crate::ballistics::Cargo::final_drag_area_m2
 pub fn paper_analysis(scenario: &Scenario, time_of_fall_s: f64) -> PaperAnalysis {
     let h = scenario.height_m();
     let t0_s = (2.0 * h / scenario.environment().gravity_mps2()).sqrt();
-    let b0 = scenario.cargo().drag_per_mass(scenario.release_density_kg_m3()) * h;
+    let cargo = scenario.cargo();
+    let b0 = 0.5 * scenario.release_density_kg_m3() * cargo.final_drag_area_m2() / cargo.mass_kg() * h;
     PaperAnalysis {
         t0_s,
         b0,

@@ -19,8 +19,8 @@ use nalgebra::{Vector2, Vector3};
 use super::impact::{Impact, Model, Sample, SolveError};
 use super::integrator::Stats;
 use super::stages::{Inflation, Opening, StageOutcome};
-use crate::ballistics::model::parachute::Trigger;
 use super::vacuum;
+use crate::ballistics::model::parachute::Trigger;
 use crate::ballistics::model::scenario::Scenario;
 
 /// How the downward speed at release compares with the terminal speed.
@@ -73,7 +73,8 @@ impl Phase {
             relative: velocity.xy() - wind,
             // With B0 = h k / m below 1e-15 the drag changes the fall by less than the last bit
             // of a double, and the closed form's V_T and tau would overflow.
-            vacuum: (position.z * drag < 1e-15 * gravity).then(|| vacuum::Fall::from_state(position, velocity, gravity)),
+            vacuum: (position.z * drag < 1e-15 * gravity)
+                .then(|| vacuum::Fall::from_state(position, velocity, gravity)),
         }
     }
 
@@ -181,9 +182,8 @@ impl Fall {
             let deploy = phase.sample(deploy_s - start_s, deploy_s);
             let airspeed = (deploy.velocity - Vector3::new(wind.x, wind.y, 0.0)).norm();
             let open_s = deploy_s + stage.line_stretch_s();
-            *outcome = StageOutcome {
-                opening: Some(Opening { deploy, deploy_airspeed_mps: airspeed, inflation: None }),
-            };
+            *outcome =
+                StageOutcome { opening: Some(Opening { deploy, deploy_airspeed_mps: airspeed, inflation: None }) };
             if open_s >= ground_s {
                 break;
             }
@@ -196,6 +196,7 @@ impl Fall {
                     dynamic_pressure_pa,
                     peak_drag_force_n: dynamic_pressure_pa * stage.drag_area_m2(),
                     full_open: Some(open),
+                    drift_at_full_open: wind * open_s,
                 });
             }
             let drag = 0.5 * density * stage.drag_area_m2() / mass_kg;
@@ -203,14 +204,7 @@ impl Fall {
             ground_s = open_s + next.time_to_descend(open.position.z);
             phases.push((open_s, next));
         }
-        Ok(Self {
-            phases,
-            time_of_fall_s: ground_s,
-            stages,
-            release: scenario.position(),
-            wind,
-            mass_kg,
-        })
+        Ok(Self { phases, time_of_fall_s: ground_s, stages, release: scenario.position(), wind, mass_kg })
     }
 
     /// Time of fall, s.

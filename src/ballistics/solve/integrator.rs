@@ -529,7 +529,8 @@ mod tests {
     fn tightening_the_tolerance_converges() {
         let error = |relative: f64| {
             let tolerances = Tolerances { relative, absolute: relative, ..Tolerances::default() };
-            let crossing = integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), End::at_zero(0), &tolerances, None).unwrap();
+            let crossing =
+                integrate(&Oscillator, 0.0, Vector2::new(1.0, 0.0), End::at_zero(0), &tolerances, None).unwrap();
             (crossing.state[1] + 1.0).abs()
         };
         assert!(error(1e-10) < error(1e-6));

@@ -6,6 +6,8 @@
 //! line stretch, the end of its inflation. No step crosses an event. During an inflation the
 //! drag force is maximised on the dense output of every step: the opening load.
 
+use nalgebra::Vector2;
+
 use super::dynamics::{self, DragLaw, Dynamics, STATE_LEN, State, UP};
 use super::impact::{Impact, Model, Sample, SolveError};
 use super::integrator::{self, DenseStep, End, Ending, IntegrationError, Stats, Tolerances};
@@ -185,7 +187,8 @@ impl Descent<'_, '_> {
     /// Stage `k` deploys at `(t, y)`.
     fn deploy(&mut self, k: usize, t: f64, y: &State, outcomes: &mut [StageOutcome]) -> Phase {
         let (relative, _) = self.system.air(y);
-        outcomes[k].opening = Some(Opening { deploy: sample(t, y), deploy_airspeed_mps: relative.norm(), inflation: None });
+        outcomes[k].opening =
+            Some(Opening { deploy: sample(t, y), deploy_airspeed_mps: relative.norm(), inflation: None });
         Phase::Stretching { k, until: t + self.stages[k].line_stretch_s() }
     }
 
@@ -202,13 +205,20 @@ impl Descent<'_, '_> {
             dynamic_pressure_pa: 0.5 * density * relative.norm_squared(),
             peak_drag_force_n: self.system.drag_force_n(t, y),
             full_open: None,
+            drift_at_full_open: Vector2::zeros(),
         };
         if let Some(opening) = outcomes[k].opening.as_mut() {
             opening.inflation = Some(inflation);
         }
         if filling_s > 0.0 {
             let inverse_duration = 1.0 / filling_s;
-            self.system.set_drag(DragLaw::Inflating { start_s: t, inverse_duration, from, to, exponent: stage.exponent() });
+            self.system.set_drag(DragLaw::Inflating {
+                start_s: t,
+                inverse_duration,
+                from,
+                to,
+                exponent: stage.exponent(),
+            });
             Phase::Inflating { k, until: t + filling_s }
         } else {
             self.open(k, t, y, outcomes)
@@ -222,6 +232,7 @@ impl Descent<'_, '_> {
         if let Some(inflation) = outcomes[k].opening.as_mut().and_then(|o| o.inflation.as_mut()) {
             inflation.peak_drag_force_n = inflation.peak_drag_force_n.max(force);
             inflation.full_open = Some(sample(t, y));
+            inflation.drift_at_full_open = dynamics::split(y).2;
         }
         if k + 1 < self.stages.len() { Phase::Armed { k: k + 1, armed_at: t } } else { Phase::Open }
     }

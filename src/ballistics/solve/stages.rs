@@ -1,6 +1,8 @@
 //! What each parachute stage did during one fall: when and where it deployed, filled and was fully
 //! open, and the load of its opening.
 
+use nalgebra::Vector2;
+
 use super::impact::Sample;
 
 /// What one stage did during a fall.
@@ -33,6 +35,9 @@ pub struct Inflation {
     pub peak_drag_force_n: f64,
     /// Time, position and velocity when fully open; `None` when the impact came first.
     pub full_open: Option<Sample>,
+    /// The wind's drift from release until fully open (east, north), m: the rest of the
+    /// horizontal displacement then is the travel through the air.
+    pub drift_at_full_open: Vector2<f64>,
 }
 
 impl StageOutcome {
@@ -48,6 +53,7 @@ impl StageOutcome {
                     && inflation.dynamic_pressure_pa.is_finite()
                     && inflation.peak_drag_force_n.is_finite()
                     && inflation.full_open.as_ref().is_none_or(Sample::is_finite)
+                    && inflation.drift_at_full_open.iter().all(|v| v.is_finite())
             })
     }
 

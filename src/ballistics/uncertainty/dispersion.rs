@@ -39,8 +39,11 @@ pub const MAX_SAMPLES: usize = 100_000;
 pub const MIN_SAMPLES: usize = 10;
 /// Most sampled impact points a Monte Carlo run keeps for plotting.
 pub const MAX_KEPT_POINTS: usize = 10_000;
-/// Solves of a [`linearized`] dispersion: the nominal fall and two per input.
-pub const LINEARIZED_SOLVES: u64 = 1 + 2 * Input::COUNT as u64;
+/// Solves of a [`linearized`] dispersion of a drop with `stages` parachute stages: the nominal
+/// fall and two per input (see [`Input::all`]).
+pub fn linearized_solves(stages: usize) -> u64 {
+    1 + 2 * Input::all(stages).count() as u64
+}
 
 /// Why no dispersion came out.
 #[derive(Debug, Clone, PartialEq)]
@@ -185,7 +188,7 @@ pub struct Dispersion {
     pub cep_around_mean: Cep,
     /// CEP around the target.
     pub cep_around_target: Cep,
-    /// Error budget (linearized only): one entry per input, in the order of [`Input::ALL`].
+    /// Error budget (linearized only): one entry per input, in the order of [`Input::all`].
     pub budget: Vec<Contribution>,
     /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
     pub points: Vec<Vector2<f64>>,
@@ -231,7 +234,8 @@ pub fn step(input: Input, scenario: &Scenario) -> f64 {
         }
         Input::ReleaseEast | Input::ReleaseNorth => 1.0,
         Input::ReleaseUp => quarter_height.min(0.1),
-        Input::DragCoefficient | Input::Mass => 1e-3,
+        Input::DragCoefficient | Input::Mass | Input::StageDragArea(_) => 1e-3,
+        Input::DeploymentDelay(_) => 0.01,
     }
 }
 
@@ -248,6 +252,7 @@ pub fn monte_carlo(
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let origin = nominal.at.position.xy();
+    let stages = scenario.cargo().stages().len();
     // The ChaCha key of the seed (rand_core's portable expansion of a u64).
     let key = ChaCha8Rng::seed_from_u64(options.seed).get_seed();
     // Deviations from the nominal impact, in index order whatever the scheduling.
@@ -256,7 +261,7 @@ pub fn monte_carlo(
         .map(|index| {
             let mut rng = ChaCha8Rng::from_seed(key);
             rng.set_stream(index as u64);
-            let errors = uncertainty.draw(&mut rng);
+            let errors = uncertainty.draw(&mut rng, stages);
             Ok(sample_impact(scenario, &errors, work)? - origin)
         })
         .collect();
@@ -302,8 +307,8 @@ pub fn linearized(
     uncertainty.check_against(scenario)?;
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
-    let mut budget = Vec::with_capacity(Input::COUNT);
-    for input in Input::ALL {
+    let mut budget = Vec::with_capacity(Input::MAX);
+    for input in Input::all(scenario.cargo().stages().len()) {
         let sigma = uncertainty.sigma(input);
         let sensitivity = sensitivity(scenario, input, work)?;
         let one_sigma_m = sensitivity * sigma;
@@ -363,7 +368,7 @@ pub(crate) fn linearized_covariance(
 ) -> Result<Matrix2<f64>, DispersionError> {
     uncertainty.check_against(scenario)?;
     let mut covariance = Matrix2::zeros();
-    for input in Input::ALL {
+    for input in Input::all(scenario.cargo().stages().len()) {
         let sigma = uncertainty.sigma(input);
         if sigma > 0.0 {
             let one_sigma = sensitivity(scenario, input, work)? * sigma;

@@ -13,7 +13,9 @@
 //! | [`Input::ReleaseTiming`] | s | the release happens this much later, so the release point moves by the release ground velocity times the delay (height included, for a climbing or descending aircraft) |
 //! | [`Input::ReleaseEast`], [`Input::ReleaseNorth`], [`Input::ReleaseUp`] | m | added to the release position |
 //! | [`Input::VelocityEast`], [`Input::VelocityNorth`], [`Input::VelocityUp`] | m/s | added to the release ground velocity |
-//! | [`Input::DragCoefficient`], [`Input::Mass`] | 1 (relative) | the drag area and the mass are multiplied by one plus the error |
+//! | [`Input::DragCoefficient`], [`Input::Mass`] | 1 (relative) | the cargo's own drag area and the mass are multiplied by one plus the error |
+//! | [`Input::DeploymentDelay`] (one per parachute stage) | s | the stage's trigger instant moves by the error, never before release nor before the ordering rule allows |
+//! | [`Input::StageDragArea`] (one per parachute stage) | 1 (relative) | the stage's full drag area is multiplied by one plus the error |
 //!
 //! The wind error changes the air the cargo falls through, not the aircraft's velocity over the
 //! ground: the release velocity is what navigation measures, the wind is what the forecast says.
@@ -32,6 +34,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::ballistics::model::cargo::Cargo;
 use crate::ballistics::model::limits::{self, Limit, ParamError};
+use crate::ballistics::model::parachute::{MAX_STAGES, Stage};
 use crate::ballistics::model::scenario::{Environment, ReleaseVelocity, Scenario};
 use crate::ballistics::model::wind::{Layer, Wind};
 
@@ -58,6 +61,10 @@ pub const RELEASE_VELOCITY_MPS: Limit = sigma_limit("release_velocity_mps", 20.0
 pub const DRAG_COEFFICIENT_RELATIVE: Limit = sigma_limit("drag_coefficient_relative", 0.2);
 /// Relative standard deviation of the mass (0.05 = 5 %).
 pub const MASS_RELATIVE: Limit = sigma_limit("mass_relative", 0.2);
+/// Standard deviation of each parachute stage's deployment instant.
+pub const DEPLOYMENT_DELAY_S: Limit = sigma_limit("deployment_delay_s", 10.0);
+/// Relative standard deviation of each parachute stage's full drag area.
+pub const DRAG_AREA_RELATIVE: Limit = sigma_limit("drag_area_relative", 0.2);
 
 /// Standard deviations of the input errors, zero meaning exact; unchecked until it becomes an
 /// [`Uncertainty`]. The field names are the parameter names of the errors.
@@ -79,6 +86,10 @@ pub struct Sigmas {
     pub drag_coefficient_relative: f64,
     /// Mass, relative (0.05 = 5 %).
     pub mass_relative: f64,
+    /// Each parachute stage's deployment instant, s (one draw per stage).
+    pub deployment_delay_s: f64,
+    /// Each parachute stage's full drag area, relative (one draw per stage).
+    pub drag_area_relative: f64,
 }
 
 /// Checked standard deviations of the input errors, all independent and normally distributed.
@@ -106,6 +117,8 @@ impl Uncertainty {
             (RELEASE_VELOCITY_MPS, sigmas.release_velocity_mps),
             (DRAG_COEFFICIENT_RELATIVE, sigmas.drag_coefficient_relative),
             (MASS_RELATIVE, sigmas.mass_relative),
+            (DEPLOYMENT_DELAY_S, sigmas.deployment_delay_s),
+            (DRAG_AREA_RELATIVE, sigmas.drag_area_relative),
         ])?;
         let s = sigmas;
         let by_input = [
@@ -137,18 +150,22 @@ impl Uncertainty {
 
     /// The standard deviation of one input's error, in the input's unit.
     pub fn sigma(&self, input: Input) -> f64 {
-        self.by_input[input as usize]
+        match input {
+            Input::DeploymentDelay(_) => self.sigmas.deployment_delay_s,
+            Input::StageDragArea(_) => self.sigmas.drag_area_relative,
+            base => self.by_input[base.index()],
+        }
     }
 
-    /// How many inputs are uncertain (a nonzero standard deviation): a linearized covariance
-    /// differentiates those, two solves each.
-    pub fn uncertain_inputs(&self) -> usize {
-        self.by_input.iter().filter(|&&sigma| sigma > 0.0).count()
+    /// How many inputs of a drop with `stages` parachute stages are uncertain (a nonzero standard
+    /// deviation): a linearized covariance differentiates those, two solves each.
+    pub fn uncertain_inputs(&self, stages: usize) -> usize {
+        Input::all(stages).filter(|&input| self.sigma(input) > 0.0).count()
     }
 
     /// Whether every standard deviation is zero.
     pub fn is_exact(&self) -> bool {
-        self.by_input.iter().all(|&sigma| sigma == 0.0)
+        Input::all(MAX_STAGES).all(|input| self.sigma(input) == 0.0)
     }
 
     /// Refuses this uncertainty for `scenario` when a draw at [`TRUNCATION_SIGMAS`] of the
@@ -173,16 +190,17 @@ impl Uncertainty {
         ))
     }
 
-    /// One random draw of the errors: a standard normal per input, truncated at
-    /// [`TRUNCATION_SIGMAS`], times the input's standard deviation. It always takes
-    /// [`Input::COUNT`] normal deviates, in the order of [`Input::ALL`].
-    pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> Errors {
-        let mut values = [0.0; Input::COUNT];
-        for (value, sigma) in values.iter_mut().zip(self.by_input) {
+    /// One random draw of the errors of a drop with `stages` parachute stages: a standard normal
+    /// per input, truncated at [`TRUNCATION_SIGMAS`], times the input's standard deviation. It
+    /// always takes one normal deviate per input of [`Input::all`], in that order (so a drop
+    /// without parachutes draws what it drew before they existed).
+    pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R, stages: usize) -> Errors {
+        let mut errors = Errors::zero();
+        for input in Input::all(stages) {
             let z: f64 = StandardNormal.sample(rng);
-            *value = sigma * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
+            errors.0[input.index()] = self.sigma(input) * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
         }
-        Errors(values)
+        errors
     }
 }
 
@@ -213,13 +231,19 @@ pub enum Input {
     DragCoefficient,
     /// Mass, relative.
     Mass,
+    /// The deployment instant of parachute stage `i` (from 0), s (positive = later).
+    DeploymentDelay(u8),
+    /// The full drag area of parachute stage `i`, relative.
+    StageDragArea(u8),
 }
 
 impl Input {
-    /// Number of inputs.
+    /// Number of inputs of every drop.
     pub const COUNT: usize = 12;
+    /// Number of inputs of a drop with the most parachute stages.
+    pub const MAX: usize = Self::COUNT + 2 * MAX_STAGES;
 
-    /// Every input, in a fixed order (the order of an error budget and of random draws).
+    /// The inputs of every drop, in a fixed order (the order of an error budget and of random draws).
     pub const ALL: [Input; Input::COUNT] = [
         Input::WindEast,
         Input::WindNorth,
@@ -235,9 +259,37 @@ impl Input {
         Input::Mass,
     ];
 
-    /// A snake_case name for the input, for reports (`wind_east`, `release_timing`, ...).
+    /// The inputs of a drop with `stages` parachute stages: [`Input::ALL`], then each stage's
+    /// deployment delay and drag area.
+    pub fn all(stages: usize) -> impl Iterator<Item = Input> {
+        let stages =
+            (0..stages.min(MAX_STAGES) as u8).flat_map(|i| [Input::DeploymentDelay(i), Input::StageDragArea(i)]);
+        Input::ALL.into_iter().chain(stages)
+    }
+
+    /// The place of this input's error in [`Errors`].
+    fn index(self) -> usize {
+        match self {
+            Self::DeploymentDelay(i) => Self::COUNT + 2 * usize::from(i),
+            Self::StageDragArea(i) => Self::COUNT + 2 * usize::from(i) + 1,
+            base => Input::ALL.iter().position(|&input| input == base).unwrap_or(0),
+        }
+    }
+
+    /// The parachute stage this input belongs to, if it does.
+    pub fn stage(self) -> Option<usize> {
+        match self {
+            Self::DeploymentDelay(i) | Self::StageDragArea(i) => Some(usize::from(i)),
+            _ => None,
+        }
+    }
+
+    /// A snake_case name for the input, for reports (`wind_east`, `release_timing`, ...); a
+    /// stage's inputs are named without their stage (see [`Input::stage`]).
     pub fn name(self) -> &'static str {
         match self {
+            Self::DeploymentDelay(_) => "deployment_delay",
+            Self::StageDragArea(_) => "drag_area",
             Self::WindEast => "wind_east",
             Self::WindNorth => "wind_north",
             Self::WindDirection => "wind_direction",
@@ -258,9 +310,9 @@ impl Input {
         match self {
             Self::WindEast | Self::WindNorth | Self::VelocityEast | Self::VelocityNorth | Self::VelocityUp => "m/s",
             Self::WindDirection => "deg",
-            Self::ReleaseTiming => "s",
+            Self::ReleaseTiming | Self::DeploymentDelay(_) => "s",
             Self::ReleaseEast | Self::ReleaseNorth | Self::ReleaseUp => "m",
-            Self::DragCoefficient | Self::Mass => "1",
+            Self::DragCoefficient | Self::Mass | Self::StageDragArea(_) => "1",
         }
     }
 
@@ -275,13 +327,15 @@ impl Input {
             Self::VelocityEast | Self::VelocityNorth | Self::VelocityUp => RELEASE_VELOCITY_MPS.param,
             Self::DragCoefficient => DRAG_COEFFICIENT_RELATIVE.param,
             Self::Mass => MASS_RELATIVE.param,
+            Self::DeploymentDelay(_) => DEPLOYMENT_DELAY_S.param,
+            Self::StageDragArea(_) => DRAG_AREA_RELATIVE.param,
         }
     }
 }
 
 /// One realisation of the input errors, in each input's unit.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Errors(pub [f64; Input::COUNT]);
+pub struct Errors(pub [f64; Input::MAX]);
 
 impl Errors {
     /// No error at all.
@@ -292,13 +346,13 @@ impl Errors {
     /// An error of `value` in `input` alone.
     pub fn only(input: Input, value: f64) -> Self {
         let mut errors = Self::zero();
-        errors.0[input as usize] = value;
+        errors.0[input.index()] = value;
         errors
     }
 
     /// The error of one input.
     pub fn get(&self, input: Input) -> f64 {
-        self.0[input as usize]
+        self.0[input.index()]
     }
 }
 
@@ -328,6 +382,13 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
     let environment =
         Environment::new(Some(environment.gravity_mps2()), *environment.atmosphere(), wind).map_err(|e| vec![e])?;
     let cargo = perturb_cargo(scenario.cargo(), e(Input::Mass), e(Input::DragCoefficient))?;
+    let stages: Vec<Stage> = cargo
+        .stages()
+        .iter()
+        .zip(0u8..)
+        .map(|(stage, i)| stage.perturbed(e(Input::DeploymentDelay(i)), 1.0 + e(Input::StageDragArea(i))))
+        .collect();
+    let cargo = if stages.is_empty() { cargo } else { cargo.with_stages_unchecked(stages) };
     Scenario::new(cargo, position, ReleaseVelocity::Vector(velocity), environment)
 }
 
@@ -461,7 +522,7 @@ mod tests {
         let mut sum_squares = 0.0;
         let n = 4000;
         for _ in 0..n {
-            let errors = uncertainty.draw(&mut rng);
+            let errors = uncertainty.draw(&mut rng, 0);
             assert!(errors.get(Input::WindEast).abs() <= 8.0);
             assert!(errors.get(Input::Mass).abs() <= 0.4 + 1e-15);
             assert_eq!(errors.get(Input::ReleaseTiming), 0.0);
