@@ -6,24 +6,15 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+mod common;
+
 use airdrop_planner::ballistics::{
-    Aircraft, Approach, Atmosphere, Cargo, Environment, Model, MonteCarloOptions, PlanRequest, ReleaseVelocity,
-    Scenario, Sigmas, Uncertainty, Wind, Work, linearized, monte_carlo, optimal_heading,
+    Aircraft, Approach, Cargo, Model, MonteCarloOptions, PlanRequest, Sigmas, Uncertainty, Work, linearized,
+    monte_carlo, optimal_heading,
 };
+use common::{environment, reference, static_line};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Vector2, Vector3};
-
-/// 10 kg, Cd 1.05, 0.09 m^2, released at 200 m and 50 m/s east with a 5 m/s crosswind, ISA
-/// (the scenario of the `ballistics` benchmark).
-fn reference() -> Scenario {
-    let velocity = ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0));
-    Scenario::new(Cargo::new(10.0, 1.05, 0.09).unwrap(), Vector3::new(0.0, 0.0, 200.0), velocity, environment())
-        .unwrap()
-}
-
-fn environment() -> Environment {
-    Environment::new(None, Atmosphere::isa(0.0, 0.0).unwrap(), Wind::constant_vector(0.0, 5.0).unwrap()).unwrap()
-}
+use nalgebra::Vector2;
 
 /// Every input uncertain.
 fn uncertainty() -> Uncertainty {
@@ -49,6 +40,13 @@ fn benches(c: &mut Criterion) {
     let options = MonteCarloOptions::new(10_000, 42, 0).unwrap();
     group.bench_function("monte_carlo/10000", |b| {
         b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None, &Work::unlimited()).unwrap())
+    });
+    let parachute = static_line();
+    let stages =
+        Uncertainty::new(Sigmas { deployment_delay_s: 0.2, drag_area_relative: 0.05, ..*uncertainty.sigmas() })
+            .unwrap();
+    group.bench_function("monte_carlo_parachute/10000", |b| {
+        b.iter(|| monte_carlo(black_box(&parachute), &stages, &options, None, &Work::unlimited()).unwrap())
     });
     group.bench_function("linearized", |b| {
         b.iter(|| linearized(black_box(&scenario), &uncertainty, None, &Work::unlimited()).unwrap())

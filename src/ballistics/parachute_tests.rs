@@ -208,3 +208,37 @@ fn a_perturbed_release_below_a_height_trigger_deploys_at_release() {
     let impact = simulate(&s, Model::Numerical).unwrap();
     assert_eq!(impact.stages[0].opening.as_ref().unwrap().deploy.t, 0.0);
 }
+
+#[test]
+fn a_deployment_delay_moves_a_height_trigger_later_or_earlier_along_the_path() {
+    let main = stage("main", 40.0, Trigger::AtHeight(600.0));
+    let s = calm(cargo(120.0, vec![main]), 1500.0, Vector3::new(30.0, 0.0, 0.0));
+    let on_time = simulate(&s, Model::Numerical).unwrap();
+    let crossing = on_time.stages[0].opening.as_ref().unwrap().deploy.t;
+    for delay in [0.8, -0.8] {
+        let mut errors = uncertainty::inputs::Errors::zero();
+        errors.0[Input::ALL.len()] = delay;
+        assert_eq!(errors.get(Input::DeploymentDelay(0)), delay);
+        let late = uncertainty::inputs::perturb(&s, &errors).unwrap();
+        let impact = simulate(&late, Model::Numerical).unwrap();
+        let deploy = &impact.stages[0].opening.as_ref().unwrap().deploy;
+        assert!((deploy.t - (crossing + delay)).abs() < 1e-9, "{delay}: {} vs {}", deploy.t, crossing + delay);
+        // Before the deployment the cargo falls free: its state then is the free fall's (for an
+        // early deployment, read back on the dense output of the phase it ended).
+        let free = calm(Cargo::new(120.0, 1.05, 0.09).unwrap(), 1500.0, Vector3::new(30.0, 0.0, 0.0));
+        let path =
+            trajectory(&free, Model::Numerical, Sampling::Interval(deploy.t), 10_000, &Work::unlimited()).unwrap();
+        assert!((path.samples[1].position - deploy.position).norm() < 1e-6, "{delay}");
+        assert!((path.samples[1].velocity - deploy.velocity).norm() < 1e-6, "{delay}");
+        if delay > 0.0 {
+            assert!(deploy.position.z < 600.0);
+        } else {
+            assert!(deploy.position.z > 600.0);
+        }
+        // A later deployment lands later and further along the throw.
+        let (t, east) = (impact.time_of_fall_s(), impact.at.position.x);
+        let (t0, east0) = (on_time.time_of_fall_s(), on_time.at.position.x);
+        assert_eq!(t < t0, delay > 0.0, "{delay}: {t} vs {t0}");
+        assert_eq!(east > east0, delay > 0.0, "{delay}: {east} vs {east0}");
+    }
+}

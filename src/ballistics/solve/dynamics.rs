@@ -45,7 +45,13 @@ impl DragLaw {
             Self::Constant(value) => value,
             Self::Inflating { start_s, inverse_duration, from, to, exponent } => {
                 let x = ((t - start_s) * inverse_duration).clamp(0.0, 1.0);
-                from + (to - from) * if exponent == 1.0 { x } else { x.powf(exponent) }
+                // Pflanz's exponents are mostly whole numbers, and powi is several times faster.
+                let grown = if exponent.fract() == 0.0 && exponent <= 16.0 {
+                    x.powi(exponent as i32)
+                } else {
+                    x.powf(exponent)
+                };
+                from + (to - from) * grown
             }
         }
     }

@@ -149,7 +149,8 @@ impl Descent<'_, '_> {
             && let Some(inflation) = outcomes[k].opening.as_mut().and_then(|o| o.inflation.as_mut())
         {
             // On the steps as far as the phase went (the impact may come first).
-            let peak = steps.iter().map(|step| peak_force(&self.system, &step.until(ending.t))).fold(0.0, f64::max);
+            let valid: Vec<DenseStep<STATE_LEN>> = steps.iter().map(|step| step.until(ending.t)).collect();
+            let peak = peak_force(&self.system, &valid);
             inflation.peak_drag_force_n = inflation.peak_drag_force_n.max(peak);
         }
         let ending = if rewind < 0.0 && ending.at_level {
@@ -245,30 +246,51 @@ impl Descent<'_, '_> {
 
 /// Samples per step over which the drag force is first compared.
 const PEAK_GRID: usize = 8;
+/// Golden-section iterations of the refinement: they shrink the bracket (a quarter of a step) to
+/// 7e-5 of it, where the force at a smooth maximum differs from the peak by about 1e-9 of it.
+const PEAK_REFINEMENTS: usize = 20;
 
-/// The largest drag force inside one step of an inflation: the best of a grid, refined by
-/// golden-section search between its neighbours (the force is smooth inside a step).
-fn peak_force(system: &Dynamics<'_>, step: &DenseStep<STATE_LEN>) -> f64 {
-    let (start, end) = (step.start(), step.end());
-    let force = |t: f64| system.drag_force_n(t, &step.state_at(t));
-    let at = |i: usize| start + (end - start) * i as f64 / PEAK_GRID as f64;
-    let best = (0..=PEAK_GRID).max_by(|&a, &b| force(at(a)).total_cmp(&force(at(b)))).unwrap_or(0);
-    let (mut lo, mut hi) = (at(best.saturating_sub(1)), at((best + 1).min(PEAK_GRID)));
+/// The largest drag force over `steps` of an inflation, each valid to its end: the best point
+/// of a grid over every step, refined by golden-section search between its neighbours in the two
+/// steps with the best grid points (the force is smooth inside a step).
+fn peak_force(system: &Dynamics<'_>, steps: &[DenseStep<STATE_LEN>]) -> f64 {
+    let force = |step: &DenseStep<STATE_LEN>, t: f64| system.drag_force_n(t, &step.state_at(t));
+    let at = |step: &DenseStep<STATE_LEN>, i: usize| {
+        step.start() + (step.end() - step.start()) * i as f64 / PEAK_GRID as f64
+    };
+    // The best grid point of each step: (force, step, index).
+    let mut best: Vec<(f64, usize, usize)> = steps
+        .iter()
+        .enumerate()
+        .map(|(k, step)| {
+            (0..=PEAK_GRID)
+                .map(|i| (force(step, at(step, i)), k, i))
+                .fold((f64::NEG_INFINITY, k, 0), |a, b| if b.0 > a.0 { b } else { a })
+        })
+        .collect();
+    best.sort_by(|a, b| b.0.total_cmp(&a.0));
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
-    let (mut f1, mut f2) = (force(x1), force(x2));
-    for _ in 0..40 {
-        if f1 >= f2 {
-            (hi, x2, f2) = (x2, x1, f1);
-            x1 = hi - ratio * (hi - lo);
-            f1 = force(x1);
-        } else {
-            (lo, x1, f1) = (x1, x2, f2);
-            x2 = lo + ratio * (hi - lo);
-            f2 = force(x2);
-        }
-    }
-    f1.max(f2).max(force(at(best)))
+    best.iter()
+        .take(2)
+        .map(|&(grid_best, k, i)| {
+            let step = &steps[k];
+            let (mut lo, mut hi) = (at(step, i.saturating_sub(1)), at(step, (i + 1).min(PEAK_GRID)));
+            let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+            let (mut f1, mut f2) = (force(step, x1), force(step, x2));
+            for _ in 0..PEAK_REFINEMENTS {
+                if f1 >= f2 {
+                    (hi, x2, f2) = (x2, x1, f1);
+                    x1 = hi - ratio * (hi - lo);
+                    f1 = force(step, x1);
+                } else {
+                    (lo, x1, f1) = (x1, x2, f2);
+                    x2 = lo + ratio * (hi - lo);
+                    f2 = force(step, x2);
+                }
+            }
+            f1.max(f2).max(grid_best)
+        })
+        .fold(0.0, f64::max)
 }
 
 fn add(a: Stats, b: Stats) -> Stats {
