@@ -38,6 +38,34 @@ pub fn trajectory_local() -> Value {
     with(scenario_local(), "sampling", json!({"interval_s": 0.5}))
 }
 
+/// A humanitarian bundle under a cargo parachute: 100 kg released at 60 m/s from 150 m, a
+/// static line opening a 7 m/s canopy 1 s after release.
+pub fn scenario_parachute() -> Value {
+    json!({
+        "release": {"position": {"up_m": 150}, "velocity": {"ground_speed_mps": 60, "track_deg": 90}},
+        "cargo": {"mass_kg": 100, "drag_coefficient": 1.0, "reference_area_m2": 0.5, "parachutes": [
+            {"name": "cargo canopy", "rate_of_descent_mps": 7, "deploy_after_s": 1, "line_stretch_s": 0.5,
+             "inflation_time_s": 1.5, "inflation_exponent": 2}
+        ]},
+        "wind": {"speed_mps": 5, "from_deg": 270}
+    })
+}
+
+/// A heavy load on a drogue, then a main canopy opened by an altimeter at 400 m.
+pub fn release_point_parachute() -> Value {
+    json!({
+        "target": {"east_m": 0, "north_m": 0},
+        "aircraft": {"up_m": 2000, "velocity": {"airspeed_mps": 70}},
+        "cargo": {"mass_kg": 500, "ballistic_coefficient_kg_m2": 800, "parachutes": [
+            {"name": "drogue", "drag_coefficient": 0.5, "nominal_diameter_m": 2, "deploy_after_s": 0.5,
+             "fill_constant": 6},
+            {"name": "main", "rate_of_descent_mps": 8, "deploy_at_up_m": 400, "line_stretch_s": 0.8,
+             "inflation_time_s": 3, "inflation_exponent": 6}
+        ]},
+        "wind": {"layers": [{"up_m": 0, "speed_mps": 4, "from_deg": 200}, {"up_m": 2000, "speed_mps": 12, "from_deg": 250}]}
+    })
+}
+
 /// [`scenario_geodetic`] with a sampling.
 pub fn trajectory_geodetic() -> Value {
     with(scenario_geodetic(), "sampling", json!({"points": 20}))

@@ -20,7 +20,8 @@ use crate::ballistics::{Impact, Work};
     tag = "ballistics",
     request_body(content = ScenarioRequest, examples(
         ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::scenario_local()))),
-        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic())))
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic()))),
+        ("Parachute" = (summary = "A 100 kg bundle under a static-line cargo canopy", value = json!(crate::api::examples::scenario_parachute())))
     )),
     responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
 )]

@@ -40,7 +40,8 @@ const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
     request_body(content = ReleasePointRequest, examples(
         ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::release_point_local()))),
         ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::release_point_geodetic()))),
-        ("Optimized" = (summary = "The heading with the smallest CEP90, and the release window", value = json!(crate::api::examples::release_point_optimized())))
+        ("Optimized" = (summary = "The heading with the smallest CEP90, and the release window", value = json!(crate::api::examples::release_point_optimized()))),
+        ("Drogue and main" = (summary = "A 500 kg load on a drogue, then a main by altimeter", value = json!(crate::api::examples::release_point_parachute())))
     )),
     responses(
         (status = 200, description = "The release point", content(

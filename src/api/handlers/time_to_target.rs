@@ -21,7 +21,8 @@ use crate::ballistics::{Impact, Model, SolveError, Work, paper_analysis};
     tag = "ballistics",
     request_body(content = ScenarioRequest, examples(
         ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::scenario_local()))),
-        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic())))
+        ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic()))),
+        ("Parachute" = (summary = "A 100 kg bundle under a static-line cargo canopy", value = json!(crate::api::examples::scenario_parachute())))
     )),
     responses((status = 200, description = "The time to target", body = TimeToTargetResponse), Problems)
 )]
