@@ -28,6 +28,10 @@ fn benches(c: &mut Criterion) {
     c.bench_function("api/impact", |b| {
         b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&impact)))).unwrap())
     });
+    let parachute = airdrop_planner::api::examples::scenario_parachute().to_string();
+    c.bench_function("api/impact_parachute", |b| {
+        b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&parachute)))).unwrap())
+    });
     let items: Vec<Value> = (0..1000).map(|_| json!({"kind": "impact", "request": scenario()})).collect();
     let batch = json!({ "items": items }).to_string();
     c.bench_function("api/batch_1000_impacts", |b| {
