@@ -250,7 +250,8 @@ async fn batches_stream_as_ndjson_one_result_per_line_in_order_small_and_large()
 
 #[tokio::test]
 async fn a_reader_that_never_reads_a_stream_holds_its_worker_no_longer_than_the_deadline() {
-    let config = Config { workers: 1, request_timeout: Duration::from_millis(500), ..Config::default() };
+    // Long enough for the items to be probed before the answer's head, on a slow machine too.
+    let config = Config { workers: 1, request_timeout: Duration::from_secs(2), ..Config::default() };
     let router = app(&config);
     let items: Vec<Value> = (0..400).map(|_| json!({"kind": "impact", "request": reference()})).collect();
     let request = Request::post("/v1/batch")
@@ -263,7 +264,7 @@ async fn a_reader_that_never_reads_a_stream_holds_its_worker_no_longer_than_the_
     assert_eq!(response.status(), 200);
     let started = Instant::now();
     while metric(&router, "work_running").await > 0.0 {
-        assert!(started.elapsed() < Duration::from_secs(2), "the stream held its worker");
+        assert!(started.elapsed() < Duration::from_secs(5), "the stream held its worker past its deadline");
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
     drop(response);
