@@ -1,21 +1,21 @@
-//! Air density: constant, or the ISA / US Standard Atmosphere 1976 troposphere.
+//! Air density, temperature and pressure: constant density; a standard troposphere (the ISA /
+//! US Standard Atmosphere 1976, or one anchored at observed surface conditions); or a measured
+//! sounding ([`super::sounding`]).
 
-use super::limits::{self, ParamError};
+use std::sync::Arc;
+
+use super::air::{self, EPSILON, G0, R_DRY};
+use super::limits::{self, Limit, ParamError};
+use super::sounding::Sounding;
 
 /// Sea-level standard temperature, K.
 const T0_K: f64 = 288.15;
 /// Sea-level standard pressure, Pa.
 const P0_PA: f64 = 101_325.0;
 /// Tropospheric temperature lapse rate, K/m.
-const LAPSE_K_PER_M: f64 = 0.0065;
-/// Specific gas constant of dry air in USSA 1976 (R* / M0 = 8.31432 / 0.0289644), J/(kg K).
-const R_AIR: f64 = 8.314_32 / 0.028_964_4;
-/// Standard gravity used to define geopotential altitude, m/s^2.
-const G0: f64 = 9.806_65;
-/// Effective Earth radius for geopotential altitude in USSA 1976, m.
-const EARTH_RADIUS_M: f64 = 6_356_766.0;
-/// Pressure exponent g0 / (R L) of the troposphere.
-const PRESSURE_EXPONENT: f64 = G0 / (R_AIR * LAPSE_K_PER_M);
+pub const LAPSE_K_PER_M: f64 = 0.0065;
+/// The standard atmosphere's exponent of QNH's relation to the surface pressure, g0 / (R L).
+const QNH_EXPONENT: f64 = 5.25588;
 
 /// Most Chebyshev terms of a [`DensityProfile`] (bands wider than 2 km).
 const PROFILE_TERMS: usize = 16;
@@ -26,39 +26,96 @@ const NARROW_PROFILE_TERMS: usize = 10;
 /// series falls below 1e-14 of the density after five or six terms.
 const SHORT_PROFILE_TERMS: usize = 7;
 
-/// The air the cargo falls through: its density as a function of altitude.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A surface pressure, or a QNH, in Pa.
+pub const SURFACE_PRESSURE_PA: Limit =
+    Limit { param: "surface_pressure_hpa", min: 30_000.0, min_inclusive: true, max: 110_000.0 };
+/// A surface temperature, K.
+pub const SURFACE_TEMPERATURE_K: Limit =
+    Limit { param: "surface_temperature_c", min: 193.15, min_inclusive: true, max: 333.15 };
+
+/// The air the cargo falls through.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Atmosphere {
-    /// The same density at every height, kg/m^3.
+    /// The same density at every height, kg/m^3 (temperature and pressure unknown).
     Constant { density_kg_m3: f64 },
-    /// The ISA troposphere, shifted by a uniform temperature deviation and hydrostatically
-    /// consistent with the standard sea-level pressure; altitudes are geometric above mean sea
-    /// level, up to 11 km.
+    /// A standard troposphere (the ISA, or one anchored at observed surface conditions); altitudes
+    /// are geometric above mean sea level, up to 11 km.
     Isa(Isa),
+    /// A measured sounding, with the standard lapse rate beyond its ends.
+    Sounding(Arc<Sounding>),
 }
 
-/// The ISA troposphere over one ground plane, its constants folded for fast evaluation.
+/// A standard troposphere over one ground plane: the temperature falls by 6.5 K per km of
+/// geopotential height from its anchor, the pressure is hydrostatic, and a vapour pressure ratio
+/// e / p (zero for dry air) is held. Its constants are folded for fast evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Isa {
     /// Elevation of the ground plane above mean sea level, m.
     pub ground_elevation_m: f64,
-    /// Uniform temperature deviation from the standard profile, K.
-    pub temperature_deviation_k: f64,
-    /// Density at mean sea level with this deviation, kg/m^3.
-    sea_level_density: f64,
-    /// Lapse rate over the sea-level temperature, 1/m.
+    /// Geopotential height of the anchor, m.
+    anchor_geopotential_m: f64,
+    /// Temperature at the anchor, K.
+    anchor_temperature_k: f64,
+    /// Pressure at the anchor, Pa.
+    anchor_pressure_pa: f64,
+    /// Density at the anchor, kg/m^3.
+    anchor_density: f64,
+    /// Lapse rate over the anchor's temperature, 1/m.
     relative_lapse_per_m: f64,
+    /// The pressure's exponent of theta = T / T_anchor: g0 (1 - r (1 - 0.622)) / (R_d L).
+    pressure_exponent: f64,
+}
+
+/// The state of the air at one height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirState {
+    /// Density, kg/m^3.
+    pub density_kg_m3: f64,
+    /// Temperature, K (unknown for a constant density).
+    pub temperature_k: Option<f64>,
+    /// Pressure, Pa (unknown for a constant density).
+    pub pressure_pa: Option<f64>,
 }
 
 impl Isa {
-    /// Density at a geometric altitude above mean sea level, kg/m^3:
-    /// `rho = rho_sl theta^(n - 1)` with `theta = T / T_sl` and `n = g0 / (R L)`.
+    /// A troposphere through `temperature_k` and `pressure_pa` at the geometric altitude
+    /// `anchor_msl_m`, its air holding the vapour pressure ratio `vapour_ratio` at every height.
+    fn anchored(
+        ground_elevation_m: f64,
+        anchor_msl_m: f64,
+        temperature_k: f64,
+        pressure_pa: f64,
+        vapour_ratio: f64,
+    ) -> Self {
+        let dryness = 1.0 - vapour_ratio * (1.0 - EPSILON);
+        Self {
+            ground_elevation_m,
+            anchor_geopotential_m: air::geopotential_m(anchor_msl_m),
+            anchor_temperature_k: temperature_k,
+            anchor_pressure_pa: pressure_pa,
+            anchor_density: pressure_pa * dryness / (R_DRY * temperature_k),
+            relative_lapse_per_m: LAPSE_K_PER_M / temperature_k,
+            pressure_exponent: G0 * dryness / (R_DRY * LAPSE_K_PER_M),
+        }
+    }
+
+    /// T / T_anchor at a geometric altitude above mean sea level.
+    #[inline]
+    fn theta(&self, altitude_msl_m: f64) -> f64 {
+        1.0 - self.relative_lapse_per_m * (air::geopotential_m(altitude_msl_m) - self.anchor_geopotential_m)
+    }
+
+    /// Density at a geometric altitude above mean sea level, kg/m^3: `rho_a theta^(n - 1)`.
     #[inline]
     fn density(&self, altitude_msl_m: f64) -> f64 {
-        let geopotential_m = EARTH_RADIUS_M * altitude_msl_m / (EARTH_RADIUS_M + altitude_msl_m);
-        let theta = 1.0 - self.relative_lapse_per_m * geopotential_m;
         // theta^(n - 1) as exp((n - 1) ln theta): the same value, cheaper than powf.
-        self.sea_level_density * ((PRESSURE_EXPONENT - 1.0) * theta.ln()).exp()
+        self.anchor_density * ((self.pressure_exponent - 1.0) * self.theta(altitude_msl_m).ln()).exp()
+    }
+
+    /// Temperature, K, and pressure, Pa, at a geometric altitude above mean sea level.
+    fn temperature_and_pressure(&self, altitude_msl_m: f64) -> (f64, f64) {
+        let theta = self.theta(altitude_msl_m);
+        (self.anchor_temperature_k * theta, self.anchor_pressure_pa * theta.powf(self.pressure_exponent))
     }
 }
 
@@ -68,48 +125,108 @@ impl Atmosphere {
         Ok(Self::Constant { density_kg_m3: limits::DENSITY_KG_M3.check(density_kg_m3)? })
     }
 
-    /// The ISA over a ground plane at `ground_elevation_m` above mean sea level.
+    /// The ISA over a ground plane at `ground_elevation_m` above mean sea level, its temperature
+    /// shifted by `temperature_deviation_k` at every height with the sea-level pressure held
+    /// (101,325 Pa): the sea-level temperature is 288.15 K plus the deviation, dry air.
     pub fn isa(ground_elevation_m: f64, temperature_deviation_k: f64) -> Result<Self, Vec<ParamError>> {
         limits::check_all(&[
             (limits::GROUND_ELEVATION_M, ground_elevation_m),
             (limits::TEMPERATURE_DEVIATION_K, temperature_deviation_k),
         ])?;
-        let sea_level_k = T0_K + temperature_deviation_k;
-        Ok(Self::Isa(Isa {
+        Ok(Self::Isa(Isa::anchored(ground_elevation_m, 0.0, T0_K + temperature_deviation_k, P0_PA, 0.0)))
+    }
+
+    /// The ISA anchored at observed surface conditions at the ground plane (`ground_elevation_m`
+    /// above mean sea level): its pressure `surface_pressure_pa` and temperature
+    /// `surface_temperature_k`, the standard lapse rate above and below, and with a dewpoint its
+    /// vapour pressure ratio e / p held at every height. Errors name `surface_pressure_hpa`,
+    /// `surface_temperature_c`, `surface_dewpoint_c` and `ground_elevation_m`.
+    pub fn surface(
+        ground_elevation_m: f64,
+        surface_pressure_pa: f64,
+        surface_temperature_k: f64,
+        surface_dewpoint_k: Option<f64>,
+    ) -> Result<Self, Vec<ParamError>> {
+        limits::check_all(&[
+            (limits::GROUND_ELEVATION_M, ground_elevation_m),
+            (SURFACE_PRESSURE_PA, surface_pressure_pa),
+            (SURFACE_TEMPERATURE_K, surface_temperature_k),
+        ])?;
+        let vapour_ratio = match surface_dewpoint_k {
+            None => 0.0,
+            Some(dewpoint) if dewpoint.is_finite() && dewpoint > 173.15 && dewpoint <= surface_temperature_k + 1e-9 => {
+                air::saturation_vapour_pressure_pa(dewpoint) / surface_pressure_pa
+            }
+            Some(dewpoint) => {
+                return Err(vec![ParamError::new(
+                    "surface_dewpoint_c",
+                    format!(
+                        "must be a finite number in [-100, surface_temperature_c] C, got {}",
+                        dewpoint - air::ZERO_CELSIUS_K
+                    ),
+                )]);
+            }
+        };
+        Ok(Self::Isa(Isa::anchored(
             ground_elevation_m,
-            temperature_deviation_k,
-            sea_level_density: P0_PA / (R_AIR * sea_level_k),
-            relative_lapse_per_m: LAPSE_K_PER_M / sea_level_k,
-        }))
+            ground_elevation_m,
+            surface_temperature_k,
+            surface_pressure_pa,
+            vapour_ratio,
+        )))
+    }
+
+    /// The surface pressure at `elevation_m` above mean sea level for a QNH, Pa: the pressure
+    /// reduced to sea level with the standard atmosphere, QNH (1 - 0.0065 z / 288.15)^5.25588.
+    pub fn surface_pressure_from_qnh_pa(qnh_pa: f64, elevation_m: f64) -> f64 {
+        qnh_pa * (1.0 - LAPSE_K_PER_M * elevation_m / T0_K).powf(QNH_EXPONENT)
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
     #[inline]
     pub fn density(&self, up_m: f64) -> f64 {
-        match *self {
-            Self::Constant { density_kg_m3 } => density_kg_m3,
+        match self {
+            Self::Constant { density_kg_m3 } => *density_kg_m3,
             Self::Isa(isa) => isa.density(isa.ground_elevation_m + up_m),
+            Self::Sounding(sounding) => sounding.density(sounding.ground_elevation_m() + up_m),
         }
     }
 
+    /// Density, temperature and pressure at `up_m` above the ground plane.
+    pub fn state(&self, up_m: f64) -> AirState {
+        let (temperature_k, pressure_pa) = match self {
+            Self::Constant { .. } => (None, None),
+            Self::Isa(isa) => {
+                let (t, p) = isa.temperature_and_pressure(isa.ground_elevation_m + up_m);
+                (Some(t), Some(p))
+            }
+            Self::Sounding(sounding) => {
+                let (t, p) = sounding.temperature_and_pressure(sounding.ground_elevation_m() + up_m);
+                (Some(t), Some(p))
+            }
+        };
+        AirState { density_kg_m3: self.density(up_m), temperature_k, pressure_pa }
+    }
+
     /// The density from `lo_m` to `hi_m` above the ground plane, prepared for fast evaluation.
-    pub fn profile(&self, lo_m: f64, hi_m: f64) -> DensityProfile {
-        match *self {
-            Self::Constant { density_kg_m3 } => DensityProfile::Constant(density_kg_m3),
-            Self::Isa(isa) => DensityProfile::interpolate(isa, lo_m, hi_m),
+    pub fn profile(&self, lo_m: f64, hi_m: f64) -> DensityProfile<'_> {
+        match self {
+            Self::Constant { density_kg_m3 } => DensityProfile::Constant(*density_kg_m3),
+            Self::Isa(isa) => DensityProfile::interpolate(*isa, lo_m, hi_m),
+            Self::Sounding(sounding) => DensityProfile::Sounding(sounding),
         }
     }
 
     /// Whether the density changes with height.
     pub fn varies_with_height(&self) -> bool {
-        matches!(self, Self::Isa(_))
+        !matches!(self, Self::Constant { .. })
     }
 
     /// The highest altitude above mean sea level this atmosphere covers, if it has a limit.
     pub fn ceiling_msl_m(&self) -> Option<f64> {
         match self {
             Self::Constant { .. } => None,
-            Self::Isa(_) => Some(limits::ISA_MAX_ALTITUDE_M),
+            Self::Isa(_) | Self::Sounding(_) => Some(limits::ISA_MAX_ALTITUDE_M),
         }
     }
 
@@ -118,6 +235,7 @@ impl Atmosphere {
         match self {
             Self::Constant { .. } => None,
             Self::Isa(isa) => Some(isa.ground_elevation_m),
+            Self::Sounding(sounding) => Some(sounding.ground_elevation_m()),
         }
     }
 }
@@ -130,15 +248,17 @@ impl Atmosphere {
 /// Relative error is below 1e-13 even over the whole troposphere (tested). It saves the
 /// logarithm and exponential of every evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DensityProfile {
+pub enum DensityProfile<'a> {
     /// The same density everywhere, kg/m^3.
     Constant(f64),
+    /// A sounding's own piecewise table.
+    Sounding(&'a Sounding),
     /// The ISA on `[center - half_width, center + half_width]` above the ground: a polynomial in
     /// `x = (up - center) / half_width` with `powers[j]` the coefficient of `x^j`.
     Interpolated { isa: Isa, center: f64, inverse_half_width: f64, powers: [f64; PROFILE_TERMS], terms: usize },
 }
 
-impl DensityProfile {
+impl DensityProfile<'_> {
     /// The Chebyshev interpolant of `isa` on `[lo_m, hi_m]` above the ground plane.
     fn interpolate(isa: Isa, lo_m: f64, hi_m: f64) -> Self {
         let (center, half_width) = (0.5 * (lo_m + hi_m), (0.5 * (hi_m - lo_m)).max(1.0));
@@ -187,6 +307,7 @@ impl DensityProfile {
     pub fn density(&self, up_m: f64) -> f64 {
         match self {
             Self::Constant(density) => *density,
+            Self::Sounding(sounding) => sounding.density_above_ground(up_m),
             Self::Interpolated { isa, center, inverse_half_width, powers, terms } => {
                 let x = (up_m - center) * inverse_half_width;
                 if x.abs() > 1.0 {
@@ -224,6 +345,31 @@ mod tests {
     }
 
     #[test]
+    fn qnh_1013_25_and_30_c_at_sea_level_is_the_isa_15_k_warmer() {
+        let surface =
+            Atmosphere::surface(0.0, Atmosphere::surface_pressure_from_qnh_pa(101_325.0, 0.0), 303.15, None).unwrap();
+        let warm = Atmosphere::isa(0.0, 15.0).unwrap();
+        for up in [0.0, 150.0, 2000.0, 9000.0] {
+            assert_eq!(surface.state(up), warm.state(up), "at {up} m");
+        }
+        // At an elevation the surface pressure follows QNH by the standard atmosphere.
+        let high = Atmosphere::surface_pressure_from_qnh_pa(101_325.0, 1000.0);
+        assert!((high - 101_325.0 * (1.0 - 0.0065 * 1000.0 / 288.15_f64).powf(5.25588)).abs() < 1e-9);
+        assert!((high - 89_874.6).abs() < 1.0, "{high}");
+    }
+
+    #[test]
+    fn a_humid_surface_atmosphere_is_thinner_and_holds_its_vapour_ratio() {
+        let dry = Atmosphere::surface(100.0, 100_000.0, 297.15, None).unwrap();
+        let humid = Atmosphere::surface(100.0, 100_000.0, 297.15, Some(291.15)).unwrap();
+        let thinner = 1.0 - humid.density(0.0) / dry.density(0.0);
+        assert!((thinner - 0.0078).abs() < 0.0005, "{thinner}");
+        // Hydrostatic with the virtual temperature: the humid column's pressure falls more slowly.
+        assert!(humid.state(1000.0).pressure_pa > dry.state(1000.0).pressure_pa);
+        assert!(Atmosphere::surface(100.0, 100_000.0, 297.15, Some(299.0)).is_err(), "dewpoint above temperature");
+    }
+
+    #[test]
     fn isa_matches_the_us_standard_atmosphere_1976_tables() {
         // USSA 1976, Table I (geometric altitude): 1.2250, 1.1117, 0.73643 kg/m^3.
         assert!((isa(0.0) - 1.2250).abs() < 5e-5);
@@ -243,7 +389,7 @@ mod tests {
         let warm = Atmosphere::isa(0.0, 20.0).unwrap().density(500.0);
         assert!(warm < isa(500.0));
         let sea_level_warm = Atmosphere::isa(0.0, 20.0).unwrap().density(0.0);
-        assert!((sea_level_warm - P0_PA / (R_AIR * (T0_K + 20.0))).abs() < 1e-12);
+        assert!((sea_level_warm - P0_PA / (R_DRY * (T0_K + 20.0))).abs() < 1e-12);
     }
 
     #[test]

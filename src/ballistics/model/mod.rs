@@ -1,9 +1,11 @@
 //! What falls and through what: the cargo, the atmosphere, the wind, the scenario, and the
 //! ranges the model accepts.
 
+pub mod air;
 pub mod atmosphere;
 pub mod cargo;
 pub mod limits;
 pub mod parachute;
 pub mod scenario;
+pub mod sounding;
 pub mod wind;

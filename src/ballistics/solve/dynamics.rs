@@ -60,7 +60,7 @@ impl DragLaw {
 /// The full model of one scenario as an ODE system.
 pub struct Dynamics<'a> {
     scenario: &'a Scenario,
-    density: DensityProfile,
+    density: DensityProfile<'a>,
     wind: &'a Wind,
     gravity: f64,
     drag: DragLaw,

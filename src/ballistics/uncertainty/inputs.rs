@@ -379,8 +379,8 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
         e(Input::WindDirection),
         Vector2::new(e(Input::WindEast), e(Input::WindNorth)),
     );
-    let environment =
-        Environment::new(Some(environment.gravity_mps2()), *environment.atmosphere(), wind).map_err(|e| vec![e])?;
+    let environment = Environment::new(Some(environment.gravity_mps2()), environment.atmosphere().clone(), wind)
+        .map_err(|e| vec![e])?;
     let cargo = perturb_cargo(scenario.cargo(), e(Input::Mass), e(Input::DragCoefficient))?;
     let stages: Vec<Stage> = cargo
         .stages()
