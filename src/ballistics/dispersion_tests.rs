@@ -416,3 +416,58 @@ fn perturbing_with_no_error_keeps_the_impact() {
     let perturbed = uncertainty::inputs::perturb(&scenario, &Errors::zero()).unwrap();
     assert_eq!(simulate(&perturbed, Model::Numerical).unwrap(), simulate(&scenario, Model::Numerical).unwrap());
 }
+
+fn with_wind(wind: Wind) -> Scenario {
+    Scenario::new(
+        reference_cargo(),
+        Vector3::new(0.0, 0.0, 200.0),
+        ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0)),
+        isa_environment(wind),
+    )
+    .unwrap()
+}
+
+#[test]
+fn an_ensemble_of_identical_members_is_the_single_wind() {
+    let member = Wind::layers(vec![Layer::new(0.0, 3.0, 250.0).unwrap(), Layer::new(200.0, 7.0, 260.0).unwrap()]).unwrap();
+    let single = with_wind(member.clone());
+    let ensemble = with_wind(Wind::ensemble(vec![member.clone(), member.clone(), member], Some(vec![1.0, 2.0, 3.0])).unwrap());
+    let (a, b) = (simulate(&single, Model::Numerical).unwrap(), simulate(&ensemble, Model::Numerical).unwrap());
+    assert!((a.at.position - b.at.position).norm() < 1e-9);
+    let (la, lb) = (
+        linearized(&single, &small(), None, &Work::unlimited()).unwrap(),
+        linearized(&ensemble, &small(), None, &Work::unlimited()).unwrap(),
+    );
+    assert!(frobenius(&(la.covariance - lb.covariance)) < 1e-6 * frobenius(&la.covariance));
+    let spread = lb.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
+    assert!(spread.variance_m2 < 1e-12);
+}
+
+#[test]
+fn an_ensembles_spread_adds_to_the_covariance_and_monte_carlo_draws_its_members() {
+    let members = vec![
+        Wind::constant_from(2.0, 270.0).unwrap(),
+        Wind::constant_from(8.0, 250.0).unwrap(),
+        Wind::constant_from(5.0, 300.0).unwrap(),
+    ];
+    let weights = [0.5, 0.3, 0.2];
+    let scenario = with_wind(Wind::ensemble(members.clone(), Some(weights.to_vec())).unwrap());
+    let impacts: Vec<Vector2<f64>> =
+        members.iter().map(|m| simulate(&with_wind(m.clone()), Model::Numerical).unwrap().at.position.xy()).collect();
+    let expected: Vector2<f64> = impacts.iter().zip(weights).map(|(at, w)| at * w).sum();
+    let between = impacts.iter().zip(weights).fold(Matrix2::zeros(), |sum, (at, w)| {
+        let d = at - expected;
+        sum + d * d.transpose() * w
+    });
+    let uncertainty = Uncertainty::new(Sigmas { wind_mps: 0.3, ..Sigmas::default() }).unwrap();
+    let linear = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
+    assert!((linear.mean - expected).norm() < 1e-9, "the mixture's mean is the members' weighted mean");
+    assert!(linear.covariance.trace() > between.trace());
+    let spread = linear.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
+    assert!(relative(spread.variance_m2, between.trace()) < 1e-9);
+    let options = MonteCarloOptions::new(3000, 5, 0).unwrap();
+    let sampled = monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap();
+    let sigma = linear.covariance.trace().sqrt();
+    assert!((sampled.mean - expected).norm() < 0.1 * sigma, "{} vs {expected}", sampled.mean);
+    assert!(relative(sampled.covariance.trace(), linear.covariance.trace()) < 0.1);
+}

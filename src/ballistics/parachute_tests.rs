@@ -216,9 +216,7 @@ fn a_deployment_delay_moves_a_height_trigger_later_or_earlier_along_the_path() {
     let on_time = simulate(&s, Model::Numerical).unwrap();
     let crossing = on_time.stages[0].opening.as_ref().unwrap().deploy.t;
     for delay in [0.8, -0.8] {
-        let mut errors = uncertainty::inputs::Errors::zero();
-        errors.0[Input::ALL.len()] = delay;
-        assert_eq!(errors.get(Input::DeploymentDelay(0)), delay);
+        let errors = uncertainty::inputs::Errors::only(Input::DeploymentDelay(0), delay);
         let late = uncertainty::inputs::perturb(&s, &errors).unwrap();
         let impact = simulate(&late, Model::Numerical).unwrap();
         let deploy = &impact.stages[0].opening.as_ref().unwrap().deploy;

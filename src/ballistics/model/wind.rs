@@ -3,6 +3,8 @@
 //! As a vector, wind says where the air goes (`east`, `north`). As meteorologists and pilots
 //! give it, a direction says where it comes from: a wind from 270 degrees blows toward the east.
 
+use std::sync::Arc;
+
 use nalgebra::Vector2;
 
 use super::limits::{self, ParamError};
@@ -85,6 +87,71 @@ pub enum Wind {
     Layers(Vec<Layer>),
     /// A shear law through one reference measurement at `reference_up_m`.
     Shear { reference_up_m: f64, reference: Vector2<f64>, law: ShearLaw },
+    /// A forecast ensemble: the weighted mean of its members at every height, the members kept
+    /// for the dispersion.
+    Ensemble(Arc<Ensemble>),
+}
+
+/// Fewest members of an ensemble.
+pub const MIN_MEMBERS: usize = 2;
+/// Most members of an ensemble.
+pub const MAX_MEMBERS: usize = 100;
+
+/// The members of a forecast ensemble, their weights, and their weighted mean profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ensemble {
+    members: Vec<Wind>,
+    weights: Vec<f64>,
+    /// The mean as one profile of layers, when every member is piecewise linear in height (then
+    /// the mean is too, exactly); otherwise the members are averaged at every evaluation.
+    mean: Option<Vec<Layer>>,
+}
+
+impl Ensemble {
+    /// The members, in the order given.
+    pub fn members(&self) -> &[Wind] {
+        &self.members
+    }
+
+    /// The weights, normalized to sum to one.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The weighted mean wind at `up_m`.
+    fn at(&self, up_m: f64) -> Vector2<f64> {
+        match &self.mean {
+            Some(layers) => interpolate(layers, up_m),
+            None => self.members.iter().zip(&self.weights).map(|(member, w)| member.at(up_m) * *w).sum(),
+        }
+    }
+
+    /// The same members turned and shifted by `change`, their weights kept.
+    pub fn map(&self, change: impl Fn(&Wind) -> Wind) -> Wind {
+        let members: Vec<Wind> = self.members.iter().map(change).collect();
+        let mean = mean_layers(&members, &self.weights);
+        Wind::Ensemble(Arc::new(Ensemble { members, weights: self.weights.clone(), mean }))
+    }
+}
+
+/// The weighted mean of piecewise-linear winds as layers at the union of their heights; `None`
+/// when a member is a shear law.
+fn mean_layers(members: &[Wind], weights: &[f64]) -> Option<Vec<Layer>> {
+    let mut heights = Vec::new();
+    for member in members {
+        match member {
+            Wind::Calm | Wind::Constant(_) => {}
+            Wind::Layers(layers) => heights.extend(layers.iter().map(|layer| layer.up_m)),
+            Wind::Shear { .. } | Wind::Ensemble(_) => return None,
+        }
+    }
+    heights.sort_by(f64::total_cmp);
+    heights.dedup();
+    if heights.is_empty() {
+        heights.push(0.0);
+    }
+    let at = |up_m: f64| -> Vector2<f64> { members.iter().zip(weights).map(|(m, w)| m.at(up_m) * *w).sum() };
+    Some(heights.into_iter().map(|up_m| Layer { up_m, velocity: at(up_m) }).collect())
 }
 
 impl Wind {
@@ -161,6 +228,46 @@ impl Wind {
         Ok(Self::Shear { reference_up_m, reference: vector_from(speed_mps, from_deg), law })
     }
 
+    /// A forecast ensemble of 2 to [`MAX_MEMBERS`] winds (none itself an ensemble), weighted by
+    /// `weights` (normalized; equal when `None`). Errors name `ensemble` and `weights`.
+    pub fn ensemble(members: Vec<Wind>, weights: Option<Vec<f64>>) -> Result<Self, Vec<ParamError>> {
+        let count = members.len();
+        if !(MIN_MEMBERS..=MAX_MEMBERS).contains(&count) {
+            return Err(vec![ParamError::new(
+                "ensemble",
+                format!("must hold {MIN_MEMBERS} to {MAX_MEMBERS} members, got {count}"),
+            )]);
+        }
+        if members.iter().any(|member| matches!(member, Wind::Ensemble(_))) {
+            return Err(vec![ParamError::new("ensemble", "a member cannot itself be an ensemble")]);
+        }
+        let weights = weights.unwrap_or_else(|| vec![1.0; count]);
+        let total: f64 = weights.iter().sum();
+        if weights.len() != count {
+            return Err(vec![ParamError::new(
+                "weights",
+                format!("must hold one weight per member, {count}, got {}", weights.len()),
+            )]);
+        }
+        if let Some(i) = weights.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(vec![ParamError::new(format!("weights/{i}"), "must be a finite number at least 0")]);
+        }
+        if !(total > 0.0 && total.is_finite()) {
+            return Err(vec![ParamError::new("weights", "must not all be 0")]);
+        }
+        let weights: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let mean = mean_layers(&members, &weights);
+        Ok(Self::Ensemble(Arc::new(Ensemble { members, weights, mean })))
+    }
+
+    /// The ensemble behind this wind, if it is one.
+    pub fn as_ensemble(&self) -> Option<&Ensemble> {
+        match self {
+            Self::Ensemble(ensemble) => Some(ensemble),
+            _ => None,
+        }
+    }
+
     /// The wind vector at `up_m` above the ground plane, m/s.
     #[inline(always)]
     pub fn at(&self, up_m: f64) -> Vector2<f64> {
@@ -169,6 +276,7 @@ impl Wind {
             Self::Constant(v) => *v,
             Self::Layers(layers) => interpolate(layers, up_m),
             Self::Shear { reference_up_m, reference, law } => reference * shear_factor(*law, *reference_up_m, up_m),
+            Self::Ensemble(ensemble) => ensemble.at(up_m),
         }
     }
 
@@ -178,6 +286,10 @@ impl Wind {
             Self::Calm | Self::Constant(_) => true,
             Self::Layers(layers) => layers.len() == 1,
             Self::Shear { .. } => false,
+            Self::Ensemble(ensemble) => match &ensemble.mean {
+                Some(layers) => layers.len() == 1,
+                None => false,
+            },
         }
     }
 }
@@ -278,6 +390,23 @@ mod tests {
         }
         let log = Wind::shear(10.0, 8.0, 270.0, ShearLaw::Log { roughness_length_m: 0.5 }).unwrap();
         assert!(close(log.at(0.4), Vector2::zeros()));
+    }
+
+    #[test]
+    fn an_ensemble_is_the_weighted_mean_of_its_members_at_every_height() {
+        let a = Wind::layers(vec![Layer::new(0.0, 4.0, 270.0).unwrap(), Layer::new(100.0, 8.0, 270.0).unwrap()]).unwrap();
+        let b = Wind::constant_from(6.0, 180.0).unwrap();
+        let ensemble = Wind::ensemble(vec![a.clone(), b.clone()], Some(vec![3.0, 1.0])).unwrap();
+        for up in [-10.0, 0.0, 37.0, 100.0, 500.0] {
+            assert!(close(ensemble.at(up), a.at(up) * 0.75 + b.at(up) * 0.25), "{up}");
+        }
+        // A shear law member is averaged at every evaluation, exactly too.
+        let shear = Wind::shear(10.0, 8.0, 270.0, ShearLaw::Power { exponent: 0.143 }).unwrap();
+        let mixed = Wind::ensemble(vec![shear.clone(), b.clone()], None).unwrap();
+        assert!(close(mixed.at(55.0), (shear.at(55.0) + b.at(55.0)) * 0.5));
+        assert_eq!(Wind::ensemble(vec![b.clone()], None).unwrap_err()[0].param, "ensemble");
+        assert_eq!(Wind::ensemble(vec![b.clone(), b.clone()], Some(vec![1.0])).unwrap_err()[0].param, "weights");
+        assert_eq!(Wind::ensemble(vec![b.clone(), b], Some(vec![1.0, -1.0])).unwrap_err()[0].param, "weights/1");
     }
 
     #[test]

@@ -24,6 +24,7 @@ use std::fmt;
 use chacha20::ChaCha8Rng;
 use chacha20::rand_core::SeedableRng;
 use nalgebra::{Matrix2, Vector2};
+use rand_distr::{Distribution, StandardUniform};
 use rayon::prelude::*;
 
 use super::inputs::{Errors, Input, Uncertainty, perturb};
@@ -236,6 +237,8 @@ pub fn step(input: Input, scenario: &Scenario) -> f64 {
         Input::ReleaseUp => quarter_height.min(0.1),
         Input::DragCoefficient | Input::Mass | Input::StageDragArea(_) => 1e-3,
         Input::DeploymentDelay(_) => 0.01,
+        // Not differentiated: the members' spread is taken as it is.
+        Input::EnsembleSpread => 1.0,
     }
 }
 
@@ -253,6 +256,7 @@ pub fn monte_carlo(
     let target = checked_target(target, &nominal)?;
     let origin = nominal.at.position.xy();
     let stages = scenario.cargo().stages().len();
+    let ensemble = scenario.environment().wind().as_ensemble().map(|ensemble| ensemble.weights());
     // The ChaCha key of the seed (rand_core's portable expansion of a u64).
     let key = ChaCha8Rng::seed_from_u64(options.seed).get_seed();
     // Deviations from the nominal impact, in index order whatever the scheduling.
@@ -262,6 +266,14 @@ pub fn monte_carlo(
             let mut rng = ChaCha8Rng::from_seed(key);
             rng.set_stream(index as u64);
             let errors = uncertainty.draw(&mut rng, stages);
+            // A forecast ensemble's member, drawn by weight after the input errors.
+            let errors = match ensemble {
+                Some(weights) => {
+                    let u: f64 = StandardUniform.sample(&mut rng);
+                    errors.for_member(pick(weights, u))
+                }
+                None => errors,
+            };
             Ok(sample_impact(scenario, &errors, work)? - origin)
         })
         .collect();
@@ -307,26 +319,14 @@ pub fn linearized(
     uncertainty.check_against(scenario)?;
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
-    let mut budget = Vec::with_capacity(Input::MAX);
-    for input in Input::all(scenario.cargo().stages().len()) {
-        let sigma = uncertainty.sigma(input);
-        let sensitivity = sensitivity(scenario, input, work)?;
-        let one_sigma_m = sensitivity * sigma;
-        budget.push(Contribution {
-            input,
-            sigma,
-            sensitivity,
-            one_sigma_m,
-            variance_m2: one_sigma_m.norm_squared(),
-            fraction: 0.0,
-        });
-    }
-    let covariance = budget.iter().fold(Matrix2::zeros(), |sum, c| sum + c.one_sigma_m * c.one_sigma_m.transpose());
+    let linearization = linearize(scenario, uncertainty, true, work)?;
+    let mut budget = linearization.budget;
+    let covariance = linearization.within + linearization.between;
     let total: f64 = budget.iter().map(|c| c.variance_m2).sum();
     if total > 0.0 {
         budget.iter_mut().for_each(|c| c.fraction = c.variance_m2 / total);
     }
-    let mean = nominal.at.position.xy();
+    let mean = linearization.mean.unwrap_or_else(|| nominal.at.position.xy());
     let principal = Principal::of(&covariance);
     let cep = |center: Vector2<f64>| Cep {
         cep50_m: normal2d::circular_error_probable(mean, &covariance, center, 0.5),
@@ -345,6 +345,90 @@ pub fn linearized(
         budget,
         points: Vec::new(),
     })
+}
+
+/// The linearization of a scenario's impact over the members of its forecast ensemble (the
+/// scenario itself without one): per input the members' weighted covariance, and for an
+/// ensemble the weighted mean of the members' own impacts and their weighted covariance about it
+/// (the law of total covariance: within plus between).
+struct Linearization {
+    /// One entry per input (every input, or only the uncertain ones), and for an ensemble its
+    /// spread; fractions left at 0.
+    budget: Vec<Contribution>,
+    /// The weighted sum of the members' linearized covariances.
+    within: Matrix2<f64>,
+    /// The covariance of the members' impacts about their weighted mean (zero without an ensemble).
+    between: Matrix2<f64>,
+    /// The weighted mean of the members' impacts (`None` without an ensemble).
+    mean: Option<Vector2<f64>>,
+}
+
+fn linearize(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+    every_input: bool,
+    work: &Work,
+) -> Result<Linearization, DispersionError> {
+    let members: Vec<(f64, Option<usize>)> = match scenario.environment().wind().as_ensemble() {
+        Some(ensemble) => ensemble.weights().iter().enumerate().map(|(i, w)| (*w, Some(i))).collect(),
+        None => vec![(1.0, None)],
+    };
+    let errors = |member: Option<usize>, input: Input, value: f64| {
+        let errors = Errors::only(input, value);
+        member.map_or(errors, |m| errors.for_member(m))
+    };
+    let mut budget = Vec::with_capacity(Input::MAX + 1);
+    let mut within = Matrix2::zeros();
+    for input in Input::all(scenario.cargo().stages().len()) {
+        let sigma = uncertainty.sigma(input);
+        if !every_input && sigma == 0.0 {
+            continue;
+        }
+        let h = step(input, scenario);
+        let (mut mean_sensitivity, mut variance_m2) = (Vector2::zeros(), 0.0);
+        for &(weight, member) in &members {
+            let plus = sample_impact(scenario, &errors(member, input, h), work)?;
+            let minus = sample_impact(scenario, &errors(member, input, -h), work)?;
+            let sensitivity = (plus - minus) / (2.0 * h);
+            let one_sigma = sensitivity * sigma;
+            within += one_sigma * one_sigma.transpose() * weight;
+            mean_sensitivity += sensitivity * weight;
+            variance_m2 += one_sigma.norm_squared() * weight;
+        }
+        budget.push(Contribution {
+            input,
+            sigma,
+            sensitivity: mean_sensitivity,
+            one_sigma_m: mean_sensitivity * sigma,
+            variance_m2,
+            fraction: 0.0,
+        });
+    }
+    let (mut between, mut mean) = (Matrix2::zeros(), None);
+    if members.len() > 1 {
+        let impacts = members
+            .iter()
+            .map(|&(weight, member)| {
+                let at = sample_impact(scenario, &member.map_or(Errors::zero(), |m| Errors::zero().for_member(m)), work)?;
+                Ok((weight, at))
+            })
+            .collect::<Result<Vec<_>, DispersionError>>()?;
+        let average: Vector2<f64> = impacts.iter().map(|(w, at)| at * *w).sum();
+        between = impacts.iter().fold(Matrix2::zeros(), |sum, (w, at)| {
+            let d = at - average;
+            sum + d * d.transpose() * *w
+        });
+        mean = Some(average);
+        budget.push(Contribution {
+            input: Input::EnsembleSpread,
+            sigma: 0.0,
+            sensitivity: Vector2::zeros(),
+            one_sigma_m: Vector2::zeros(),
+            variance_m2: between.trace(),
+            fraction: 0.0,
+        });
+    }
+    Ok(Linearization { budget, within, between, mean })
 }
 
 /// CEP90 around `target` of the linearized dispersion, differentiating only the uncertain
@@ -367,23 +451,8 @@ pub(crate) fn linearized_covariance(
     work: &Work,
 ) -> Result<Matrix2<f64>, DispersionError> {
     uncertainty.check_against(scenario)?;
-    let mut covariance = Matrix2::zeros();
-    for input in Input::all(scenario.cargo().stages().len()) {
-        let sigma = uncertainty.sigma(input);
-        if sigma > 0.0 {
-            let one_sigma = sensitivity(scenario, input, work)? * sigma;
-            covariance += one_sigma * one_sigma.transpose();
-        }
-    }
-    Ok(covariance)
-}
-
-/// d(impact east, north) / d(input) by a central difference, m per unit.
-fn sensitivity(scenario: &Scenario, input: Input, work: &Work) -> Result<Vector2<f64>, DispersionError> {
-    let h = step(input, scenario);
-    let plus = sample_impact(scenario, &Errors::only(input, h), work)?;
-    let minus = sample_impact(scenario, &Errors::only(input, -h), work)?;
-    Ok((plus - minus) / (2.0 * h))
+    let linearization = linearize(scenario, uncertainty, false, work)?;
+    Ok(linearization.within + linearization.between)
 }
 
 /// The impact point (east, north) of `scenario` with `errors` applied.
@@ -402,6 +471,18 @@ fn sample_impact(scenario: &Scenario, errors: &Errors, work: &Work) -> Result<Ve
         )
     })?;
     Ok(work.simulate(&perturbed, Model::Numerical)?.at.position.xy())
+}
+
+/// The member that a uniform draw `u` in [0, 1) picks among `weights` (normalized).
+fn pick(weights: &[f64], u: f64) -> usize {
+    let mut cumulative = 0.0;
+    for (i, weight) in weights.iter().enumerate() {
+        cumulative += weight;
+        if u < cumulative {
+            return i;
+        }
+    }
+    weights.len() - 1
 }
 
 /// The target, checked, or the nominal impact point.

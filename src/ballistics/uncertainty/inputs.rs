@@ -153,6 +153,7 @@ impl Uncertainty {
         match input {
             Input::DeploymentDelay(_) => self.sigmas.deployment_delay_s,
             Input::StageDragArea(_) => self.sigmas.drag_area_relative,
+            Input::EnsembleSpread => 0.0,
             base => self.by_input[base.index()],
         }
     }
@@ -198,7 +199,7 @@ impl Uncertainty {
         let mut errors = Errors::zero();
         for input in Input::all(stages) {
             let z: f64 = StandardNormal.sample(rng);
-            errors.0[input.index()] = self.sigma(input) * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
+            errors.values[input.index()] = self.sigma(input) * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
         }
         errors
     }
@@ -235,13 +236,15 @@ pub enum Input {
     DeploymentDelay(u8),
     /// The full drag area of parachute stage `i`, relative.
     StageDragArea(u8),
+    /// The spread of a forecast ensemble's members (an error budget's entry, not a drawn error).
+    EnsembleSpread,
 }
 
 impl Input {
     /// Number of inputs of every drop.
     pub const COUNT: usize = 12;
-    /// Number of inputs of a drop with the most parachute stages.
-    pub const MAX: usize = Self::COUNT + 2 * MAX_STAGES;
+    /// Number of inputs of a drop with the most parachute stages, and the ensemble's spread.
+    pub const MAX: usize = Self::COUNT + 2 * MAX_STAGES + 1;
 
     /// The inputs of every drop, in a fixed order (the order of an error budget and of random draws).
     pub const ALL: [Input; Input::COUNT] = [
@@ -272,6 +275,7 @@ impl Input {
         match self {
             Self::DeploymentDelay(i) => Self::COUNT + 2 * usize::from(i),
             Self::StageDragArea(i) => Self::COUNT + 2 * usize::from(i) + 1,
+            Self::EnsembleSpread => Self::MAX - 1,
             base => Input::ALL.iter().position(|&input| input == base).unwrap_or(0),
         }
     }
@@ -290,6 +294,7 @@ impl Input {
         match self {
             Self::DeploymentDelay(_) => "deployment_delay",
             Self::StageDragArea(_) => "drag_area",
+            Self::EnsembleSpread => "ensemble_spread",
             Self::WindEast => "wind_east",
             Self::WindNorth => "wind_north",
             Self::WindDirection => "wind_direction",
@@ -311,7 +316,7 @@ impl Input {
             Self::WindEast | Self::WindNorth | Self::VelocityEast | Self::VelocityNorth | Self::VelocityUp => "m/s",
             Self::WindDirection => "deg",
             Self::ReleaseTiming | Self::DeploymentDelay(_) => "s",
-            Self::ReleaseEast | Self::ReleaseNorth | Self::ReleaseUp => "m",
+            Self::ReleaseEast | Self::ReleaseNorth | Self::ReleaseUp | Self::EnsembleSpread => "m",
             Self::DragCoefficient | Self::Mass | Self::StageDragArea(_) => "1",
         }
     }
@@ -329,13 +334,24 @@ impl Input {
             Self::Mass => MASS_RELATIVE.param,
             Self::DeploymentDelay(_) => DEPLOYMENT_DELAY_S.param,
             Self::StageDragArea(_) => DRAG_AREA_RELATIVE.param,
+            Self::EnsembleSpread => "wind",
         }
     }
 }
 
-/// One realisation of the input errors, in each input's unit.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Errors(pub [f64; Input::MAX]);
+/// One realisation of the input errors, in each input's unit, and for a forecast ensemble the
+/// member drawn (`None`: the ensemble's mean).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Errors {
+    values: [f64; Input::MAX],
+    member: Option<usize>,
+}
+
+impl Default for Errors {
+    fn default() -> Self {
+        Self { values: [0.0; Input::MAX], member: None }
+    }
+}
 
 impl Errors {
     /// No error at all.
@@ -345,14 +361,23 @@ impl Errors {
 
     /// An error of `value` in `input` alone.
     pub fn only(input: Input, value: f64) -> Self {
-        let mut errors = Self::zero();
-        errors.0[input.index()] = value;
-        errors
+        Self::zero().with(input, value)
+    }
+
+    /// The same errors with `value` in `input`.
+    pub fn with(mut self, input: Input, value: f64) -> Self {
+        self.values[input.index()] = value;
+        self
+    }
+
+    /// The same errors, for ensemble member `member`.
+    pub fn for_member(self, member: usize) -> Self {
+        Self { member: Some(member), ..self }
     }
 
     /// The error of one input.
     pub fn get(&self, input: Input) -> f64 {
-        self.0[input.index()]
+        self.values[input.index()]
     }
 }
 
@@ -374,8 +399,13 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
     let velocity = (velocity + Vector3::new(e(Input::VelocityEast), e(Input::VelocityNorth), e(Input::VelocityUp)))
         .map(|v| v.clamp(-speed, speed));
     let environment = scenario.environment();
+    // A forecast ensemble's member drawn, or the ensemble's mean.
+    let drawn = match (environment.wind().as_ensemble(), errors.member) {
+        (Some(ensemble), Some(member)) => ensemble.members().get(member).unwrap_or(environment.wind()),
+        _ => environment.wind(),
+    };
     let wind = perturb_wind(
-        environment.wind(),
+        drawn,
         e(Input::WindDirection),
         Vector2::new(e(Input::WindEast), e(Input::WindNorth)),
     );
@@ -406,6 +436,7 @@ fn perturb_wind(wind: &Wind, rotation_deg: f64, offset: Vector2<f64>) -> Wind {
         Wind::Shear { reference_up_m, reference, law } => {
             Wind::Shear { reference_up_m: *reference_up_m, reference: change(*reference), law: *law }
         }
+        Wind::Ensemble(ensemble) => ensemble.map(|member| perturb_wind(member, rotation_deg, offset)),
     }
 }
 
