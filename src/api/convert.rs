@@ -7,10 +7,17 @@ use super::geodesy::{GeoPoint, LocalFrame};
 use super::problem::FieldProblem;
 use super::requests::{
     AircraftInput, AircraftVelocityInput, AtmosphereInput, CargoInput, GroundPointInput, ModelName, OriginInput,
-    ParachuteInput, PositionInput, ReleaseInput, ReleasePointRequest, UncertaintyInput, VelocityInput, WindInput,
+    ParachuteInput, PositionInput, ReleaseInput, ReleasePointRequest, SoundingInput, UncertaintyInput, VelocityInput,
+    WindInput,
 };
+use std::sync::Arc;
+
+use crate::ballistics::model::air;
+use crate::ballistics::model::atmosphere::QNH_HPA;
 use crate::ballistics::model::limits::{self, ParamError};
 use crate::ballistics::model::parachute::{self, Filling, MAX_STAGES, Stage, StageSpec, Trigger};
+use crate::ballistics::model::scenario::apex_up_m;
+use crate::ballistics::model::sounding::{Humidity, LevelSpec, Sounding};
 use crate::ballistics::{
     Aircraft, Approach, Atmosphere, Cargo, Environment, Input, Layer, Model, PlanRequest, ReleaseVelocity, Scenario,
     ShearLaw, Sigmas, Uncertainty, Wind,
@@ -196,19 +203,23 @@ fn check_height_triggers(cargo: &Cargo, up_m: f64) -> Result<(), FieldProblems> 
 
 /// The wind; calm when absent.
 pub fn wind(input: Option<&WindInput>) -> Result<Wind, FieldProblems> {
-    let to_problems = |errors: Vec<ParamError>| errors.into_iter().map(at("/wind")).collect::<FieldProblems>();
+    input.map_or(Ok(Wind::Calm), |input| wind_at(input, "/wind"))
+}
+
+/// A wind given at `pointer` (an ensemble's members at `{pointer}/ensemble/{i}`).
+fn wind_at(input: &WindInput, pointer: &str) -> Result<Wind, FieldProblems> {
+    let to_problems = |errors: Vec<ParamError>| errors.into_iter().map(at(pointer)).collect::<FieldProblems>();
     match input {
-        None => Ok(Wind::Calm),
-        Some(WindInput::Vector(w)) => Wind::constant_vector(w.east_mps, w.north_mps).map_err(to_problems),
-        Some(WindInput::From(w)) => Wind::constant_from(w.speed_mps, w.from_deg).map_err(to_problems),
-        Some(WindInput::Layers(w)) => {
+        WindInput::Vector(w) => Wind::constant_vector(w.east_mps, w.north_mps).map_err(to_problems),
+        WindInput::From(w) => Wind::constant_from(w.speed_mps, w.from_deg).map_err(to_problems),
+        WindInput::Layers(w) => {
             let mut problems = Vec::new();
             let layers: Vec<Layer> = w
                 .layers
                 .iter()
                 .enumerate()
                 .filter_map(|(i, layer)| {
-                    let prefix = format!("/wind/layers/{i}");
+                    let prefix = format!("{pointer}/layers/{i}");
                     Layer::new(layer.up_m, layer.speed_mps, layer.from_deg)
                         .map_err(|errors| problems.extend(errors.into_iter().map(at(&prefix))))
                         .ok()
@@ -219,20 +230,144 @@ pub fn wind(input: Option<&WindInput>) -> Result<Wind, FieldProblems> {
             }
             Wind::layers(layers).map_err(to_problems)
         }
-        Some(WindInput::Shear(w)) => {
+        WindInput::Shear(w) => {
             let law = match (w.power_law_exponent, w.roughness_length_m) {
                 (Some(exponent), None) => ShearLaw::Power { exponent },
                 (None, Some(roughness_length_m)) => ShearLaw::Log { roughness_length_m },
                 _ => {
                     return Err(vec![FieldProblem::new(
-                        "/wind",
+                        pointer,
                         "a shear law needs exactly one of power_law_exponent and roughness_length_m",
                     )]);
                 }
             };
             Wind::shear(w.reference_up_m, w.speed_mps, w.from_deg, law).map_err(to_problems)
         }
+        WindInput::Ensemble(e) => {
+            let mut problems = Vec::new();
+            let members: Vec<Option<Wind>> = e
+                .ensemble
+                .iter()
+                .enumerate()
+                .map(|(i, member)| {
+                    let pointer = format!("{pointer}/ensemble/{i}");
+                    if matches!(member, WindInput::Ensemble(_)) {
+                        problems.push(FieldProblem::new(pointer, "an ensemble's member cannot be an ensemble"));
+                        None
+                    } else {
+                        collect(&mut problems, wind_at(member, &pointer))
+                    }
+                })
+                .collect();
+            if !problems.is_empty() {
+                return Err(problems);
+            }
+            Wind::ensemble(members.into_iter().flatten().collect(), e.weights.clone()).map_err(to_problems)
+        }
     }
+}
+
+/// A sounding over a ground plane at `ground_elevation_m`: its atmosphere and its wind (the
+/// levels' winds as layers above the ground plane; calm when no level has one).
+fn sounding(input: &SoundingInput, ground_elevation_m: f64) -> Result<(Atmosphere, Wind), FieldProblems> {
+    let mut problems = Vec::new();
+    let specs: Vec<LevelSpec> = input
+        .levels
+        .iter()
+        .enumerate()
+        .map(|(i, level)| {
+            let humidity = match (level.dewpoint_c, level.relative_humidity_percent) {
+                (Some(dewpoint), None) => Humidity::Dewpoint(dewpoint + air::ZERO_CELSIUS_K),
+                (None, Some(percent)) => Humidity::Relative(percent / 100.0),
+                (None, None) => Humidity::Dry,
+                (Some(_), Some(_)) => {
+                    problems.push(FieldProblem::new(
+                        format!("/sounding/levels/{i}"),
+                        "gives both dewpoint_c and relative_humidity_percent: give one",
+                    ));
+                    Humidity::Dry
+                }
+            };
+            let wind = match (level.wind_speed_mps, level.wind_from_deg) {
+                (Some(speed), Some(from)) => Some((speed, from)),
+                (None, None) => None,
+                _ => {
+                    problems.push(FieldProblem::new(
+                        format!("/sounding/levels/{i}"),
+                        "wind_speed_mps and wind_from_deg go together: give both or neither",
+                    ));
+                    None
+                }
+            };
+            LevelSpec {
+                altitude_msl_m: level.altitude_msl_m,
+                pressure_pa: level.pressure_hpa.map(|hpa| hpa * 100.0),
+                temperature_k: level.temperature_c + air::ZERO_CELSIUS_K,
+                humidity,
+                wind,
+            }
+        })
+        .collect();
+    if let Err(error) = limits::GROUND_ELEVATION_M.check(ground_elevation_m) {
+        problems.push(at("")(error));
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let sounding = Sounding::new(&specs, ground_elevation_m, limits::ISA_MAX_ALTITUDE_M)
+        .map_err(|errors| errors.into_iter().map(at("/sounding")).collect::<FieldProblems>())?;
+    let layers: Vec<Layer> = sounding
+        .levels()
+        .iter()
+        .filter_map(|level| {
+            level.wind.map(|velocity| Layer { up_m: level.altitude_msl_m - ground_elevation_m, velocity })
+        })
+        .collect();
+    let wind = if layers.is_empty() { Wind::Calm } else { Wind::Layers(layers) };
+    Ok((Atmosphere::Sounding(Arc::new(sounding)), wind))
+}
+
+/// The levels of a sounding that a fall up to `top_up_m` above the ground plane passes through
+/// must be inside the model's limits (11 km, and 50 m/s of wind, also where the wind is
+/// interpolated at the top of the fall); levels above the fall may be beyond them.
+fn check_sounding_reach(environment: &Environment, top_up_m: f64) -> Result<(), FieldProblems> {
+    let Atmosphere::Sounding(sounding) = environment.atmosphere() else {
+        return Ok(());
+    };
+    let top = sounding.ground_elevation_m() + top_up_m;
+    let max_speed = limits::WIND_SPEED_MPS.max;
+    let mut problems: FieldProblems = sounding
+        .levels()
+        .iter()
+        .enumerate()
+        .take_while(|(_, level)| level.altitude_msl_m < top)
+        .filter_map(|(i, level)| {
+            let speed = level.wind.map_or(0.0, |wind| wind.norm());
+            if level.altitude_msl_m > limits::ISA_MAX_ALTITUDE_M {
+                Some(FieldProblem::new(
+                    format!("/sounding/levels/{i}"),
+                    format!("the fall passes this level at {:.0} m, above the model's 11 km", level.altitude_msl_m),
+                ))
+            } else if speed > max_speed {
+                Some(FieldProblem::new(
+                    format!("/sounding/levels/{i}/wind_speed_mps"),
+                    format!("the fall passes this level's wind of {speed:.1} m/s, more than the {max_speed} m/s the model accepts"),
+                ))
+            } else {
+                None
+            }
+        })
+        .collect();
+    let top_speed = environment.wind().at(top_up_m).norm();
+    if problems.is_empty() && top_speed > max_speed {
+        problems.push(FieldProblem::new(
+            "/sounding/levels",
+            format!(
+                "the wind interpolated at the top of the fall ({top:.0} m) is {top_speed:.1} m/s, more than the {max_speed} m/s the model accepts"
+            ),
+        ));
+    }
+    if problems.is_empty() { Ok(()) } else { Err(problems) }
 }
 
 /// The atmosphere over a ground plane at `ground_elevation_m`; the ISA when absent.
@@ -250,6 +385,39 @@ pub fn atmosphere(
             }
             density.filter(|_| problems.is_empty()).ok_or(problems)
         }
+        Some(AtmosphereInput::Surface(a)) => {
+            let pressure_pa = match (a.qnh_hpa, a.surface_pressure_hpa) {
+                (Some(qnh), None) => {
+                    let qnh = QNH_HPA.check(qnh).map_err(|e| vec![at("/atmosphere")(e)])?;
+                    Atmosphere::surface_pressure_from_qnh_pa(qnh * 100.0, elevation)
+                }
+                (None, Some(surface)) => surface * 100.0,
+                _ => {
+                    return Err(vec![FieldProblem::new(
+                        "/atmosphere",
+                        "surface observations need exactly one of qnh_hpa and surface_pressure_hpa",
+                    )]);
+                }
+            };
+            let kelvin = |celsius: f64| celsius + air::ZERO_CELSIUS_K;
+            let temperature_k = kelvin(a.surface_temperature_c);
+            Atmosphere::surface(elevation, pressure_pa, temperature_k, a.surface_dewpoint_c.map(kelvin)).map_err(
+                |errors| {
+                    errors
+                        .into_iter()
+                        .map(|e| match e.param.as_str() {
+                            "ground_elevation_m" => at("")(e),
+                            // Only a QNH at a high elevation gives a surface pressure out of range.
+                            "surface_pressure_hpa" if a.qnh_hpa.is_some() => FieldProblem::new(
+                                "/atmosphere/qnh_hpa",
+                                format!("gives a surface pressure out of range at this elevation: {}", e.message),
+                            ),
+                            _ => at("/atmosphere")(e),
+                        })
+                        .collect()
+                },
+            )
+        }
         isa => {
             let deviation = match isa {
                 Some(AtmosphereInput::Isa(a)) => a.temperature_deviation_k,
@@ -265,16 +433,35 @@ pub fn atmosphere(
     }
 }
 
-/// Gravity, air and wind.
+/// Gravity, air and wind: from `wind` and `atmosphere`, or from a `sounding` (not with them).
 pub fn environment(
     wind_input: Option<&WindInput>,
     atmosphere_input: Option<&AtmosphereInput>,
+    sounding_input: Option<&SoundingInput>,
     ground_elevation_m: Option<f64>,
     gravity_mps2: Option<f64>,
 ) -> Result<Environment, FieldProblems> {
     let mut problems = Vec::new();
-    let wind = collect(&mut problems, wind(wind_input));
-    let atmosphere = collect(&mut problems, atmosphere(atmosphere_input, ground_elevation_m));
+    let (wind, atmosphere) = match sounding_input {
+        Some(input) => {
+            for (given, field) in [(wind_input.is_some(), "wind"), (atmosphere_input.is_some(), "atmosphere")] {
+                if given {
+                    problems.push(FieldProblem::new(
+                        format!("/{field}"),
+                        format!("a sounding gives the {field} already: leave {field} out, or the sounding"),
+                    ));
+                }
+            }
+            match collect(&mut problems, sounding(input, ground_elevation_m.unwrap_or(0.0))) {
+                Some((atmosphere, wind)) => (Some(wind), Some(atmosphere)),
+                None => (None, None),
+            }
+        }
+        None => (
+            collect(&mut problems, wind(wind_input)),
+            collect(&mut problems, atmosphere(atmosphere_input, ground_elevation_m)),
+        ),
+    };
     let gravity_checked = gravity_mps2.map(|g| limits::GRAVITY_MPS2.check(g).map_err(|e| vec![at("")(e)]));
     if let Some(Err(errors)) = gravity_checked {
         problems.extend(errors);
@@ -310,6 +497,7 @@ pub struct ScenarioFields<'a> {
     pub(crate) cargo: &'a CargoInput,
     pub(crate) wind: Option<&'a WindInput>,
     pub(crate) atmosphere: Option<&'a AtmosphereInput>,
+    pub(crate) sounding: Option<&'a SoundingInput>,
     pub(crate) ground_elevation_m: Option<f64>,
     pub(crate) gravity_mps2: Option<f64>,
     pub(crate) model: Option<ModelName>,
@@ -495,7 +683,13 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         let cargo = collect(&mut problems, cargo(fields.cargo));
         let environment = collect(
             &mut problems,
-            environment(fields.wind, fields.atmosphere, fields.ground_elevation_m, fields.gravity_mps2),
+            environment(
+                fields.wind,
+                fields.atmosphere,
+                fields.sounding,
+                fields.ground_elevation_m,
+                fields.gravity_mps2,
+            ),
         );
         let ground_elevation_m = fields.ground_elevation_m.unwrap_or(0.0);
         let position =
@@ -507,14 +701,24 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
             return Err(problems);
         };
         check_height_triggers(&cargo, position.z)?;
+
         let scenario = Scenario::new(cargo, position, release_velocity(&fields.release.velocity), environment)
             .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
+        check_sounding_reach(scenario.environment(), scenario.apex_up_m())?;
         Ok(Self {
             scenario,
             model: fields.model.unwrap_or_default().into(),
             uncertainty,
             placement: Placement { frame, ground_elevation_m },
         })
+    }
+}
+
+/// The aircraft's vertical speed, m/s.
+fn aircraft_climb(input: &AircraftInput) -> f64 {
+    match &input.velocity {
+        AircraftVelocityInput::Track(v) => v.vertical_speed_mps,
+        AircraftVelocityInput::Heading(v) => v.vertical_speed_mps,
     }
 }
 
@@ -551,6 +755,7 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
             environment(
                 request.wind.as_ref(),
                 request.atmosphere.as_ref(),
+                request.sounding.as_ref(),
                 request.ground_elevation_m,
                 request.gravity_mps2,
             ),
@@ -572,6 +777,10 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
             current.and_then(|current| collect(&mut problems, locate("/current_position", &current, frame.as_ref())));
         if let (Some(cargo), Some(up_m)) = (&cargo, up_m) {
             collect(&mut problems, check_height_triggers(cargo, up_m));
+        }
+        if let (Some(environment), Some(up_m)) = (&environment, up_m) {
+            let top_up_m = apex_up_m(up_m, aircraft_climb(aircraft), environment.gravity_mps2());
+            collect(&mut problems, check_sounding_reach(environment, top_up_m));
         }
         match (cargo, environment, up_m, target, uncertainty) {
             (Some(cargo), Some(environment), Some(up_m), Some(target), Some(uncertainty)) if problems.is_empty() => {

@@ -141,3 +141,63 @@ pub fn batch() -> Value {
         }}
     ]})
 }
+
+/// The head of a University of Wyoming sounding table: Perth Airport (YPPH), 00Z 22 March 2010
+/// (the SkewT package's example, BSD-style licence, copyright 2014 Thomas Chubb, Monash
+/// University; data University of Wyoming).
+pub const SOUNDING_TABLE: &str = "\
+94610 YPPH Perth Airport Observations at 00Z 22 Mar 2010
+
+-----------------------------------------------------------------------------
+   PRES   HGHT   TEMP   DWPT   RELH   MIXR   DRCT   SKNT   THTA   THTE   THTV
+    hPa     m      C      C      %    g/kg    deg   knot     K      K      K 
+-----------------------------------------------------------------------------
+ 1014.0     20   22.0   18.2     79  13.14    115      7  294.0  331.7  296.3
+ 1000.0    136   20.6   18.1     86  13.24    100     10  293.8  331.7  296.1
+  949.0    587   17.4   17.2     99  13.18     70     16  294.9  332.9  297.3
+  925.0    806   16.4   16.3     99  12.76     55     19  296.1  333.0  298.3
+  896.0   1077   15.0   15.0    100  12.11     53     20  297.3  332.6  299.5
+  884.0   1192   15.4   14.6     95  11.96     52     21  298.9  334.0  301.0
+";
+
+/// A drop through the humid lowest kilometre of the Perth sounding ([`SOUNDING_TABLE`] as read by
+/// `POST /v1/soundings`): 10 kg from 800 m above the airfield at 20 m.
+pub fn scenario_sounding() -> Value {
+    json!({
+        "release": {"position": {"up_m": 800}, "velocity": {"airspeed_mps": 30, "heading_deg": 270}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "sounding": {"levels": [
+            {"pressure_hpa": 1014.0, "altitude_msl_m": 20.0, "temperature_c": 22.0, "dewpoint_c": 18.2, "wind_speed_mps": 3.601, "wind_from_deg": 115.0},
+            {"pressure_hpa": 1000.0, "altitude_msl_m": 136.003, "temperature_c": 20.6, "dewpoint_c": 18.1, "wind_speed_mps": 5.144, "wind_from_deg": 100.0},
+            {"pressure_hpa": 949.0, "altitude_msl_m": 587.054, "temperature_c": 17.4, "dewpoint_c": 17.2, "wind_speed_mps": 8.231, "wind_from_deg": 70.0},
+            {"pressure_hpa": 925.0, "altitude_msl_m": 806.102, "temperature_c": 16.4, "dewpoint_c": 16.3, "wind_speed_mps": 9.774, "wind_from_deg": 55.0},
+            {"pressure_hpa": 896.0, "altitude_msl_m": 1077.183, "temperature_c": 15.0, "dewpoint_c": 15.0, "wind_speed_mps": 10.289, "wind_from_deg": 53.0}
+        ]},
+        "ground_elevation_m": 20
+    })
+}
+
+/// The same drop with surface observations only (a METAR's QNH, temperature and dewpoint).
+pub fn scenario_surface() -> Value {
+    json!({
+        "release": {"position": {"up_m": 800}, "velocity": {"airspeed_mps": 30, "heading_deg": 270}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"speed_mps": 7, "from_deg": 90},
+        "atmosphere": {"qnh_hpa": 1016, "surface_temperature_c": 22, "surface_dewpoint_c": 18},
+        "ground_elevation_m": 20
+    })
+}
+
+/// The same drop in a three-member forecast ensemble of winds.
+pub fn scenario_ensemble() -> Value {
+    json!({
+        "release": {"position": {"up_m": 800}, "velocity": {"airspeed_mps": 30, "heading_deg": 270}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"ensemble": [
+            {"layers": [{"up_m": 0, "speed_mps": 4, "from_deg": 110}, {"up_m": 800, "speed_mps": 10, "from_deg": 60}]},
+            {"layers": [{"up_m": 0, "speed_mps": 3, "from_deg": 130}, {"up_m": 800, "speed_mps": 8, "from_deg": 80}]},
+            {"speed_mps": 9, "from_deg": 70}
+        ], "weights": [0.5, 0.25, 0.25]},
+        "ground_elevation_m": 20
+    })
+}

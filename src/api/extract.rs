@@ -23,15 +23,46 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
                 "the body must be JSON, sent with the header `Content-Type: application/json`",
             ));
         }
-        let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
-            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                Problem::new(StatusCode::PAYLOAD_TOO_LARGE, "the body is larger than the server accepts")
-            } else {
-                Problem::new(StatusCode::BAD_REQUEST, format!("the body could not be read: {rejection}"))
-            }
-        })?;
+        let bytes = read(request, state).await?;
         parse(&bytes).map(JsonBody)
     }
+}
+
+/// A plain-text request body (`Content-Type: text/plain`, UTF-8).
+pub struct TextBody(pub String);
+
+impl<S: Send + Sync> FromRequest<S> for TextBody {
+    type Rejection = Problem;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, Problem> {
+        if essence(request.headers()).as_deref() != Some("text/plain") {
+            return Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "the body must be plain text, sent with the header `Content-Type: text/plain`",
+            ));
+        }
+        let bytes = read(request, state).await?;
+        String::from_utf8(bytes.to_vec())
+            .map(TextBody)
+            .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not UTF-8 text: {error}")))
+    }
+}
+
+/// The body's bytes: 413 past the server's limit, 400 when it cannot be read.
+async fn read<S: Send + Sync>(request: Request, state: &S) -> Result<Bytes, Problem> {
+    Bytes::from_request(request, state).await.map_err(|rejection| {
+        if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            Problem::new(StatusCode::PAYLOAD_TOO_LARGE, "the body is larger than the server accepts")
+        } else {
+            Problem::new(StatusCode::BAD_REQUEST, format!("the body could not be read: {rejection}"))
+        }
+    })
+}
+
+/// The media type of the `Content-Type` header without its parameters, in lower case.
+fn essence(headers: &HeaderMap) -> Option<String> {
+    let content_type = headers.get(header::CONTENT_TYPE)?.to_str().ok()?;
+    Some(content_type.split(';').next().unwrap_or_default().trim().to_ascii_lowercase())
 }
 
 /// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
@@ -62,11 +93,9 @@ pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T, Problem> {
 }
 
 fn is_json(headers: &HeaderMap) -> bool {
-    let Some(content_type) = headers.get(header::CONTENT_TYPE).and_then(|value| value.to_str().ok()) else {
-        return false;
-    };
-    let essence = content_type.split(';').next().unwrap_or_default().trim().to_ascii_lowercase();
-    essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+    essence(headers).is_some_and(|essence| {
+        essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+    })
 }
 
 /// The JSON pointer (RFC 6901) of a serde path.

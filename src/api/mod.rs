@@ -15,6 +15,7 @@ pub mod problem;
 pub mod requests;
 pub mod responses;
 pub mod work;
+pub mod wyoming;
 
 use std::sync::Arc;
 
@@ -56,6 +57,7 @@ RFC 9457 `application/problem+json`.",
     components(schemas(extract::Format)),
     tags(
         (name = "ballistics", description = "Drop planning"),
+        (name = "weather", description = "Weather data in the forms crews have it"),
         (name = "service", description = "Operations")
     )
 )]
@@ -79,6 +81,7 @@ fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenA
         .routes(routes!(handlers::trajectory::trajectory))
         .routes(routes!(handlers::dispersion::dispersion))
         .routes(routes!(handlers::batch::batch))
+        .routes(routes!(handlers::soundings::soundings))
         .routes(routes!(handlers::health::healthz))
         .routes(routes!(handlers::health::readyz))
         .routes(routes!(handlers::metrics::metrics))

@@ -6,17 +6,18 @@ use super::convert::{self, Placement};
 use super::problem::{FieldProblem, Problem};
 use super::requests::DispersionMethodName;
 use super::responses::{
-    CepOutput, ContributionOutput, CovarianceOutput, DispersionOutput, DisplacementOutput, EllipseOutput,
-    FailureOutput, FrameOutput, ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput,
-    SolverOutput, StageOutput, VelocityOutput, WindOutput, WindowOutput,
+    AirOutput, AirStateOutput, CepOutput, ContributionOutput, CovarianceOutput, DispersionOutput, DisplacementOutput,
+    EllipseOutput, EnsembleImpactOutput, FailureOutput, FrameOutput, ImpactResponse, PointOutput, PositionOutput,
+    ReleasePointResponse, SampleOutput, SolverOutput, StageOutput, VelocityOutput, WindOutput, WindowOutput,
 };
 use super::work::Cost;
+use crate::ballistics::model::air::ZERO_CELSIUS_K;
 use crate::ballistics::model::wind;
 use crate::ballistics::solve::integrator::IntegrationError;
 use crate::ballistics::uncertainty::dispersion::linearized_solves;
 use crate::ballistics::{
-    Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan, STANDARD_GRAVITY,
-    Sample, Scenario, SolveError, Window, Work, linearized,
+    Atmosphere, Cep, Dispersion, DispersionError, Ellipse, Impact, Method, Model, PlanRequest, ReleasePlan,
+    STANDARD_GRAVITY, Sample, Scenario, SolveError, Window, Work, linearized, with_member,
 };
 
 impl From<DispersionError> for Problem {
@@ -60,27 +61,95 @@ pub fn numerical_evaluations(scenario: &Scenario, impact: &Impact, work: &Work) 
 /// its uncertainty, and the failure case of each parachute stage; `impact` is its fall under its
 /// model.
 pub fn extra_cost(checked: &convert::CheckedScenario, impact: &Impact, work: &Work) -> Result<Cost, Problem> {
-    let stages = checked.scenario.cargo().stages().len();
-    let cost = failure_cost(stages, impact.stats.evaluations as u64);
+    let scenario = &checked.scenario;
+    let cost = alternatives_cost(scenario, impact.stats.evaluations as u64);
     if checked.uncertainty.is_none() {
         return Ok(cost);
     }
-    let each = numerical_evaluations(&checked.scenario, impact, work)?;
-    Ok(cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion"))
+    let each = numerical_evaluations(scenario, impact, work)?;
+    Ok(cost.solves("/uncertainty", linearized_solves(scenario), each, "solves of the linearized dispersion"))
 }
 
-/// The cost of the failure cases of `stages` parachute stages, falls of `each` evaluations.
-pub fn failure_cost(stages: usize, each: u64) -> Cost {
-    Cost::new().solves("/cargo/parachutes", stages as u64, each, "falls of the failure cases (if_fails)")
+/// The cost of the [`Alternatives`] of `scenario`, falls of `each` evaluations.
+pub fn alternatives_cost(scenario: &Scenario, each: u64) -> Cost {
+    let stages = scenario.cargo().stages().len() as u64;
+    let members = scenario.environment().wind().ensemble_size() as u64;
+    Cost::new().solves("/cargo/parachutes", stages, each, "falls of the failure cases (if_fails)").solves(
+        "/wind/ensemble",
+        members,
+        each,
+        "falls of the ensemble members (ensemble_impacts)",
+    )
 }
 
-/// The impact of `scenario` under `model` with each of its parachute stages left out in turn
-/// (empty without parachutes).
-pub fn failures(scenario: &Scenario, model: Model, work: &Work) -> Result<Vec<Impact>, Problem> {
+/// The falls an answer reports beside its own: with each parachute stage left out in turn, and
+/// in each forecast ensemble member's wind.
+pub struct Alternatives {
+    /// One impact per parachute stage, that stage left out (empty without parachutes).
+    failures: Vec<Impact>,
+    /// One impact per ensemble member (empty without an ensemble).
+    members: Vec<Impact>,
+}
+
+/// The [`Alternatives`] of `scenario` under `model`.
+pub fn alternatives(scenario: &Scenario, model: Model, work: &Work) -> Result<Alternatives, Problem> {
     let cargo = scenario.cargo();
-    (0..cargo.stages().len())
+    let failures = (0..cargo.stages().len())
         .map(|i| work.simulate(&scenario.with_cargo(cargo.without_stage(i)), model).map_err(Problem::from))
+        .collect::<Result<_, _>>()?;
+    let members = (0..scenario.environment().wind().ensemble_size())
+        .map(|i| {
+            let member = with_member(scenario, i).map_err(|errors| {
+                let problems =
+                    errors.into_iter().map(|e| FieldProblem::new(format!("/wind/ensemble/{i}"), e.to_string()));
+                Problem::invalid(problems.collect())
+            })?;
+            work.simulate(&member, model).map_err(Problem::from)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Alternatives { failures, members })
+}
+
+/// Each ensemble member's impact (`members`) with its offset from `reference` (east, north).
+fn ensemble_impacts(
+    members: &[Impact],
+    scenario: &Scenario,
+    placement: &Placement,
+    reference: Vector2<f64>,
+) -> Vec<EnsembleImpactOutput> {
+    let weights = scenario.environment().wind().as_ensemble().map_or(&[][..], |ensemble| ensemble.weights());
+    members
+        .iter()
+        .zip(weights)
+        .enumerate()
+        .map(|(member, (impact, weight))| EnsembleImpactOutput {
+            member,
+            weight: *weight,
+            impact: placement.position(impact.at.position),
+            time_of_fall_s: impact.time_of_fall_s(),
+            offset_m: (impact.at.position.xy() - reference).norm(),
+            ballistic_wind: ballistic_wind(impact),
+        })
         .collect()
+}
+
+/// The drift over the time of fall.
+fn ballistic_wind(impact: &Impact) -> WindOutput {
+    wind_output(impact.drift / impact.time_of_fall_s())
+}
+
+/// The air of `scenario` at release and at the ground.
+fn air(scenario: &Scenario) -> AirOutput {
+    let state = |up_m: f64| {
+        let air = scenario.environment().atmosphere().state(up_m);
+        AirStateOutput {
+            up_m,
+            density_kg_m3: air.density_kg_m3,
+            temperature_c: air.temperature_k.map(|k| k - ZERO_CELSIUS_K),
+            pressure_hpa: air.pressure_pa.map(|pa| pa / 100.0),
+        }
+    };
+    AirOutput { release: state(scenario.height_m()), ground: state(0.0) }
 }
 
 impl From<SolveError> for Problem {
@@ -172,6 +241,7 @@ impl Placement {
                     PointOutput { east_m: p.x, north_m: p.y, lat_deg: placed.lat_deg, lon_deg: placed.lon_deg }
                 })
                 .collect(),
+            notes: d.notes.clone(),
         }
     }
 
@@ -237,7 +307,7 @@ pub fn wind_output(w: Vector2<f64>) -> WindOutput {
 /// What `model` assumed for `scenario`, in words.
 pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
     let environment = scenario.environment();
-    let mut notes = Vec::new();
+    let mut notes = weather_notes(scenario);
     match model {
         Model::Numerical => {}
         Model::Analytic => {
@@ -262,6 +332,33 @@ pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
             }
         }
         Model::Vacuum => notes.push("no air: drag and wind play no part".to_owned()),
+    }
+    notes
+}
+
+/// Where the weather of `scenario` came from, when a planner should know: a fall leaving its
+/// sounding's levels, an ensemble's mean wind.
+fn weather_notes(scenario: &Scenario) -> Vec<String> {
+    let environment = scenario.environment();
+    let mut notes = Vec::new();
+    if let Atmosphere::Sounding(sounding) = environment.atmosphere() {
+        let (lowest, highest) = sounding.span_msl_m();
+        let ground = sounding.ground_elevation_m();
+        let top = ground + scenario.apex_up_m();
+        if ground < lowest || top > highest {
+            notes.push(format!(
+                "the fall ({ground:.0} to {top:.0} m above mean sea level) leaves the sounding's levels ({lowest:.0} to \
+                 {highest:.0} m): beyond them the air follows the standard lapse rate from the end level's temperature, \
+                 with its dewpoint depression and wind held"
+            ));
+        }
+    }
+    if let Some(ensemble) = environment.wind().as_ensemble() {
+        notes.push(format!(
+            "the wind is the weighted mean profile of the {} forecast ensemble members; ensemble_impacts lists each \
+             member's impact",
+            ensemble.members().len()
+        ));
     }
     notes
 }
@@ -331,9 +428,14 @@ fn stage_notes(impact: &Impact, scenario: &Scenario) -> Vec<String> {
     notes
 }
 
-/// The impact response of `impact`, released as in `scenario`, with its parachute stages and
-/// their failure cases (`failures`, see [`failures`]).
-pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement, failures: &[Impact]) -> ImpactResponse {
+/// The impact response of `impact`, released as in `scenario`, with its parachute stages and the
+/// [`Alternatives`] falls.
+pub fn impact(
+    impact: &Impact,
+    scenario: &Scenario,
+    placement: &Placement,
+    alternatives: &Alternatives,
+) -> ImpactResponse {
     let offset = impact.at.position - scenario.position();
     let v = impact.at.velocity;
     ImpactResponse {
@@ -349,6 +451,9 @@ pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement, failu
         drift: displacement(impact.drift),
         forward_throw_m: impact.forward_throw.norm(),
         forward_throw: displacement(impact.forward_throw),
+        ballistic_wind: ballistic_wind(impact),
+        air: air(scenario),
+        ensemble_impacts: ensemble_impacts(&alternatives.members, scenario, placement, impact.at.position.xy()),
         solver: SolverOutput {
             steps: impact.stats.steps,
             rejected_steps: impact.stats.rejected,
@@ -356,18 +461,18 @@ pub fn impact(impact: &Impact, scenario: &Scenario, placement: &Placement, failu
         },
         frame: placement.frame_output(),
         dispersion: None,
-        stages: stages(impact, scenario, placement, failures),
+        stages: stages(impact, scenario, placement, &alternatives.failures),
         notes: notes(scenario, impact.model).into_iter().chain(stage_notes(impact, scenario)).collect(),
     }
 }
 
-/// The release-point response of `plan` for `request`, with its parachute stages and their
-/// failure cases (`failures`) and, under parachutes, the figures of a computed air release point.
+/// The release-point response of `plan` for `request`, with its parachute stages, the
+/// [`Alternatives`] falls and, under parachutes, the figures of a computed air release point.
 pub fn release_point(
     plan: &ReleasePlan,
     request: &PlanRequest,
     placement: &Placement,
-    failures: &[Impact],
+    alternatives: &Alternatives,
 ) -> Result<ReleasePointResponse, Problem> {
     let run_in = plan.run_in;
     let last_open = plan.impact.stages.last().and_then(|outcome| {
@@ -390,6 +495,9 @@ pub fn release_point(
         impact_energy_j: plan.impact.energy_j(),
         drift_m: plan.impact.drift.norm(),
         forward_throw_m: plan.impact.forward_throw.norm(),
+        ballistic_wind: ballistic_wind(&plan.impact),
+        air: air(&plan.scenario),
+        ensemble_impacts: ensemble_impacts(&alternatives.members, &plan.scenario, placement, request.target),
         target: placement.position(Vector3::new(request.target.x, request.target.y, 0.0)),
         current_position: request
             .current_position
@@ -405,7 +513,7 @@ pub fn release_point(
         height_lost_m: last_open.map(|(open, _)| plan.release_point.z - open.position.z),
         forward_travel_m: last_open.map(|(open, drift)| ((open.position - plan.release_point).xy() - drift).norm()),
         time_under_canopy_s: last_open.map(|(open, _)| plan.impact.time_of_fall_s() - open.t),
-        stages: stages(&plan.impact, &plan.scenario, placement, failures),
+        stages: stages(&plan.impact, &plan.scenario, placement, &alternatives.failures),
         notes: notes(&plan.scenario, plan.impact.model)
             .into_iter()
             .chain(stage_notes(&plan.impact, &plan.scenario))

@@ -365,10 +365,27 @@ pub struct WindShear {
     pub roughness_length_m: Option<f64>,
 }
 
+/// A forecast ensemble of winds: the service answers for their weighted mean profile (east and
+/// north averaged at each height) and lists each member's impact; a Monte Carlo dispersion draws
+/// a member per sample.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WindEnsemble {
+    /// The members, 2 to 100, each any wind form but an ensemble.
+    #[schema(no_recursion)]
+    pub ensemble: Vec<WindInput>,
+    /// One weight per member, at least 0, not all 0; normalized (default: equal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!([0.5, 0.25, 0.25]))]
+    pub weights: Option<Vec<f64>>,
+}
+
 /// The wind: the air's velocity over the ground, horizontal, varying with height only.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum WindInput {
+    /// A forecast ensemble of winds.
+    Ensemble(WindEnsemble),
     /// A shear law through one measurement.
     Shear(WindShear),
     /// A profile of layers.
@@ -383,6 +400,7 @@ deserialize_forms!(
     WindInput,
     "the wind",
     [
+        ("the ensemble form", ["ensemble", "weights"], WindInput::Ensemble),
         ("the shear form", ["reference_up_m", "power_law_exponent", "roughness_length_m"], WindInput::Shear),
         ("the layers form", ["layers"], WindInput::Layers),
         ("the vector form", ["east_mps", "north_mps"], WindInput::Vector),
@@ -420,7 +438,32 @@ pub struct AtmosphereIsa {
     pub temperature_deviation_k: f64,
 }
 
-/// The air: constant density, or the standard atmosphere (the default).
+/// Surface observations (a METAR's): the ISA anchored at the observed surface temperature and
+/// pressure at `ground_elevation_m`, with the standard lapse rate above; with a dewpoint, the
+/// surface vapour pressure ratio e / p held at every height. Give `qnh_hpa` (the pressure reduced
+/// to sea level with the standard atmosphere: the surface pressure at elevation z is
+/// QNH (1 - 0.0065 z / 288.15)^5.25588) or `surface_pressure_hpa`.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereSurface {
+    /// QNH, hPa, [300, 1100].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1013.25)]
+    pub qnh_hpa: Option<f64>,
+    /// The pressure at the ground plane, hPa, [300, 1100].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub surface_pressure_hpa: Option<f64>,
+    /// The temperature at the ground plane, degrees C, [-80, 60].
+    #[schema(example = 24.0)]
+    pub surface_temperature_c: f64,
+    /// The dewpoint at the ground plane, degrees C, at most the temperature (absent: dry air).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 18.0)]
+    pub surface_dewpoint_c: Option<f64>,
+}
+
+/// The air: constant density, the standard atmosphere (the default), or surface observations.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum AtmosphereInput {
@@ -428,6 +471,8 @@ pub enum AtmosphereInput {
     Constant(AtmosphereConstant),
     /// ISA troposphere.
     Isa(AtmosphereIsa),
+    /// Surface observations.
+    Surface(AtmosphereSurface),
 }
 
 deserialize_forms!(
@@ -436,8 +481,58 @@ deserialize_forms!(
     [
         ("the constant form", ["density_kg_m3"], AtmosphereInput::Constant),
         ("the standard atmosphere form", ["model", "temperature_deviation_k"], AtmosphereInput::Isa),
+        (
+            "the surface observations form",
+            ["qnh_hpa", "surface_pressure_hpa", "surface_temperature_c", "surface_dewpoint_c"],
+            AtmosphereInput::Surface
+        ),
     ]
 );
+
+/// One level of a sounding: a height or a pressure or both, a temperature, a humidity, a wind.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SoundingLevelInput {
+    /// Geometric altitude above mean sea level, m (give this, `pressure_hpa`, or both).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 20.0)]
+    pub altitude_msl_m: Option<f64>,
+    /// Pressure, hPa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1014.0)]
+    pub pressure_hpa: Option<f64>,
+    /// Temperature, degrees C.
+    #[schema(example = 22.0)]
+    pub temperature_c: f64,
+    /// Dewpoint, degrees C (or `relative_humidity_percent`; neither: dry air).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 18.2)]
+    pub dewpoint_c: Option<f64>,
+    /// Relative humidity over water, %, [0, 100].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(null))]
+    pub relative_humidity_percent: Option<f64>,
+    /// Wind speed, m/s (with `wind_from_deg`; absent: interpolated from the levels that have one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 3.6)]
+    pub wind_speed_mps: Option<f64>,
+    /// Direction the wind comes from, degrees true, [0, 360).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 115.0)]
+    pub wind_from_deg: Option<f64>,
+}
+
+/// A measured sounding (radiosonde, dropsonde): the atmosphere and the wind together. Between
+/// levels the temperature, dewpoint and wind components are linear in height and the pressure is
+/// hydrostatic; beyond the ends, the standard lapse rate with the end's dewpoint depression and
+/// wind. Levels strictly ordered, height rising (pressure falling), at least one with both a
+/// height and a pressure.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SoundingInput {
+    /// The levels, 2 to 500.
+    pub levels: Vec<SoundingLevelInput>,
+}
 
 /// Samples every `interval_s` seconds from release, then the impact.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
@@ -536,12 +631,16 @@ macro_rules! scenario_request {
             pub release: ReleaseInput,
             /// The cargo.
             pub cargo: CargoInput,
-            /// Wind; omitted means calm.
+            /// Wind; omitted means calm (or the sounding's).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub wind: Option<WindInput>,
-            /// Atmosphere; omitted means the ISA.
+            /// Atmosphere; omitted means the ISA (or the sounding's).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub atmosphere: Option<AtmosphereInput>,
+            /// A measured sounding: the atmosphere and the wind together (not with `wind` or
+            /// `atmosphere`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub sounding: Option<SoundingInput>,
             /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             #[schema(example = 0.0)]
@@ -573,6 +672,7 @@ macro_rules! scenario_request {
                     cargo: &r.cargo,
                     wind: r.wind.as_ref(),
                     atmosphere: r.atmosphere.as_ref(),
+                    sounding: r.sounding.as_ref(),
                     ground_elevation_m: r.ground_elevation_m,
                     gravity_mps2: r.gravity_mps2,
                     model: r.model,
@@ -743,9 +843,12 @@ pub struct ReleasePointRequest {
     /// Wind; omitted means calm (and then the track or heading must be given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<WindInput>,
-    /// Atmosphere; omitted means the ISA.
+    /// Atmosphere; omitted means the ISA (or the sounding's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub atmosphere: Option<AtmosphereInput>,
+    /// A measured sounding: the atmosphere and the wind together (not with `wind` or `atmosphere`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sounding: Option<SoundingInput>,
     /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.0)]

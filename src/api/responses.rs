@@ -3,7 +3,7 @@
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::requests::{DispersionMethodName, ModelName};
+use super::requests::{DispersionMethodName, ModelName, SoundingLevelInput};
 
 /// A position in the local east-north-up frame and, when the request placed the frame on the
 /// earth, geodetically on WGS84.
@@ -88,6 +88,71 @@ pub struct WindOutput {
     /// Direction the wind comes from, degrees true (0 in calm air).
     #[schema(example = 300.0)]
     pub from_deg: f64,
+}
+
+/// A sounding table read into the levels of the JSON `sounding`.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct SoundingTableResponse {
+    /// The line above the table's header (the station and time), if there is one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = "94610 YPPH Perth Airport Observations at 00Z 22 Mar 2010")]
+    pub title: Option<String>,
+    /// One level per row with a temperature, in the table's order: heights geometric (converted
+    /// from geopotential, to the millimetre), winds in m/s (from knots, to the mm/s).
+    pub levels: Vec<SoundingLevelInput>,
+    /// Rows skipped for want of a temperature (such as those below the surface).
+    #[schema(example = 0)]
+    pub skipped_rows: usize,
+}
+
+/// The air at one height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct AirStateOutput {
+    /// Height above the ground plane, m.
+    #[schema(example = 1000.0)]
+    pub up_m: f64,
+    /// Density, kg/m^3.
+    #[schema(example = 1.1117)]
+    pub density_kg_m3: f64,
+    /// Temperature, degrees C (absent for a constant density).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 8.5)]
+    pub temperature_c: Option<f64>,
+    /// Pressure, hPa (absent for a constant density).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 898.76)]
+    pub pressure_hpa: Option<f64>,
+}
+
+/// The atmosphere the answer used, at release and at the ground.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct AirOutput {
+    /// At the release height.
+    pub release: AirStateOutput,
+    /// At the ground plane.
+    pub ground: AirStateOutput,
+}
+
+/// Where the cargo lands in the wind of one forecast ensemble member (the ground velocity at
+/// release held).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct EnsembleImpactOutput {
+    /// The member's index in `wind.ensemble`.
+    #[schema(example = 0)]
+    pub member: usize,
+    /// The member's normalized weight.
+    #[schema(example = 0.5)]
+    pub weight: f64,
+    /// Its impact point.
+    pub impact: PositionOutput,
+    /// Its time of fall, s.
+    #[schema(example = 16.4)]
+    pub time_of_fall_s: f64,
+    /// Horizontal distance from the answer's impact (that of the ensemble's mean wind), m.
+    #[schema(example = 21.7)]
+    pub offset_m: f64,
+    /// Its ballistic wind.
+    pub ballistic_wind: WindOutput,
 }
 
 /// Work done by the integrator (zero for the closed-form models).
@@ -211,6 +276,16 @@ pub struct ImpactResponse {
     pub forward_throw_m: f64,
     /// The forward throw as a displacement.
     pub forward_throw: DisplacementOutput,
+    /// The ballistic wind: the drift over the time of fall, the time-weighted mean wind along the
+    /// fall (CARP's figure, times the time of fall, gives the drift; it does not give the impact
+    /// by itself, since the forward throw depends on the wind at release).
+    pub ballistic_wind: WindOutput,
+    /// The atmosphere used, at release and at the ground.
+    pub air: AirOutput,
+    /// With a forecast ensemble, each member's impact from the same release (the answer is that
+    /// of the members' mean wind).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ensemble_impacts: Vec<EnsembleImpactOutput>,
     /// Integrator statistics.
     pub solver: SolverOutput,
     /// The geodetic origin of the local frame, when the request gave one.
@@ -331,6 +406,14 @@ pub struct ReleasePointResponse {
     /// Length of the forward throw, m.
     #[schema(example = 120.0)]
     pub forward_throw_m: f64,
+    /// The ballistic wind: the drift over the time of fall (see `ImpactResponse`).
+    pub ballistic_wind: WindOutput,
+    /// The atmosphere used, at release and at the ground.
+    pub air: AirOutput,
+    /// With a forecast ensemble, each member's impact from the planned release point (planned
+    /// for the members' mean wind); `offset_m` is then the miss from the target.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ensemble_impacts: Vec<EnsembleImpactOutput>,
     /// The target.
     pub target: PositionOutput,
     /// The aircraft's current position, when the request gave it.
@@ -576,6 +659,9 @@ pub struct DispersionOutput {
     /// Sampled impact points for plotting (Monte Carlo with `keep_points`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub points: Vec<PointOutput>,
+    /// What the statistics mean when the distribution is not normal (a forecast ensemble's
+    /// mixture), in words.
+    pub notes: Vec<String>,
 }
 
 /// A landing dispersion and the nominal impact it spreads around.

@@ -429,9 +429,11 @@ fn with_wind(wind: Wind) -> Scenario {
 
 #[test]
 fn an_ensemble_of_identical_members_is_the_single_wind() {
-    let member = Wind::layers(vec![Layer::new(0.0, 3.0, 250.0).unwrap(), Layer::new(200.0, 7.0, 260.0).unwrap()]).unwrap();
+    let member =
+        Wind::layers(vec![Layer::new(0.0, 3.0, 250.0).unwrap(), Layer::new(200.0, 7.0, 260.0).unwrap()]).unwrap();
     let single = with_wind(member.clone());
-    let ensemble = with_wind(Wind::ensemble(vec![member.clone(), member.clone(), member], Some(vec![1.0, 2.0, 3.0])).unwrap());
+    let ensemble =
+        with_wind(Wind::ensemble(vec![member.clone(), member.clone(), member], Some(vec![1.0, 2.0, 3.0])).unwrap());
     let (a, b) = (simulate(&single, Model::Numerical).unwrap(), simulate(&ensemble, Model::Numerical).unwrap());
     assert!((a.at.position - b.at.position).norm() < 1e-9);
     let (la, lb) = (

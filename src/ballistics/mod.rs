@@ -24,7 +24,7 @@ pub use solve::work::{Stop, Work};
 pub use uncertainty::dispersion::{
     Cep, Contribution, Dispersion, DispersionError, Method, MonteCarloOptions, linearized, monte_carlo,
 };
-pub use uncertainty::inputs::{Input, Sigmas, Uncertainty};
+pub use uncertainty::inputs::{Input, Sigmas, Uncertainty, with_member};
 pub use uncertainty::normal2d::Ellipse;
 
 #[cfg(test)]

@@ -11,8 +11,8 @@ use crate::api::problem::{FieldProblem, Problem, Problems};
 use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
 use crate::api::work::{Budgets, Cost};
-use crate::ballistics::uncertainty::dispersion::{MAX_SAMPLES, linearized_solves};
-use crate::ballistics::{Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
+use crate::ballistics::uncertainty::dispersion::{MAX_SAMPLES, linearization_solves, linearized_solves};
+use crate::ballistics::{Input, Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
 use nalgebra::Vector2;
 
 /// Monte Carlo samples when the request names none.
@@ -43,7 +43,7 @@ pub async fn dispersion(
             samples if samples <= MAX_SAMPLES as u64 => samples,
             _ => 0,
         },
-        DispersionMethodName::Linearized => linearized_solves(0),
+        DispersionMethodName::Linearized => 1 + linearization_solves(Input::all(0).count(), 0),
     };
     state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
 }
@@ -109,15 +109,17 @@ impl Prepared {
         })?;
         let target = target.locate(&checked.placement).map_err(Problem::invalid)?;
         let each = work.simulate(&checked.scenario, Model::Numerical)?.stats.evaluations as u64;
-        let stages = checked.scenario.cargo().stages().len();
-        let cost = present::failure_cost(stages, each).solves("", 1, each, "falls");
+        let cost = present::alternatives_cost(&checked.scenario, each).solves("", 1, each, "falls");
         let cost = match &options {
             Some(options) => cost.solves("/samples", options.samples() as u64, each, "Monte Carlo samples").points(
                 "/keep_points",
                 options.keep_points().min(options.samples()) as u64,
                 "kept impact points",
             ),
-            None => cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion"),
+            None => {
+                let solves = linearized_solves(&checked.scenario);
+                cost.solves("/uncertainty", solves, each, "solves of the linearized dispersion")
+            }
         };
         Ok(Self { checked, uncertainty, target, options, cost })
     }
@@ -129,9 +131,9 @@ impl Prepared {
             Some(options) => monte_carlo(&checked.scenario, &uncertainty, &options, target, work)?,
             None => linearized(&checked.scenario, &uncertainty, target, work)?,
         };
-        let failures = present::failures(&checked.scenario, Model::Numerical, work)?;
+        let alternatives = present::alternatives(&checked.scenario, Model::Numerical, work)?;
         Ok(DispersionResponse {
-            nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &failures),
+            nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &alternatives),
             dispersion: checked.placement.dispersion(&dispersion, &present::stage_names(&checked.scenario)),
         })
     }

@@ -21,7 +21,10 @@ use crate::ballistics::{Impact, Work};
     request_body(content = ScenarioRequest, examples(
         ("Local frame" = (summary = "Positions in the local east-north-up frame", value = json!(crate::api::examples::scenario_local()))),
         ("Geodetic" = (summary = "Positions as WGS84 latitude and longitude", value = json!(crate::api::examples::scenario_geodetic()))),
-        ("Parachute" = (summary = "A 100 kg bundle under a static-line cargo canopy", value = json!(crate::api::examples::scenario_parachute())))
+        ("Parachute" = (summary = "A 100 kg bundle under a static-line cargo canopy", value = json!(crate::api::examples::scenario_parachute()))),
+        ("Sounding" = (summary = "Through a measured radiosonde sounding", value = json!(crate::api::examples::scenario_sounding()))),
+        ("Surface observations" = (summary = "The ISA anchored at a METAR's QNH, temperature and dewpoint", value = json!(crate::api::examples::scenario_surface()))),
+        ("Ensemble" = (summary = "A three-member forecast ensemble of winds", value = json!(crate::api::examples::scenario_ensemble())))
     )),
     responses((status = 200, description = "The impact", body = ImpactResponse), Problems)
 )]
@@ -61,8 +64,8 @@ impl Prepared {
     /// the request gave an uncertainty.
     pub fn answer(self, work: &Work) -> Result<ImpactResponse, Problem> {
         let scenario = &self.checked.scenario;
-        let failures = present::failures(scenario, self.checked.model, work)?;
-        let mut response = present::impact(&self.impact, scenario, &self.checked.placement, &failures);
+        let alternatives = present::alternatives(scenario, self.checked.model, work)?;
+        let mut response = present::impact(&self.impact, scenario, &self.checked.placement, &alternatives);
         response.dispersion = present::linearized_dispersion(&self.checked, work)?;
         Ok(response)
     }

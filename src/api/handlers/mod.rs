@@ -8,5 +8,6 @@ pub mod health;
 pub mod impact;
 pub mod metrics;
 pub mod release_point;
+pub mod soundings;
 pub mod time_to_target;
 pub mod trajectory;

@@ -16,7 +16,7 @@ use crate::api::responses::{OptimizationOutput, ReleasePointResponse, ReleaseWin
 use crate::api::work::{Budgets, Cost};
 use crate::ballistics::plan::optimal::heading_evaluations;
 use crate::ballistics::plan::window::WINDOW_SOLVES;
-use crate::ballistics::uncertainty::dispersion::linearized_solves;
+use crate::ballistics::uncertainty::dispersion::{linearization_solves, linearized_solves};
 use crate::ballistics::{
     HeadingRange, LandingRadius, PlanError, Probability, ReleasePlan, Work, linearized, optimal_heading, plan,
     probable_release_window, release_window,
@@ -131,18 +131,21 @@ impl Prepared {
         })?;
         let each = present::numerical_evaluations(&planned.scenario, &planned.impact, work)?;
         let stages = planned.scenario.cargo().stages().len();
-        let uncertain = uncertainty.map_or(0, |u| u.uncertain_inputs(stages) as u64);
+        let members = planned.scenario.environment().wind().ensemble_size();
+        // One linearization over the uncertain inputs.
+        let covariance = linearization_solves(uncertainty.map_or(0, |u| u.uncertain_inputs(stages)), members);
         let falls = planned.impact.stats.evaluations as u64;
-        let mut cost = present::failure_cost(stages, falls).solves("", 2, falls, "falls");
+        let mut cost = present::alternatives_cost(&planned.scenario, falls).solves("", 2, falls, "falls");
         if let Some(range) = optimize {
             let headings = heading_evaluations(range) as u64;
-            cost = cost.solves("/optimize", headings * (2 + 2 * uncertain), each, "solves of the heading search");
+            cost = cost.solves("/optimize", headings * (2 + covariance), each, "solves of the heading search");
         }
         if uncertainty.is_some() {
-            cost = cost.solves("/uncertainty", linearized_solves(stages), each, "solves of the linearized dispersion");
+            let solves = linearized_solves(&planned.scenario);
+            cost = cost.solves("/uncertainty", solves, each, "solves of the linearized dispersion");
         }
         if let Some(window) = window {
-            let probable = if window.probability.is_some() { WINDOW_SOLVES + 2 * uncertain } else { 0 };
+            let probable = if window.probability.is_some() { WINDOW_SOLVES + covariance } else { 0 };
             cost = cost.solves("/target_radius_m", WINDOW_SOLVES + probable, each, "solves of the release window");
         }
         Ok(Self { checked, planned, optimize, window, cost })
@@ -170,8 +173,8 @@ impl Prepared {
                 (planned, None, dispersion)
             }
         };
-        let failures = present::failures(&plan.scenario, plan.impact.model, work)?;
-        let mut response = present::release_point(&plan, &checked.request, &checked.placement, &failures)?;
+        let alternatives = present::alternatives(&plan.scenario, plan.impact.model, work)?;
+        let mut response = present::release_point(&plan, &checked.request, &checked.placement, &alternatives)?;
         let names = present::stage_names(&plan.scenario);
         response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d, &names));
         response.optimization = optimization;

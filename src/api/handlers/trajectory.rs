@@ -137,8 +137,8 @@ impl Prepared {
         let Self { checked, sampling, limit, .. } = self;
         let path = sample_path(&checked.scenario, checked.model, sampling, limit, work)?;
         let placement = checked.placement;
-        let failures = present::failures(&checked.scenario, checked.model, work)?;
-        let mut impact = present::impact(&path.impact, &checked.scenario, &placement, &failures);
+        let alternatives = present::alternatives(&checked.scenario, checked.model, work)?;
+        let mut impact = present::impact(&path.impact, &checked.scenario, &placement, &alternatives);
         impact.dispersion = present::linearized_dispersion(&checked, work)?;
         // The stage last deployed at each sample's time.
         let deployed: Vec<(f64, &str)> = checked

@@ -26,12 +26,14 @@ const NARROW_PROFILE_TERMS: usize = 10;
 /// series falls below 1e-14 of the density after five or six terms.
 const SHORT_PROFILE_TERMS: usize = 7;
 
-/// A surface pressure, or a QNH, in Pa.
-pub const SURFACE_PRESSURE_PA: Limit =
-    Limit { param: "surface_pressure_hpa", min: 30_000.0, min_inclusive: true, max: 110_000.0 };
-/// A surface temperature, K.
-pub const SURFACE_TEMPERATURE_K: Limit =
-    Limit { param: "surface_temperature_c", min: 193.15, min_inclusive: true, max: 333.15 };
+/// A surface pressure, hPa.
+pub const SURFACE_PRESSURE_HPA: Limit =
+    Limit { param: "surface_pressure_hpa", min: 300.0, min_inclusive: true, max: 1_100.0 };
+/// A QNH, hPa.
+pub const QNH_HPA: Limit = Limit { param: "qnh_hpa", min: 800.0, min_inclusive: true, max: 1_100.0 };
+/// A surface temperature, degrees C.
+pub const SURFACE_TEMPERATURE_C: Limit =
+    Limit { param: "surface_temperature_c", min: -80.0, min_inclusive: true, max: 60.0 };
 
 /// The air the cargo falls through.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,8 +151,8 @@ impl Atmosphere {
     ) -> Result<Self, Vec<ParamError>> {
         limits::check_all(&[
             (limits::GROUND_ELEVATION_M, ground_elevation_m),
-            (SURFACE_PRESSURE_PA, surface_pressure_pa),
-            (SURFACE_TEMPERATURE_K, surface_temperature_k),
+            (SURFACE_PRESSURE_HPA, surface_pressure_pa / 100.0),
+            (SURFACE_TEMPERATURE_C, surface_temperature_k - air::ZERO_CELSIUS_K),
         ])?;
         let vapour_ratio = match surface_dewpoint_k {
             None => 0.0,

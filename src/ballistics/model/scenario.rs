@@ -166,6 +166,12 @@ impl Scenario {
         self.environment.wind.at(self.position.z)
     }
 
+    /// The highest the cargo can rise above the ground plane: the release height plus the
+    /// climb a release going up would coast through without drag, m.
+    pub fn apex_up_m(&self) -> f64 {
+        apex_up_m(self.position.z, self.velocity.z, self.environment.gravity_mps2)
+    }
+
     /// The same release of another cargo (a stage left out, or drawn with errors).
     pub fn with_cargo(&self, cargo: Cargo) -> Self {
         Self { cargo, ..self.clone() }
@@ -175,6 +181,11 @@ impl Scenario {
     pub fn moved_to(&self, east_m: f64, north_m: f64) -> Self {
         Self { position: Vector3::new(east_m, north_m, self.position.z), ..self.clone() }
     }
+}
+
+/// The highest a release at `up_m` climbing at `vertical_speed_mps` coasts to without drag, m.
+pub fn apex_up_m(up_m: f64, vertical_speed_mps: f64, gravity_mps2: f64) -> f64 {
+    up_m + vertical_speed_mps.max(0.0).powi(2) / (2.0 * gravity_mps2)
 }
 
 /// The release must be above the ground and, with the ISA, below its ceiling.
@@ -202,8 +213,7 @@ fn check_release_height(up_m: f64, environment: &Environment) -> Result<f64, Par
 
 /// A climbing release must not carry the cargo above the atmosphere's ceiling.
 fn check_apex(up_m: f64, up_mps: f64, environment: &Environment) -> Option<ParamError> {
-    let climb_m = up_mps.max(0.0).powi(2) / (2.0 * environment.gravity_mps2());
-    check_release_height(up_m + climb_m, environment).err().map(|_| {
+    check_release_height(apex_up_m(up_m, up_mps, environment.gravity_mps2()), environment).err().map(|_| {
         ParamError::new("up_mps", format!("a climb at {up_mps} m/s carries the cargo above the model's ceiling"))
     })
 }

@@ -33,13 +33,13 @@ const BELOW_M: f64 = 1_000.0;
 
 /// A level's altitude above mean sea level (geometric).
 pub const ALTITUDE_MSL_M: Limit = Limit { param: "altitude_msl_m", min: -1_000.0, min_inclusive: true, max: 40_000.0 };
-/// A level's pressure, Pa.
-pub const PRESSURE_PA: Limit = Limit { param: "pressure_hpa", min: 100.0, min_inclusive: true, max: 110_000.0 };
-/// A level's temperature, K.
-pub const TEMPERATURE_K: Limit = Limit { param: "temperature_c", min: 153.15, min_inclusive: true, max: 333.15 };
-/// A level's relative humidity, a fraction.
-pub const RELATIVE_HUMIDITY: Limit =
-    Limit { param: "relative_humidity_percent", min: 0.0, min_inclusive: true, max: 1.0 };
+/// A level's pressure, hPa.
+pub const PRESSURE_HPA: Limit = Limit { param: "pressure_hpa", min: 1.0, min_inclusive: true, max: 1_100.0 };
+/// A level's temperature (and dewpoint), degrees C.
+pub const TEMPERATURE_C: Limit = Limit { param: "temperature_c", min: -120.0, min_inclusive: true, max: 60.0 };
+/// A level's relative humidity, %.
+pub const RELATIVE_HUMIDITY_PERCENT: Limit =
+    Limit { param: "relative_humidity_percent", min: 0.0, min_inclusive: true, max: 100.0 };
 
 /// How humid the air of a level is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,11 +132,14 @@ impl Sounding {
         }
         let checked = check_levels(specs)?;
         let measured = resolve(&checked)?;
-        if let Some(i) = measured.windows(2).position(|pair| pair[1].altitude_msl_m <= pair[0].altitude_msl_m) {
+        let disordered = |pair: &[Level]| {
+            pair[1].altitude_msl_m <= pair[0].altitude_msl_m || pair[1].pressure_pa >= pair[0].pressure_pa
+        };
+        if let Some(i) = measured.windows(2).position(disordered) {
             return Err(vec![ParamError::new(
                 format!("levels/{}", i + 1),
                 "the levels must be strictly ordered, height rising and pressure falling: this one is not above the \
-                 one before it",
+                 one before it, or its pressure is not below",
             )]);
         }
         let bottom = measured[0].altitude_msl_m.min(ground_elevation_m) - BELOW_M;
@@ -333,23 +336,22 @@ fn check_levels(specs: &[LevelSpec]) -> Result<Vec<LevelSpec>, Vec<ParamError>> 
             errors.push(ParamError::new(format!("levels/{i}"), "needs altitude_msl_m, pressure_hpa or both"));
         }
         errors.extend(spec.altitude_msl_m.and_then(|z| ALTITUDE_MSL_M.check(z).err()).map(within));
-        errors.extend(spec.pressure_pa.and_then(|p| PRESSURE_PA.check(p).err()).map(within));
-        errors.extend(TEMPERATURE_K.check(spec.temperature_k).err().map(within));
+        errors.extend(spec.pressure_pa.and_then(|p| PRESSURE_HPA.check(p / 100.0).err()).map(within));
+        errors.extend(TEMPERATURE_C.check(spec.temperature_k - ZERO_CELSIUS_K).err().map(within));
         match spec.humidity {
             Humidity::Dry => {}
             Humidity::Dewpoint(dewpoint) => {
-                if !(dewpoint.is_finite() && dewpoint >= TEMPERATURE_K.min && dewpoint <= spec.temperature_k + 1e-9) {
+                let celsius = dewpoint - ZERO_CELSIUS_K;
+                if !(celsius.is_finite() && celsius >= TEMPERATURE_C.min && dewpoint <= spec.temperature_k + 1e-9) {
                     errors.push(within(ParamError::new(
                         "dewpoint_c",
-                        format!(
-                            "must be a finite number in [{}, temperature_c] C, got {}",
-                            TEMPERATURE_K.min - ZERO_CELSIUS_K,
-                            dewpoint - ZERO_CELSIUS_K
-                        ),
+                        format!("must be a finite number in [{}, temperature_c] C, got {celsius}", TEMPERATURE_C.min),
                     )));
                 }
             }
-            Humidity::Relative(fraction) => errors.extend(RELATIVE_HUMIDITY.check(fraction).err().map(within)),
+            Humidity::Relative(fraction) => {
+                errors.extend(RELATIVE_HUMIDITY_PERCENT.check(fraction * 100.0).err().map(within));
+            }
         }
         if let Some((speed, from_deg)) = spec.wind {
             errors.extend(

@@ -268,6 +268,11 @@ impl Wind {
         }
     }
 
+    /// The number of forecast ensemble members (0 when this wind is not an ensemble).
+    pub fn ensemble_size(&self) -> usize {
+        self.as_ensemble().map_or(0, |ensemble| ensemble.members().len())
+    }
+
     /// The wind vector at `up_m` above the ground plane, m/s.
     #[inline(always)]
     pub fn at(&self, up_m: f64) -> Vector2<f64> {
@@ -394,7 +399,8 @@ mod tests {
 
     #[test]
     fn an_ensemble_is_the_weighted_mean_of_its_members_at_every_height() {
-        let a = Wind::layers(vec![Layer::new(0.0, 4.0, 270.0).unwrap(), Layer::new(100.0, 8.0, 270.0).unwrap()]).unwrap();
+        let a =
+            Wind::layers(vec![Layer::new(0.0, 4.0, 270.0).unwrap(), Layer::new(100.0, 8.0, 270.0).unwrap()]).unwrap();
         let b = Wind::constant_from(6.0, 180.0).unwrap();
         let ensemble = Wind::ensemble(vec![a.clone(), b.clone()], Some(vec![3.0, 1.0])).unwrap();
         for up in [-10.0, 0.0, 37.0, 100.0, 500.0] {

@@ -40,10 +40,17 @@ pub const MAX_SAMPLES: usize = 100_000;
 pub const MIN_SAMPLES: usize = 10;
 /// Most sampled impact points a Monte Carlo run keeps for plotting.
 pub const MAX_KEPT_POINTS: usize = 10_000;
-/// Solves of a [`linearized`] dispersion of a drop with `stages` parachute stages: the nominal
-/// fall and two per input (see [`Input::all`]).
-pub fn linearized_solves(stages: usize) -> u64 {
-    1 + 2 * Input::all(stages).count() as u64
+/// Solves of one linearization over `inputs` inputs in a wind of `members` forecast ensemble
+/// members (0 without an ensemble): two per input and member, and each member's own impact.
+pub fn linearization_solves(inputs: usize, members: usize) -> u64 {
+    (2 * inputs * members.max(1) + members) as u64
+}
+
+/// Solves of a [`linearized`] dispersion of `scenario`: the nominal fall and a linearization over
+/// every input (see [`Input::all`]).
+pub fn linearized_solves(scenario: &Scenario) -> u64 {
+    let inputs = Input::all(scenario.cargo().stages().len()).count();
+    1 + linearization_solves(inputs, scenario.environment().wind().ensemble_size())
 }
 
 /// Why no dispersion came out.
@@ -193,6 +200,9 @@ pub struct Dispersion {
     pub budget: Vec<Contribution>,
     /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
     pub points: Vec<Vector2<f64>>,
+    /// What the statistics mean when the distribution is not normal (a forecast ensemble's
+    /// mixture), in words.
+    pub notes: Vec<String>,
 }
 
 impl Dispersion {
@@ -304,6 +314,15 @@ pub fn monte_carlo(
         cep_around_target,
         budget: Vec::new(),
         points,
+        notes: ensemble
+            .map(|_| {
+                "the forecast ensemble makes the impacts a mixture of its members' distributions, not a normal one: the \
+                 CEPs are the samples' empirical radii, and the ellipses are covariance ellipses (their 39.3 % and \
+                 86.5 % hold for a normal distribution only)"
+                    .to_owned()
+            })
+            .into_iter()
+            .collect(),
     })
 }
 
@@ -320,6 +339,7 @@ pub fn linearized(
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let linearization = linearize(scenario, uncertainty, true, work)?;
+    let notes = linearization.notes();
     let mut budget = linearization.budget;
     let covariance = linearization.within + linearization.between;
     let total: f64 = budget.iter().map(|c| c.variance_m2).sum();
@@ -342,6 +362,7 @@ pub fn linearized(
         covariance,
         ellipse_1sigma: principal.ellipse(1.0),
         ellipse_2sigma: principal.ellipse(2.0),
+        notes,
         budget,
         points: Vec::new(),
     })
@@ -361,6 +382,34 @@ struct Linearization {
     between: Matrix2<f64>,
     /// The weighted mean of the members' impacts (`None` without an ensemble).
     mean: Option<Vector2<f64>>,
+    /// The members' impacts (empty without an ensemble).
+    members: Vec<Vector2<f64>>,
+}
+
+impl Linearization {
+    /// With an ensemble, what its CEPs are, and a warning when a member's impact lies beyond
+    /// twice the major standard deviation of the other inputs from the mean (the mixture then has
+    /// separate clusters that a normal distribution misdescribes).
+    fn notes(&self) -> Vec<String> {
+        let Some(mean) = self.mean else {
+            return Vec::new();
+        };
+        let mut notes = vec![
+            "with a forecast ensemble the CEPs are those of the normal distribution with the total covariance (the \
+             members' own covariances plus the spread of their impacts)"
+                .to_owned(),
+        ];
+        let sigma = Principal::of(&self.within).ellipse(1.0).semi_major_m;
+        let farthest = self.members.iter().map(|at| (at - mean).norm()).fold(0.0, f64::max);
+        if farthest > 2.0 * sigma {
+            notes.push(format!(
+                "the members' impacts are far apart (one lies {farthest:.1} m from their mean, beyond twice the {sigma:.1} \
+                 m major standard deviation of the other inputs): the impacts form separate clusters that the normal \
+                 CEPs misdescribe; see ensemble_impacts, or use monte_carlo for empirical CEPs"
+            ));
+        }
+        notes
+    }
 }
 
 fn linearize(
@@ -404,12 +453,13 @@ fn linearize(
             fraction: 0.0,
         });
     }
-    let (mut between, mut mean) = (Matrix2::zeros(), None);
+    let (mut between, mut mean, mut member_impacts) = (Matrix2::zeros(), None, Vec::new());
     if members.len() > 1 {
         let impacts = members
             .iter()
             .map(|&(weight, member)| {
-                let at = sample_impact(scenario, &member.map_or(Errors::zero(), |m| Errors::zero().for_member(m)), work)?;
+                let at =
+                    sample_impact(scenario, &member.map_or(Errors::zero(), |m| Errors::zero().for_member(m)), work)?;
                 Ok((weight, at))
             })
             .collect::<Result<Vec<_>, DispersionError>>()?;
@@ -419,6 +469,7 @@ fn linearize(
             sum + d * d.transpose() * *w
         });
         mean = Some(average);
+        member_impacts = impacts.iter().map(|(_, at)| *at).collect();
         budget.push(Contribution {
             input: Input::EnsembleSpread,
             sigma: 0.0,
@@ -428,7 +479,7 @@ fn linearize(
             fraction: 0.0,
         });
     }
-    Ok(Linearization { budget, within, between, mean })
+    Ok(Linearization { budget, within, between, mean, members: member_impacts })
 }
 
 /// CEP90 around `target` of the linearized dispersion, differentiating only the uncertain

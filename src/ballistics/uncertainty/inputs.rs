@@ -404,11 +404,7 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
         (Some(ensemble), Some(member)) => ensemble.members().get(member).unwrap_or(environment.wind()),
         _ => environment.wind(),
     };
-    let wind = perturb_wind(
-        drawn,
-        e(Input::WindDirection),
-        Vector2::new(e(Input::WindEast), e(Input::WindNorth)),
-    );
+    let wind = perturb_wind(drawn, e(Input::WindDirection), Vector2::new(e(Input::WindEast), e(Input::WindNorth)));
     let environment = Environment::new(Some(environment.gravity_mps2()), environment.atmosphere().clone(), wind)
         .map_err(|e| vec![e])?;
     let cargo = perturb_cargo(scenario.cargo(), e(Input::Mass), e(Input::DragCoefficient))?;
@@ -420,6 +416,12 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
         .collect();
     let cargo = if stages.is_empty() { cargo } else { cargo.with_stages_unchecked(stages) };
     Scenario::new(cargo, position, ReleaseVelocity::Vector(velocity), environment)
+}
+
+/// `scenario` with the wind of its forecast ensemble's member `member` in place of the
+/// ensemble's mean, its ground velocity at release held as in every draw of [`perturb`].
+pub fn with_member(scenario: &Scenario, member: usize) -> Result<Scenario, Vec<ParamError>> {
+    perturb(scenario, &Errors::zero().for_member(member))
 }
 
 /// The wind turned clockwise by `rotation_deg`, then shifted by `offset`.
