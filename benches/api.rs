@@ -32,6 +32,20 @@ fn benches(c: &mut Criterion) {
     c.bench_function("api/impact_parachute", |b| {
         b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&parachute)))).unwrap())
     });
+    // A forecast ensemble's cost per member: the same drop in one wind and in ten.
+    let member = |k: f64| json!({"layers": [{"up_m": 0, "speed_mps": 3.0 + k, "from_deg": 200}, {"up_m": 200, "speed_mps": 6.0 + k, "from_deg": 230.0 + 5.0 * k}]});
+    let single =
+        json!({"release": scenario()["release"], "cargo": scenario()["cargo"], "wind": member(0.0)}).to_string();
+    let members: Vec<Value> = (0..10).map(|k| member(k as f64 * 0.3)).collect();
+    let ensemble =
+        json!({"release": scenario()["release"], "cargo": scenario()["cargo"], "wind": {"ensemble": members}})
+            .to_string();
+    c.bench_function("api/impact_layers", |b| {
+        b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&single)))).unwrap())
+    });
+    c.bench_function("api/impact_ensemble_10", |b| {
+        b.iter(|| runtime.block_on(router.clone().oneshot(post("/v1/impact", black_box(&ensemble)))).unwrap())
+    });
     let items: Vec<Value> = (0..1000).map(|_| json!({"kind": "impact", "request": scenario()})).collect();
     let batch = json!({ "items": items }).to_string();
     c.bench_function("api/batch_1000_impacts", |b| {

@@ -326,6 +326,27 @@ async fn a_wyoming_table_becomes_levels_that_a_drop_can_use() {
 }
 
 #[tokio::test]
+async fn a_real_tables_row_below_the_surface_is_skipped_and_the_rest_flies() {
+    let reply = table(include_str!("data/soundings/bna_day1.txt"), "text/plain").await;
+    assert_eq!(reply.status, 200, "{}", reply.text);
+    let answer = reply.json();
+    assert_eq!(answer["title"], "72327 BNA Nashville Observations at 12Z 20 Feb 2014");
+    assert_eq!(answer["skipped_rows"], 1);
+    let levels = answer["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 80);
+    // The first level kept is the surface, 990 hPa at 180 m of geopotential height.
+    assert_eq!(levels[0]["pressure_hpa"], 990.0);
+    let mut body = examples::scenario_sounding();
+    body["sounding"] = json!({"levels": levels});
+    body["ground_elevation_m"] = json!(180);
+    body["release"]["position"]["up_m"] = json!(1500);
+    let answer = ok("/v1/impact", &body).await;
+    close("surface pressure", num(&answer, "/air/ground/pressure_hpa"), 990.0, 0.01);
+    // A south-westerly jet of 40 knots at 1 km: the drift goes north-east.
+    assert!(num(&answer, "/drift/east_m") > 0.0 && num(&answer, "/drift/north_m") > 0.0);
+}
+
+#[tokio::test]
 async fn rows_without_a_temperature_are_skipped_and_counted() {
     let text = TABLE.replace(
         " 1014.0     20   22.0   18.2     79  13.14    115      7  294.0  331.7  296.3",

@@ -5,8 +5,66 @@
 use airdrop_planner::ballistics::model::parachute::{
     Filling, Stage, StageSpec, Trigger, drag_area_for_rate_of_descent_m2,
 };
-use airdrop_planner::ballistics::{Atmosphere, Cargo, Environment, ReleaseVelocity, Scenario, Wind};
+use std::sync::Arc;
+
+use airdrop_planner::ballistics::model::air::{ZERO_CELSIUS_K, geometric_m};
+use airdrop_planner::ballistics::model::sounding::{Humidity, LevelSpec, Sounding};
+use airdrop_planner::ballistics::{Atmosphere, Cargo, Environment, Layer, ReleaseVelocity, Scenario, Wind};
 use nalgebra::Vector3;
+
+/// The lowest 12 levels of the Perth Airport sounding of 00Z 22 March 2010 (University of
+/// Wyoming): pressure hPa, geopotential height m, temperature and dewpoint C, wind from deg, knots.
+const PERTH: [(f64, f64, f64, f64, f64, f64); 12] = [
+    (1014.0, 20.0, 22.0, 18.2, 115.0, 7.0),
+    (1000.0, 136.0, 20.6, 18.1, 100.0, 10.0),
+    (949.0, 587.0, 17.4, 17.2, 70.0, 16.0),
+    (925.0, 806.0, 16.4, 16.3, 55.0, 19.0),
+    (896.0, 1077.0, 15.0, 15.0, 53.0, 20.0),
+    (884.0, 1192.0, 15.4, 14.6, 52.0, 21.0),
+    (850.0, 1524.0, 12.8, 11.8, 50.0, 22.0),
+    (845.0, 1574.0, 12.4, 11.6, 50.0, 22.0),
+    (830.0, 1725.0, 13.6, 10.3, 52.0, 20.0),
+    (766.0, 2398.0, 10.2, 5.2, 58.0, 15.0),
+    (700.0, 3142.0, 5.0, -2.0, 65.0, 8.0),
+    (651.0, 3731.0, 1.0, -8.0, 53.0, 13.0),
+];
+
+/// The 12 Perth levels' winds as layers over a ground plane at 20 m.
+fn perth_layers() -> Wind {
+    let layers = PERTH
+        .iter()
+        .map(|&(_, h, _, _, from, knots)| Layer::new(geometric_m(h) - 20.0, knots * 1852.0 / 3600.0, from).unwrap())
+        .collect();
+    Wind::layers(layers).unwrap()
+}
+
+/// A 10 kg box released at 2000 m and 50 m/s east over Perth Airport (20 m), the ISA with the 12
+/// Perth levels' winds as a layered wind.
+pub fn layered_12() -> Scenario {
+    let atmosphere = Atmosphere::isa(20.0, 0.0).unwrap();
+    drop_at_2000_m(Environment::new(None, atmosphere, perth_layers()).unwrap())
+}
+
+/// [`layered_12`] through the 12 Perth levels as a sounding: the same winds, the measured air.
+pub fn sounding_12() -> Scenario {
+    let specs: Vec<LevelSpec> = PERTH
+        .iter()
+        .map(|&(p, h, t, td, from, knots)| LevelSpec {
+            altitude_msl_m: Some(geometric_m(h)),
+            pressure_pa: Some(p * 100.0),
+            temperature_k: t + ZERO_CELSIUS_K,
+            humidity: Humidity::Dewpoint(td + ZERO_CELSIUS_K),
+            wind: Some((knots * 1852.0 / 3600.0, from)),
+        })
+        .collect();
+    let sounding = Sounding::new(&specs, 20.0, 11_000.0).unwrap();
+    drop_at_2000_m(Environment::new(None, Atmosphere::Sounding(Arc::new(sounding)), perth_layers()).unwrap())
+}
+
+fn drop_at_2000_m(environment: Environment) -> Scenario {
+    let velocity = ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0));
+    Scenario::new(Cargo::new(10.0, 1.05, 0.09).unwrap(), Vector3::new(0.0, 0.0, 2000.0), velocity, environment).unwrap()
+}
 
 /// The ISA with a 5 m/s wind toward the north.
 pub fn environment() -> Environment {

@@ -3,8 +3,9 @@
 //! Between levels the temperature, the dewpoint and the wind's east and north components are
 //! linear in geometric height (the vapour pressure is, where one end is dry). The pressure is
 //! hydrostatic in geopotential height, dp/dh = -g0 p / (R_d T_v), integrated per layer by
-//! Gauss-Legendre quadrature of 1 / T_v, and a measured pressure is kept where given: a layer
-//! whose two ends are measured is scaled geometrically in height to meet both. A level with only
+//! Gauss-Legendre quadrature of 1 / T_v, and each layer's integral is scaled geometrically in
+//! height to meet the pressures of both its ends (measured, or resolved as below), so measured
+//! pressures are kept and the pressure is continuous at every level. A level with only
 //! a pressure gets its height from the nearest level with both, through the hypsometric equation
 //! with the log-mean virtual temperature of each layer; a level with only a height gets its
 //! pressure the same way. Below the lowest level and above the highest the temperature follows
