@@ -183,7 +183,7 @@ fn main() -> ExitCode {
         Cli::command().error(clap::error::ErrorKind::ArgumentConflict, problem).exit();
     }
     match cli.command {
-        Some(Command::Openapi) => match api::openapi().to_pretty_json() {
+        Some(Command::Openapi) => match serde_json::to_string_pretty(&api::openapi()) {
             Ok(document) => {
                 println!("{document}");
                 ExitCode::SUCCESS

@@ -109,12 +109,12 @@ async fn mixed_frames_and_bad_coordinates_are_refused() {
         with(reference(), "/release/position", json!({"east_m": 10, "lat_deg": LAT, "lon_deg": LON, "up_m": 100}));
     let reply = post("/v1/impact", &mixed).await;
     assert_eq!(reply.pointers(), ["/release/position"]);
-    assert!(reply.text.contains("mixes"));
+    assert!(reply.text.contains("disagree"), "{}", reply.text);
     let half = with(reference(), "/release/position", json!({"lat_deg": LAT, "up_m": 100}));
     assert_eq!(post("/v1/impact", &half).await.pointers(), ["/release/position"]);
     let out = with(reference(), "/release/position", json!({"lat_deg": 91, "lon_deg": 181, "up_m": 100}));
     assert_eq!(post("/v1/impact", &out).await.pointers(), ["/release/position/lat_deg", "/release/position/lon_deg"]);
-    let heights = with(reference(), "/release/position", json!({"up_m": 100, "altitude_msl_m": 100}));
+    let heights = with(reference(), "/release/position", json!({"up_m": 100, "altitude_msl_m": 100.002}));
     assert_eq!(post("/v1/impact", &heights).await.pointers(), ["/release/position"]);
     let mut origin = reference();
     origin.as_object_mut().unwrap().insert("origin".into(), json!({"lat_deg": -95, "lon_deg": 0}));
@@ -127,6 +127,31 @@ async fn mixed_frames_and_bad_coordinates_are_refused() {
         "wind": {"speed_mps": 6, "from_deg": 300}
     });
     assert_eq!(post("/v1/release-point", &request).await.pointers(), ["/current_position"]);
+}
+
+#[tokio::test]
+async fn a_position_from_an_answer_can_be_sent_back_with_its_frame() {
+    // A release point planned on the earth, sent back whole (local and geodetic, up_m and
+    // altitude_msl_m) with the answer's frame, lands on the target.
+    let plan = ok("/v1/release-point", &airdrop_planner::api::examples::release_point_geodetic()).await;
+    let request = airdrop_planner::api::examples::release_point_geodetic();
+    let impact = json!({
+        "release": {"position": plan["release_point"], "velocity": {
+            "east_mps": plan["release_velocity"]["east_mps"], "north_mps": plan["release_velocity"]["north_mps"]}},
+        "origin": {"lat_deg": plan["frame"]["lat_deg"], "lon_deg": plan["frame"]["lon_deg"]},
+        "cargo": request["cargo"], "wind": request["wind"], "ground_elevation_m": request["ground_elevation_m"]
+    });
+    let answer = ok("/v1/impact", &impact).await;
+    let target = &plan["target"];
+    let miss = (num(&answer, "/impact/east_m") - num(target, "/east_m"))
+        .hypot(num(&answer, "/impact/north_m") - num(target, "/north_m"));
+    assert!(miss < 0.01, "miss {miss} m");
+    // The same position a metre off in its local form is refused, naming it.
+    let mut off = impact.clone();
+    off["release"]["position"]["east_m"] = json!(num(&plan, "/release_point/east_m") + 1.0);
+    let reply = post("/v1/impact", &off).await;
+    assert_eq!(reply.pointers(), ["/release/position"]);
+    assert!(reply.text.contains("disagree"), "{}", reply.text);
 }
 
 /// Parses a GeoJSON text with the validating `geojson` crate.

@@ -24,7 +24,7 @@ static OPERATIONS: LazyLock<Vec<(String, Value)>> = LazyLock::new(operations);
 static ROUTER: LazyLock<Router> = LazyLock::new(|| app(&Config::default()));
 
 fn operations() -> Vec<(String, Value)> {
-    let document = serde_json::to_value(api::openapi()).expect("the document serializes");
+    let document = api::openapi();
     let mut operations = Vec::new();
     for (path, item) in document["paths"].as_object().expect("paths") {
         let Some(post) = item.get("post") else { continue };

@@ -9,13 +9,13 @@ use common::*;
 use serde_json::Value;
 
 fn generated() -> Value {
-    serde_json::to_value(api::openapi()).unwrap()
+    api::openapi()
 }
 
 #[test]
 fn the_committed_document_is_the_generated_one() {
     let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json")).unwrap();
-    let generated = api::openapi().to_pretty_json().unwrap() + "\n";
+    let generated = serde_json::to_string_pretty(&api::openapi()).unwrap() + "\n";
     assert!(committed == generated, "openapi/openapi.json is stale: run `cargo run -- openapi > openapi/openapi.json`");
 }
 

@@ -562,30 +562,34 @@ pub struct Placement {
 enum Horizontal {
     Local(Vector2<f64>),
     Geodetic(GeoPoint),
+    /// Both forms, as an answer gives a position: they must agree in the request's frame.
+    Both(Vector2<f64>, GeoPoint),
 }
 
-/// The horizontal part of a position at `pointer`, in exactly one of its two forms.
+/// How close two forms of one point must agree, m.
+const AGREEMENT_M: f64 = 1e-3;
+
+/// The horizontal part of a position at `pointer`: local, geodetic, or both.
 fn horizontal(
     pointer: &str,
     local: (Option<f64>, Option<f64>),
     geodetic: (Option<f64>, Option<f64>),
 ) -> Result<Horizontal, FieldProblems> {
-    match (local, geodetic) {
-        ((None, None), (Some(lat), Some(lon))) => GeoPoint::new(lat, lon)
-            .map(Horizontal::Geodetic)
-            .map_err(|errors| errors.into_iter().map(at(pointer)).collect()),
-        ((east, north), (None, None)) => Ok(Horizontal::Local(Vector2::new(east.unwrap_or(0.0), north.unwrap_or(0.0)))),
-        ((None, None), _) => {
-            Err(vec![FieldProblem::new(pointer, "lat_deg and lon_deg go together: give both or neither")])
+    let to_problems = |errors: Vec<ParamError>| errors.into_iter().map(at(pointer)).collect::<FieldProblems>();
+    let local_given = local.0.is_some() || local.1.is_some();
+    let local = Vector2::new(local.0.unwrap_or(0.0), local.1.unwrap_or(0.0));
+    match geodetic {
+        (Some(lat), Some(lon)) => {
+            let point = GeoPoint::new(lat, lon).map_err(to_problems)?;
+            Ok(if local_given { Horizontal::Both(local, point) } else { Horizontal::Geodetic(point) })
         }
-        _ => Err(vec![FieldProblem::new(
-            pointer,
-            "mixes the local frame (east_m, north_m) with geodetic coordinates (lat_deg, lon_deg): give one form",
-        )]),
+        (None, None) => Ok(Horizontal::Local(local)),
+        _ => Err(vec![FieldProblem::new(pointer, "lat_deg and lon_deg go together: give both or neither")]),
     }
 }
 
-/// A height above the ground plane from `up_m` or `altitude_msl_m` (exactly one) at `pointer`.
+/// A height above the ground plane from `up_m` or `altitude_msl_m` (or both, agreeing) at
+/// `pointer`.
 fn height(
     pointer: &str,
     up_m: Option<f64>,
@@ -596,9 +600,14 @@ fn height(
         (Some(up), None) => Ok(up),
         (None, Some(altitude)) => Ok(altitude - ground_elevation_m),
         (None, None) => Err(vec![FieldProblem::new(pointer, "needs a height: up_m or altitude_msl_m")]),
-        (Some(_), Some(_)) => {
-            Err(vec![FieldProblem::new(pointer, "gives both up_m and altitude_msl_m: give one height")])
-        }
+        (Some(up), Some(altitude)) if (altitude - ground_elevation_m - up).abs() <= AGREEMENT_M => Ok(up),
+        (Some(up), Some(altitude)) => Err(vec![FieldProblem::new(
+            pointer,
+            format!(
+                "up_m {up} and altitude_msl_m {altitude} disagree over a ground plane at {ground_elevation_m} m: give \
+                 one, or both agreeing to a millimetre"
+            ),
+        )]),
     }
 }
 
@@ -614,7 +623,7 @@ fn frame(
             GeoPoint::new(origin.lat_deg, origin.lon_deg)
                 .map_err(|errors| errors.into_iter().map(at("/origin")).collect::<FieldProblems>())?,
         ),
-        (None, Some(Horizontal::Geodetic(point))) => Some(*point),
+        (None, Some(Horizontal::Geodetic(point) | Horizontal::Both(_, point))) => Some(*point),
         (None, _) => None,
     };
     Ok(origin.map(|origin| LocalFrame::new(origin, ground_elevation_m)))
@@ -622,16 +631,35 @@ fn frame(
 
 /// East and north of `position` in `frame`.
 fn locate(pointer: &str, position: &Horizontal, frame: Option<&LocalFrame>) -> Result<Vector2<f64>, FieldProblems> {
-    match (position, frame) {
-        (Horizontal::Local(local), _) => Ok(*local),
-        (Horizontal::Geodetic(point), Some(frame)) => {
+    let in_frame = |point: &GeoPoint| match frame {
+        Some(frame) => {
             let (east, north) = frame.to_local(*point);
             Ok(Vector2::new(east, north))
         }
-        (Horizontal::Geodetic(_), None) => Err(vec![FieldProblem::new(
+        None => Err(vec![FieldProblem::new(
             pointer,
             "a geodetic position needs a geodetic frame: give the reference point geodetically, or an origin",
         )]),
+    };
+    match position {
+        Horizontal::Local(local) => Ok(*local),
+        Horizontal::Geodetic(point) => in_frame(point),
+        Horizontal::Both(local, point) => {
+            let located = in_frame(point)?;
+            if (located - local).norm() <= AGREEMENT_M {
+                Ok(*local)
+            } else {
+                Err(vec![FieldProblem::new(
+                    pointer,
+                    format!(
+                        "east_m/north_m ({}, {}) and lat_deg/lon_deg (at {:.3}, {:.3} in the request's frame) disagree: \
+                         give one form, or both agreeing to a millimetre (a position copied from an answer needs \
+                         that answer's frame: send its frame's origin as origin)",
+                        local.x, local.y, located.x, located.y
+                    ),
+                )])
+            }
+        }
     }
 }
 

@@ -71,7 +71,7 @@ fn essence(headers: &HeaderMap) -> Option<String> {
 /// that tracks the path to the offending field.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
     let plain = match serde_json::from_slice(bytes) {
-        Ok(value) => return Ok(value),
+        Ok(value) => return refuse_null(bytes).map(|()| value),
         Err(error) => error,
     };
     serde_json::from_slice::<IgnoredAny>(bytes)
@@ -82,6 +82,50 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
         Ok(_) => FieldProblem::new(String::new(), plain.to_string()),
     };
     Err(Problem::invalid(vec![problem]))
+}
+
+/// A 422 at the first `null` of a JSON body: no field takes it (a field left out takes its
+/// default). A scan of the bytes outside strings finds none in the common case; only a body with
+/// one is parsed again to name its pointer.
+fn refuse_null(bytes: &[u8]) -> Result<(), Problem> {
+    let (mut in_string, mut escaped, mut found) = (false, false, false);
+    for window in bytes.windows(4) {
+        let byte = window[0];
+        if in_string {
+            (in_string, escaped) = match (escaped, byte) {
+                (true, _) => (true, false),
+                (false, b'\\') => (true, true),
+                (false, b'"') => (false, false),
+                _ => (true, false),
+            };
+        } else if byte == b'"' {
+            in_string = true;
+        } else if window == b"null" {
+            found = true;
+            break;
+        }
+    }
+    if !found {
+        return Ok(());
+    }
+    let value: Value = serde_json::from_slice(bytes).unwrap_or(Value::Null);
+    let pointer = first_null(&value, String::new()).unwrap_or_default();
+    Err(Problem::invalid(vec![FieldProblem::new(
+        pointer,
+        "null is not a value here: leave the field out to take its default",
+    )]))
+}
+
+/// The pointer of the first `null` in `value`, which sits at `pointer`.
+fn first_null(value: &Value, pointer: String) -> Option<String> {
+    match value {
+        Value::Null => Some(pointer),
+        Value::Array(items) => items.iter().enumerate().find_map(|(i, v)| first_null(v, format!("{pointer}/{i}"))),
+        Value::Object(map) => map
+            .iter()
+            .find_map(|(key, v)| first_null(v, format!("{pointer}/{}", key.replace('~', "~0").replace('/', "~1")))),
+        _ => None,
+    }
 }
 
 /// Deserializes a JSON value (without copying it): 422 with the pointer of the offending field.
@@ -134,6 +178,16 @@ pub struct FormatQuery {
 }
 
 impl Format {
+    /// The value of the `format` query parameter that asks for this format.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Json => "json",
+            Self::Csv => "csv",
+            Self::Geojson => "geojson",
+            Self::Ndjson => "ndjson",
+        }
+    }
+
     /// The media type of this format.
     pub fn media_type(self) -> &'static str {
         match self {
@@ -212,6 +266,15 @@ mod tests {
         assert_eq!(Format::from_accept("text/csv;q=0", &all), None);
         assert_eq!(Format::from_accept("application/xml", &all), None);
         assert_eq!(Format::from_accept("text/csv", &[Format::Json, Format::Geojson]), None);
+    }
+
+    #[test]
+    fn a_null_anywhere_is_refused_at_its_pointer() {
+        let refused = |body: &str| parse::<Value>(body.as_bytes()).unwrap_err().document().errors[0].pointer.clone();
+        assert_eq!(refused(r#"{"a": {"b": [1, null]}}"#), "/a/b/1");
+        assert_eq!(refused("null"), "");
+        assert!(parse::<Value>(br#"{"a": "null", "b": "x\"null"}"#).is_ok());
+        assert!(parse::<Value>(br#"{"nullable": 1}"#).is_ok());
     }
 
     #[test]

@@ -40,6 +40,25 @@ pub fn one_of<'de, D: Deserializer<'de>, T>(deserializer: D, what: &str, forms: 
     }
 }
 
+/// A whole number as JSON Schema's `integer` has it: `12`, or `12.0` (serde's `u64` refuses the
+/// second); for `#[serde(deserialize_with = "...")]`.
+pub fn whole<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
+    let number: serde_json::Number = serde::Deserialize::deserialize(deserializer)?;
+    if let Some(whole) = number.as_u64() {
+        return Ok(whole);
+    }
+    match number.as_f64() {
+        // Below 2^64, where every f64 is a whole u64 when its fraction is zero.
+        Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 18_446_744_073_709_551_616.0 => Ok(x as u64),
+        _ => Err(D::Error::custom(format!("must be a whole number from 0 to {}, got {number}", u64::MAX))),
+    }
+}
+
+/// [`whole`] for an optional field (with `#[serde(default)]`).
+pub fn whole_option<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<u64>, D::Error> {
+    whole(deserializer).map(Some)
+}
+
 /// Implements `Deserialize` for a form enum from its list of forms.
 macro_rules! deserialize_forms {
     ($type:ty, $what:literal, [$(($name:literal, [$($key:literal),+], $variant:path)),+ $(,)?]) => {

@@ -1,6 +1,7 @@
 //! The HTTP API: request and response types, their conversion to core values, handlers, the
 //! error type and the OpenAPI document.
 
+pub mod contract;
 pub mod convert;
 pub mod examples;
 pub mod extract;
@@ -20,8 +21,10 @@ pub mod wyoming;
 use std::sync::Arc;
 
 use axum::Router;
+use axum::body::Bytes;
 use axum::extract::DefaultBodyLimit;
-use axum::http::StatusCode;
+use axum::http::{StatusCode, header};
+use axum::routing::get;
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
@@ -89,10 +92,10 @@ fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenA
         .split_for_parts()
 }
 
-/// The OpenAPI document of the service.
-pub fn openapi() -> utoipa::openapi::OpenApi {
+/// The OpenAPI document of the service, made exact by [`contract`].
+pub fn openapi() -> serde_json::Value {
     let config = Config { workers: 1, ..Config::default() };
-    routes(&config, &Metrics::new()).1
+    contract::exact(routes(&config, &Metrics::new()).1, config.max_trajectory_points)
 }
 
 /// The service's router: the API, `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
@@ -101,8 +104,14 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
 pub fn router(config: &Config) -> Router {
     let metrics = Arc::new(Metrics::new());
     let (api, document) = routes(config, &metrics);
+    let document = Bytes::from(contract::exact(document, config.max_trajectory_points).to_string());
+    let served = move || {
+        let document = document.clone();
+        async move { ([(header::CONTENT_TYPE, "application/json")], document) }
+    };
     let app = api
-        .merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+        .route("/openapi.json", get(served))
+        .merge(SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json")))
         .fallback(|| async { Problem::new(StatusCode::NOT_FOUND, "no such route; see /docs for the API") })
         .method_not_allowed_fallback(|| async {
             Problem::new(StatusCode::METHOD_NOT_ALLOWED, "this method is not allowed on this path; see /docs")

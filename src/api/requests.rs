@@ -548,6 +548,7 @@ pub struct SamplingInterval {
 #[serde(deny_unknown_fields)]
 pub struct SamplingPoints {
     /// Number of samples, from 2 to the server's limit (10,000 by default).
+    #[serde(deserialize_with = "crate::api::forms::whole")]
     #[schema(example = 50)]
     pub points: u64,
 }
@@ -719,15 +720,15 @@ scenario_request! {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         method: Option<DispersionMethodName>,
         /// Monte Carlo samples, [10, 100000] (default 10000).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "crate::api::forms::whole_option")]
         #[schema(example = 10000)]
         samples: Option<u64>,
         /// Monte Carlo seed (default 0): the same seed gives the same answer, bit for bit.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "crate::api::forms::whole_option")]
         #[schema(example = 42)]
         seed: Option<u64>,
         /// How many sampled impact points to return for plotting, [0, 10000] (default 0).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "crate::api::forms::whole_option")]
         #[schema(example = 100)]
         keep_points: Option<u64>,
         /// The intended landing point, for the CEP around the target (default: the nominal impact).

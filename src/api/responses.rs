@@ -220,9 +220,10 @@ pub struct StageOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 34.0)]
     pub height_lost_m: Option<f64>,
-    /// The largest drag force 0.5 rho D(t) |v - w|^2 of the simulation over the filling, N. A
-    /// drag area that grows monotonically never gives more than the dynamic pressure at the
-    /// start of filling times the full drag area; real canopies overshoot (see
+    /// The largest drag force 0.5 rho D(t) |v - w|^2 of the simulation over the filling, N. While
+    /// the load slows during the filling (a canopy opened at speed) it stays below the dynamic
+    /// pressure at the start of filling times the full drag area; a canopy opened slowly, the
+    /// load still gaining speed, can exceed that. Real canopies overshoot (see
     /// `opening_force_estimate_n`).
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 21000.0)]
@@ -232,8 +233,8 @@ pub struct StageOutput {
     #[schema(example = 21.4)]
     pub peak_deceleration_g: Option<f64>,
     /// Knacke's opening force, Cx q D: the opening-force coefficient times the dynamic pressure
-    /// at the start of filling times the full drag area, N. Rig for this figure: it allows for
-    /// the overshoot of a real canopy, which the simulated peak cannot show.
+    /// at the start of filling times the full drag area, N. It allows for the overshoot of a
+    /// real canopy, which the simulated peak cannot show: rig for the larger of the two.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 48000.0)]
     pub opening_force_estimate_n: Option<f64>,

@@ -1,4 +1,4 @@
-//! Physics tests of the core against closed forms (seed/NOTES.md) and invariants.
+//! Physics tests of the core against closed forms (docs/models.md) and invariants.
 
 use nalgebra::{Vector2, Vector3};
 
@@ -23,7 +23,7 @@ fn reference(model: Model) -> Impact {
     simulate(&s, model).unwrap()
 }
 
-/// Closed-form vertical fall with initial downward speed `v0 < V_T` (NOTES.md).
+/// Closed-form vertical fall with initial downward speed `v0 < V_T` (docs/models.md, section 3).
 fn vertical_closed_form(mass: f64, cd: f64, area: f64, rho: f64, h: f64, v0: f64) -> (f64, f64) {
     let k = 0.5 * rho * cd * area;
     let vt = (mass * G / k).sqrt();
@@ -197,7 +197,7 @@ fn halving_the_tolerance_converges() {
 fn the_seed_reference_case_shows_where_the_closed_form_fails() {
     let numerical = reference(Model::Numerical);
     let analytic = reference(Model::Analytic);
-    // NOTES.md: closed form 7.6606 s, (255.35, 12.05) m; full model about 8.19 s, (172, 22) m.
+    // docs/models.md, section 3.9: closed form 7.6606 s, (255.35, 12.05) m; full model about 8.19 s, (172, 22) m.
     assert!((analytic.time_of_fall_s() - 7.6606).abs() < 1e-4);
     assert!((analytic.at.position.x - 255.35).abs() < 0.01, "{}", analytic.at.position.x);
     assert!((analytic.at.position.y - 12.05).abs() < 0.01, "{}", analytic.at.position.y);

@@ -247,7 +247,8 @@ pub async fn batch(
 }
 
 /// The formats this operation answers in, the default first.
-const FORMATS: [Format; 2] = [Format::Json, Format::Ndjson];
+/// The formats this operation answers in, the default first.
+pub const FORMATS: [Format; 2] = [Format::Json, Format::Ndjson];
 
 /// Answers the batch under `work`: every item checked and probed first, the whole batch admitted
 /// against `budgets` (then `on_admitted` is called), then every item answered in order and handed

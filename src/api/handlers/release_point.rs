@@ -26,7 +26,8 @@ use crate::ballistics::{
 const DEFAULT_PROBABILITY: f64 = 0.9;
 
 /// The formats this operation answers in, the default first.
-const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
+/// The formats this operation answers in, the default first.
+pub const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
 
 /// The computed air release point for a target, verified by a forward simulation, and, from
 /// the aircraft's current position, the distance and time until release. As GeoJSON

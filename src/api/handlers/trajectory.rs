@@ -20,7 +20,8 @@ use crate::ballistics::{Sampling, Work, trajectory as sample_path};
 const DEFAULT_POINTS: usize = 100;
 
 /// The formats this operation answers in, the default first.
-const FORMATS: [Format; 3] = [Format::Json, Format::Csv, Format::Geojson];
+/// The formats this operation answers in, the default first.
+pub const FORMATS: [Format; 3] = [Format::Json, Format::Csv, Format::Geojson];
 
 /// The CSV header, in the order of [`csv_row`]; `lat_deg,lon_deg` follow when the frame is on
 /// the earth, and `stage` when the cargo has parachutes.

@@ -100,7 +100,8 @@ pub const TEMPERATURE_DEVIATION_K: Limit = Limit::closed("temperature_deviation_
 /// Elevation of the ground plane above mean sea level.
 pub const GROUND_ELEVATION_M: Limit = Limit::closed("ground_elevation_m", -1_000.0, 9_000.0);
 /// Release height above the ground plane.
-pub const RELEASE_UP_M: Limit = Limit::open("up_m", 0.0, 11_000.0);
+/// (At least a millimetre: below it the paper's t0 = sqrt(2 h / g) underflows.)
+pub const RELEASE_UP_M: Limit = Limit::closed("up_m", 0.001, 11_000.0);
 /// Horizontal position component in the local frame (±1000 km).
 pub const HORIZONTAL_M: Limit = Limit::closed("east_m", -1.0e6, 1.0e6);
 /// Any one velocity component or speed of the aircraft at release: the model keeps Cd

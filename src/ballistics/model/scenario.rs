@@ -193,7 +193,11 @@ fn check_release_height(up_m: f64, environment: &Environment) -> Result<f64, Par
     let up_m = limits::RELEASE_UP_M.check(up_m).map_err(|_| {
         ParamError::new(
             "up_m",
-            format!("the release must be above the ground plane, in (0, {}] m, got {up_m}", limits::RELEASE_UP_M.max),
+            format!(
+                "the release must be above the ground plane, in [{}, {}] m, got {up_m}",
+                limits::RELEASE_UP_M.min,
+                limits::RELEASE_UP_M.max
+            ),
         )
     })?;
     let atmosphere = environment.atmosphere();

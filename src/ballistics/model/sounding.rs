@@ -38,6 +38,8 @@ pub const ALTITUDE_MSL_M: Limit = Limit { param: "altitude_msl_m", min: -1_000.0
 pub const PRESSURE_HPA: Limit = Limit { param: "pressure_hpa", min: 1.0, min_inclusive: true, max: 1_100.0 };
 /// A level's temperature (and dewpoint), degrees C.
 pub const TEMPERATURE_C: Limit = Limit { param: "temperature_c", min: -120.0, min_inclusive: true, max: 60.0 };
+/// A level's wind speed, m/s (the levels a fall passes are held to the model's 50 m/s).
+pub const LEVEL_WIND_SPEED_MPS: Limit = Limit { param: "wind_speed_mps", min: 0.0, min_inclusive: true, max: 200.0 };
 /// A level's relative humidity, %.
 pub const RELATIVE_HUMIDITY_PERCENT: Limit =
     Limit { param: "relative_humidity_percent", min: 0.0, min_inclusive: true, max: 100.0 };
@@ -355,12 +357,7 @@ fn check_levels(specs: &[LevelSpec]) -> Result<Vec<LevelSpec>, Vec<ParamError>> 
             }
         }
         if let Some((speed, from_deg)) = spec.wind {
-            errors.extend(
-                limits::Limit { param: "wind_speed_mps", min: 0.0, min_inclusive: true, max: 200.0 }
-                    .check(speed)
-                    .err()
-                    .map(within),
-            );
+            errors.extend(LEVEL_WIND_SPEED_MPS.check(speed).err().map(within));
             errors.extend(limits::check_bearing("wind_from_deg", from_deg).err().map(within));
         }
     }

@@ -1,5 +1,5 @@
 //! The seed paper's closed-form approximation, in its corrected, air-relative form
-//! (seed/NOTES.md).
+//! (docs/models.md, section 3).
 //!
 //! Vertically the fall is exact for quadratic drag (the Riccati equation, eq. 18): with the
 //! downward speed s, `s' = g (1 - s^2 / V_T^2)`. Horizontally the paper assumes the speed

@@ -66,6 +66,20 @@ pub const DEPLOYMENT_DELAY_S: Limit = sigma_limit("deployment_delay_s", 10.0);
 /// Relative standard deviation of each parachute stage's full drag area.
 pub const DRAG_AREA_RELATIVE: Limit = sigma_limit("drag_area_relative", 0.2);
 
+/// Every standard deviation's limit, named as the API names the field.
+pub const SIGMA_LIMITS: [Limit; 10] = [
+    WIND_MPS,
+    WIND_DIRECTION_DEG,
+    RELEASE_TIMING_S,
+    RELEASE_HORIZONTAL_M,
+    RELEASE_VERTICAL_M,
+    RELEASE_VELOCITY_MPS,
+    DRAG_COEFFICIENT_RELATIVE,
+    MASS_RELATIVE,
+    DEPLOYMENT_DELAY_S,
+    DRAG_AREA_RELATIVE,
+];
+
 /// Standard deviations of the input errors, zero meaning exact; unchecked until it becomes an
 /// [`Uncertainty`]. The field names are the parameter names of the errors.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -1,0 +1,375 @@
+//! The OpenAPI document made exact where the derived schemas cannot be.
+//!
+//! The schemas derived from the request types say which fields exist and their types; this adds
+//! what the server checks beyond that, so that a client generated from the document, or a
+//! validator, accepts what the server accepts: the range of every number (from the same limits
+//! the checks use), the sizes of lists and strings, the forms of which exactly one must be given,
+//! the fields that belong to one mode, a batch item's request chosen by its `kind`, and the
+//! formats each operation answers in. Requests never hold `null` (the server refuses it: leave
+//! the field out), so no schema allows it.
+//!
+//! What stays unsaid is what JSON Schema cannot state: rules across fields (a height trigger
+//! below the release height, the 11 km ceiling, weights matching members, two heights of one
+//! point that disagree), work budgets and the integrator's step limit.
+
+use serde_json::{Map, Value, json};
+
+use super::examples;
+use super::extract::Format;
+use super::handlers::{batch, release_point, trajectory};
+use crate::ballistics::model::limits::{self, Limit};
+use crate::ballistics::model::{atmosphere, parachute, sounding, wind};
+use crate::ballistics::plan::window::TARGET_RADIUS_M;
+use crate::ballistics::solve::trajectory::MIN_INTERVAL_S;
+use crate::ballistics::uncertainty::dispersion::{MAX_KEPT_POINTS, MAX_SAMPLES, MIN_SAMPLES};
+use crate::ballistics::uncertainty::inputs;
+
+/// The document of `api`, made exact for a server whose trajectories hold at most
+/// `max_trajectory_points` samples.
+pub fn exact(api: utoipa::openapi::OpenApi, max_trajectory_points: usize) -> Value {
+    let mut document = serde_json::to_value(api).unwrap_or_default();
+    strip_null(&mut document);
+    let schemas = &mut document["components"]["schemas"];
+    for (schema, property, keywords) in properties(max_trajectory_points) {
+        if let Some(Value::Object(target)) = schemas.pointer_mut(&format!("/{schema}/properties/{property}")) {
+            merge(target, keywords);
+        }
+    }
+    for (schema, rules) in rules() {
+        if let Some(Value::Object(target)) = schemas.get_mut(schema) {
+            target.insert("allOf".into(), Value::Array(rules));
+        }
+    }
+    batch_items(schemas);
+    ensemble_members(schemas);
+    for (path, formats) in [
+        ("/v1/trajectory", &trajectory::FORMATS[..]),
+        ("/v1/release-point", &release_point::FORMATS[..]),
+        ("/v1/batch", &batch::FORMATS[..]),
+    ] {
+        offer(&mut document, path, formats);
+    }
+    document
+}
+
+/// `[min, max]` or `(min, max]` of a limit.
+fn within(limit: Limit) -> Value {
+    let lower = if limit.min_inclusive { "minimum" } else { "exclusiveMinimum" };
+    json!({ lower: limit.min, "maximum": limit.max })
+}
+
+/// `[-max, max]`: a signed component whose magnitude `limit` bounds.
+fn signed(limit: Limit) -> Value {
+    json!({ "minimum": -limit.max, "maximum": limit.max })
+}
+
+/// `[min, max]`.
+fn closed(min: f64, max: f64) -> Value {
+    json!({ "minimum": min, "maximum": max })
+}
+
+/// A bearing, `[0, 360)` degrees.
+fn bearing() -> Value {
+    json!({ "minimum": 0, "exclusiveMaximum": 360 })
+}
+
+/// A list of `min` to `max` items.
+fn items(min: usize, max: usize) -> Value {
+    json!({ "minItems": min, "maxItems": max })
+}
+
+/// The keywords each property takes beyond its type: `(schema, property, keywords)`.
+fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, Value)> {
+    let speed = limits::RELEASE_SPEED_MPS;
+    let wind_speed = limits::WIND_SPEED_MPS;
+    let horizontal = within(limits::HORIZONTAL_M);
+    let mut list = vec![
+        ("PositionInput", "east_m", horizontal.clone()),
+        ("PositionInput", "north_m", horizontal.clone()),
+        ("PositionInput", "lat_deg", closed(-90.0, 90.0)),
+        ("PositionInput", "lon_deg", closed(-180.0, 180.0)),
+        ("PositionInput", "up_m", within(limits::RELEASE_UP_M)),
+        ("GroundPointInput", "east_m", horizontal.clone()),
+        ("GroundPointInput", "north_m", horizontal.clone()),
+        ("GroundPointInput", "lat_deg", closed(-90.0, 90.0)),
+        ("GroundPointInput", "lon_deg", closed(-180.0, 180.0)),
+        ("OriginInput", "lat_deg", closed(-90.0, 90.0)),
+        ("OriginInput", "lon_deg", closed(-180.0, 180.0)),
+        ("AircraftInput", "up_m", within(limits::RELEASE_UP_M)),
+        ("VelocityVector", "east_mps", signed(speed)),
+        ("VelocityVector", "north_mps", signed(speed)),
+        ("VelocityVector", "up_mps", signed(speed)),
+        ("CargoDrag", "mass_kg", within(limits::MASS_KG)),
+        ("CargoDrag", "drag_coefficient", within(limits::DRAG_COEFFICIENT)),
+        ("CargoDrag", "reference_area_m2", within(limits::REFERENCE_AREA_M2)),
+        ("CargoDrag", "parachutes", items(1, parachute::MAX_STAGES)),
+        ("CargoBallistic", "mass_kg", within(limits::MASS_KG)),
+        ("CargoBallistic", "ballistic_coefficient_kg_m2", within(limits::BALLISTIC_COEFFICIENT_KG_M2)),
+        ("CargoBallistic", "parachutes", items(1, parachute::MAX_STAGES)),
+        (
+            "ParachuteInput",
+            "name",
+            json!({"minLength": 1, "maxLength": parachute::MAX_NAME_CHARS, "pattern": "^[^\\u0000-\\u001f\\u007f-\\u009f]*$"}),
+        ),
+        ("ParachuteInput", "drag_area_m2", within(parachute::DRAG_AREA_M2)),
+        ("ParachuteInput", "drag_coefficient", within(limits::DRAG_COEFFICIENT)),
+        ("ParachuteInput", "nominal_diameter_m", within(parachute::NOMINAL_DIAMETER_M)),
+        ("ParachuteInput", "rate_of_descent_mps", within(parachute::RATE_OF_DESCENT_MPS)),
+        ("ParachuteInput", "deploy_after_s", within(parachute::DEPLOY_AFTER_S)),
+        ("ParachuteInput", "deploy_at_up_m", within(parachute::DEPLOY_AT_UP_M)),
+        ("ParachuteInput", "line_stretch_s", within(parachute::LINE_STRETCH_S)),
+        ("ParachuteInput", "inflation_time_s", within(parachute::INFLATION_TIME_S)),
+        ("ParachuteInput", "fill_constant", within(parachute::FILL_CONSTANT)),
+        ("ParachuteInput", "inflation_exponent", within(parachute::INFLATION_EXPONENT)),
+        ("ParachuteInput", "opening_force_coefficient", within(parachute::OPENING_FORCE_COEFFICIENT)),
+        ("WindVector", "east_mps", signed(wind_speed)),
+        ("WindVector", "north_mps", signed(wind_speed)),
+        ("WindFrom", "speed_mps", within(wind_speed)),
+        ("WindFrom", "from_deg", bearing()),
+        ("WindLayer", "up_m", within(limits::WIND_UP_M)),
+        ("WindLayer", "speed_mps", within(wind_speed)),
+        ("WindLayer", "from_deg", bearing()),
+        ("WindLayers", "layers", items(1, limits::MAX_WIND_LAYERS)),
+        ("WindShear", "reference_up_m", within(limits::WIND_UP_M)),
+        ("WindShear", "speed_mps", within(wind_speed)),
+        ("WindShear", "from_deg", bearing()),
+        ("WindShear", "power_law_exponent", within(limits::POWER_LAW_EXPONENT)),
+        ("WindShear", "roughness_length_m", within(limits::ROUGHNESS_LENGTH_M)),
+        ("WindEnsemble", "ensemble", items(2, wind::MAX_MEMBERS)),
+        ("WindEnsemble", "weights", json!({"minItems": 2, "maxItems": wind::MAX_MEMBERS, "items": {"minimum": 0}})),
+        ("AtmosphereConstant", "density_kg_m3", within(limits::DENSITY_KG_M3)),
+        ("AtmosphereIsa", "temperature_deviation_k", within(limits::TEMPERATURE_DEVIATION_K)),
+        ("AtmosphereSurface", "qnh_hpa", within(atmosphere::QNH_HPA)),
+        ("AtmosphereSurface", "surface_pressure_hpa", within(atmosphere::SURFACE_PRESSURE_HPA)),
+        ("AtmosphereSurface", "surface_temperature_c", within(atmosphere::SURFACE_TEMPERATURE_C)),
+        ("AtmosphereSurface", "surface_dewpoint_c", json!({"minimum": -100})),
+        ("SoundingInput", "levels", items(sounding::MIN_LEVELS, sounding::MAX_LEVELS)),
+        ("SoundingLevelInput", "altitude_msl_m", within(sounding::ALTITUDE_MSL_M)),
+        ("SoundingLevelInput", "pressure_hpa", within(sounding::PRESSURE_HPA)),
+        ("SoundingLevelInput", "temperature_c", within(sounding::TEMPERATURE_C)),
+        ("SoundingLevelInput", "dewpoint_c", json!({"minimum": sounding::TEMPERATURE_C.min})),
+        ("SoundingLevelInput", "relative_humidity_percent", within(sounding::RELATIVE_HUMIDITY_PERCENT)),
+        ("SoundingLevelInput", "wind_speed_mps", within(sounding::LEVEL_WIND_SPEED_MPS)),
+        ("SoundingLevelInput", "wind_from_deg", bearing()),
+        ("SamplingInterval", "interval_s", closed(MIN_INTERVAL_S, 3_600.0)),
+        ("SamplingPoints", "points", json!({"minimum": 2, "maximum": max_trajectory_points})),
+        ("HeadingRangeInput", "from_deg", bearing()),
+        ("HeadingRangeInput", "to_deg", bearing()),
+        ("ReleasePointRequest", "target_radius_m", within(TARGET_RADIUS_M)),
+        ("ReleasePointRequest", "probability", json!({"exclusiveMinimum": 0, "exclusiveMaximum": 1})),
+        ("DispersionRequest", "samples", json!({"minimum": MIN_SAMPLES, "maximum": MAX_SAMPLES})),
+        ("DispersionRequest", "seed", json!({"minimum": 0, "maximum": u64::MAX})),
+        ("DispersionRequest", "keep_points", json!({"minimum": 0, "maximum": MAX_KEPT_POINTS})),
+        ("BatchRequest", "items", items(1, batch::MAX_ITEMS)),
+    ];
+    for (schema, velocity) in [("VelocityTrack", "ground_speed_mps"), ("AircraftTrack", "ground_speed_mps")]
+        .into_iter()
+        .chain([("VelocityHeading", "airspeed_mps"), ("AircraftHeading", "airspeed_mps")])
+    {
+        list.push((schema, velocity, within(speed)));
+        list.push((schema, "vertical_speed_mps", signed(speed)));
+    }
+    list.extend([
+        ("VelocityTrack", "track_deg", bearing()),
+        ("AircraftTrack", "track_deg", bearing()),
+        ("VelocityHeading", "heading_deg", bearing()),
+        ("AircraftHeading", "heading_deg", bearing()),
+    ]);
+    for scenario in ["ScenarioRequest", "TrajectoryRequest", "DispersionRequest", "ReleasePointRequest"] {
+        list.push((scenario, "ground_elevation_m", within(limits::GROUND_ELEVATION_M)));
+        list.push((scenario, "gravity_mps2", within(limits::GRAVITY_MPS2)));
+    }
+    for limit in inputs::SIGMA_LIMITS {
+        list.push(("UncertaintyInput", limit.param, within(limit)));
+    }
+    list
+}
+
+/// `keys` all present.
+fn given(keys: &[&str]) -> Value {
+    json!({ "required": keys })
+}
+
+/// Exactly one of `keys` present.
+fn exactly_one(keys: &[&str]) -> Value {
+    json!({ "oneOf": keys.iter().map(|key| given(&[key])).collect::<Vec<_>>() })
+}
+
+/// At least one of `keys` present.
+fn at_least_one(keys: &[&str]) -> Value {
+    json!({ "anyOf": keys.iter().map(|key| given(&[key])).collect::<Vec<_>>() })
+}
+
+/// Not both of `a` and `b`.
+fn at_most_one(a: &str, b: &str) -> Value {
+    json!({ "not": given(&[a, b]) })
+}
+
+/// `then` present whenever `when` is.
+fn needs(when: &str, then: &[&str]) -> Value {
+    let mut both = vec![when];
+    both.extend_from_slice(then);
+    json!({ "anyOf": [{ "not": given(&[when]) }, given(&both)] })
+}
+
+/// `a` and `b` both present or both absent.
+fn together(a: &str, b: &str) -> Value {
+    json!({ "allOf": [needs(a, &[b]), needs(b, &[a])] })
+}
+
+/// `key` present only with `mode` set to `value`.
+fn only_in_mode(key: &str, mode: &str, value: &str) -> Value {
+    json!({ "anyOf": [
+        { "not": given(&[key]) },
+        { "required": [mode], "properties": { mode: { "const": value } } }
+    ]})
+}
+
+/// The rules across the fields of a schema: `(schema, rules that all hold)`.
+fn rules() -> Vec<(&'static str, Vec<Value>)> {
+    let monte_carlo = |key| only_in_mode(key, "method", "monte_carlo");
+    let weather = || vec![at_most_one("sounding", "wind"), at_most_one("sounding", "atmosphere")];
+    let mut dispersion = weather();
+    dispersion.extend([
+        given(&["uncertainty"]),
+        monte_carlo("samples"),
+        monte_carlo("seed"),
+        monte_carlo("keep_points"),
+    ]);
+    let mut release_point = weather();
+    release_point.extend([
+        needs("heading_range", &["optimize"]),
+        needs("optimize", &["uncertainty"]),
+        needs("probability", &["target_radius_m", "uncertainty"]),
+    ]);
+    vec![
+        ("ScenarioRequest", weather()),
+        ("TrajectoryRequest", weather()),
+        ("DispersionRequest", dispersion),
+        ("ReleasePointRequest", release_point),
+        ("PositionInput", vec![together("lat_deg", "lon_deg"), at_least_one(&["up_m", "altitude_msl_m"])]),
+        ("GroundPointInput", vec![together("lat_deg", "lon_deg")]),
+        ("AircraftInput", vec![at_least_one(&["up_m", "altitude_msl_m"])]),
+        ("VelocityVector", vec![json!({"minProperties": 1})]),
+        ("WindVector", vec![json!({"minProperties": 1})]),
+        ("WindShear", vec![exactly_one(&["power_law_exponent", "roughness_length_m"])]),
+        ("AtmosphereSurface", vec![exactly_one(&["qnh_hpa", "surface_pressure_hpa"])]),
+        (
+            "SoundingLevelInput",
+            vec![
+                at_least_one(&["altitude_msl_m", "pressure_hpa"]),
+                at_most_one("dewpoint_c", "relative_humidity_percent"),
+                together("wind_speed_mps", "wind_from_deg"),
+            ],
+        ),
+        (
+            "ParachuteInput",
+            vec![
+                exactly_one(&["drag_area_m2", "drag_coefficient", "rate_of_descent_mps"]),
+                needs("drag_coefficient", &["nominal_diameter_m"]),
+                exactly_one(&["deploy_after_s", "deploy_at_up_m"]),
+                at_most_one("inflation_time_s", "fill_constant"),
+                needs("fill_constant", &["nominal_diameter_m"]),
+            ],
+        ),
+    ]
+}
+
+/// A batch item as one schema per `kind`, each with its operation's request.
+fn batch_items(schemas: &mut Value) {
+    let Some(Value::Object(template)) = schemas.get("BatchItem").cloned() else {
+        return;
+    };
+    let kinds = [
+        ("impact", "BatchImpactItem", "ScenarioRequest", examples::scenario_local()),
+        ("time_to_target", "BatchTimeToTargetItem", "ScenarioRequest", examples::scenario_local()),
+        ("release_point", "BatchReleasePointItem", "ReleasePointRequest", examples::release_point_local()),
+        ("trajectory", "BatchTrajectoryItem", "TrajectoryRequest", examples::trajectory_local()),
+    ];
+    let mut mapping = Map::new();
+    for (kind, name, request, example) in &kinds {
+        let mut item = template.clone();
+        item.insert("description".into(), json!(format!("A batch item of kind `{kind}`.")));
+        item["properties"]["kind"] = json!({"type": "string", "const": kind, "description": "The operation."});
+        item["properties"]["request"] = json!({"$ref": format!("#/components/schemas/{request}")});
+        item.insert("example".into(), json!({"kind": kind, "id": "leg-1", "request": example}));
+        schemas[*name] = Value::Object(item);
+        mapping.insert((*kind).into(), json!(format!("#/components/schemas/{name}")));
+    }
+    let description = template.get("description").cloned().unwrap_or_default();
+    schemas["BatchItem"] = json!({
+        "description": description,
+        "oneOf": kinds.iter().map(|(_, name, _, _)| json!({"$ref": format!("#/components/schemas/{name}")})).collect::<Vec<_>>(),
+        "discriminator": {"propertyName": "kind", "mapping": mapping},
+    });
+    if let Value::Object(map) = schemas {
+        map.remove("BatchRequestBody");
+    }
+}
+
+/// An ensemble's members: any wind form but an ensemble.
+fn ensemble_members(schemas: &mut Value) {
+    let Some(forms) = schemas.pointer("/WindInput/oneOf").and_then(Value::as_array).cloned() else {
+        return;
+    };
+    let members: Vec<Value> =
+        forms.into_iter().filter(|form| form["$ref"] != "#/components/schemas/WindEnsemble").collect();
+    schemas["WindMember"] = json!({"description": "A wind of any form but an ensemble.", "oneOf": members});
+    if let Some(Value::Object(ensemble)) = schemas.pointer_mut("/WindEnsemble/properties/ensemble") {
+        ensemble.insert("items".into(), json!({"$ref": "#/components/schemas/WindMember"}));
+    }
+}
+
+/// The `format` query parameter of the operation at `path` lists only the formats it answers in.
+fn offer(document: &mut Value, path: &str, formats: &[Format]) {
+    let names: Vec<Value> = formats.iter().map(|format| json!(format.name())).collect();
+    let Some(Value::Array(parameters)) =
+        document.pointer_mut(&format!("/paths/{}/post/parameters", path.replace('/', "~1")))
+    else {
+        return;
+    };
+    for parameter in parameters.iter_mut().filter(|p| p["name"] == "format") {
+        parameter["schema"] = json!({"type": "string", "enum": names});
+    }
+}
+
+/// Removes `null` from every type union and every `oneOf` of the document.
+fn strip_null(value: &mut Value) {
+    match value {
+        Value::Object(map) => {
+            if let Some(Value::Array(types)) = map.get_mut("type") {
+                types.retain(|t| t != "null");
+                if types.len() == 1 {
+                    let only = types.remove(0);
+                    map.insert("type".into(), only);
+                }
+            }
+            if let Some(Value::Array(branches)) = map.get_mut("oneOf") {
+                branches.retain(|branch| branch.get("type").is_none_or(|t| t != "null"));
+                if branches.len() == 1 {
+                    let only = branches.remove(0);
+                    map.remove("oneOf");
+                    merge(map, only);
+                }
+            }
+            map.values_mut().for_each(strip_null);
+        }
+        Value::Array(items) => items.iter_mut().for_each(strip_null),
+        _ => {}
+    }
+}
+
+/// Merges the members of `from` (an object) into `into`, objects member by member.
+fn merge(into: &mut Map<String, Value>, from: Value) {
+    let Value::Object(from) = from else {
+        return;
+    };
+    for (key, value) in from {
+        match (into.get_mut(&key), value) {
+            (Some(Value::Object(existing)), Value::Object(more)) => merge(existing, Value::Object(more)),
+            (_, value) => {
+                into.insert(key, value);
+            }
+        }
+    }
+}
