@@ -52,13 +52,24 @@ if "$BIN" healthcheck --bind 127.0.0.1:1 --timeout 1s 2>/dev/null; then
 fi
 echo "healthcheck subcommand: unhealthy (exit 1) against a closed port"
 
-echo "== schemathesis: every operation, $EXAMPLES examples each, seed $SEED"
-# Run inside $OUT: schemathesis keeps a cache folder in its working directory.
-(cd "$OUT" && "$SCRIPTS/schemathesis" run "http://$ADDR/openapi.json" \
-    --checks not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance,response_headers_conformance \
-    --max-examples "$EXAMPLES" --seed "$SEED" --workers 2 --request-timeout 10 --generation-database none \
+echo "== schemathesis: every operation, every check, $EXAMPLES examples each, seed $SEED"
+# Every check, with positive_data_acceptance and negative_data_rejection as the hooks in
+# .ci/schemathesis_hooks.py run them: the same checks, excusing only the rules listed there
+# (rules across fields that JSON Schema cannot state, each with its operations and reason), and
+# counting what they excuse. .ci/schemathesis.toml lists the statuses that count as a rejection
+# (413) and as not a server fault (503, the admission's load shedding). One worker: with two,
+# CPython 3.11 can fail on the batch schema's depth in a worker thread (a SystemError of its AST
+# recursion counter), an error of the tool, not of the service. Run inside $OUT: schemathesis
+# keeps a cache folder in its working directory.
+(cd "$OUT" && SCHEMATHESIS_HOOKS=schemathesis_hooks PYTHONPATH="$PWD/../../.ci" \
+    SCHEMATHESIS_EXCUSED="$PWD/excused.json" \
+    "$SCRIPTS/schemathesis" --config-file "$PWD/../../.ci/schemathesis.toml" run "http://$ADDR/openapi.json" \
+    --checks all --exclude-checks positive_data_acceptance,negative_data_rejection \
+    --max-examples "$EXAMPLES" --seed "$SEED" --workers 1 --request-timeout 20 --generation-database none \
     --report ndjson,junit --report-dir schemathesis)
 python3 .ci/schemathesis_counts.py "$OUT"/schemathesis/ndjson-*.ndjson "$EXAMPLES"
+echo "requests excused, by check, operation and rule (refused: what no rule excused):"
+cat "$OUT/excused.json"
 
 echo "== wrk: /v1/impact and /v1/trajectory, zero errors and zero non-2xx"
 for endpoint in impact trajectory; do

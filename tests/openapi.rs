@@ -33,6 +33,18 @@ async fn the_served_document_is_the_generated_one_and_swagger_ui_works_offline()
 }
 
 #[test]
+fn the_documents_version_is_the_newest_in_the_changelog() {
+    let changelog = include_str!("../CHANGELOG.md");
+    let newest = changelog
+        .lines()
+        .filter_map(|line| line.strip_prefix("## "))
+        .find(|heading| *heading != "Unreleased")
+        .and_then(|heading| heading.split(' ').next())
+        .expect("a released version in CHANGELOG.md");
+    assert_eq!(generated()["info"]["version"], newest);
+}
+
+#[test]
 fn every_operation_documents_its_error_statuses() {
     let document = generated();
     for (path, operations) in document["paths"].as_object().unwrap() {

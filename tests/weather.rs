@@ -46,9 +46,11 @@ async fn qnh_1013_25_with_30_c_at_sea_level_is_the_isa_15_k_warmer() {
 
 #[tokio::test]
 async fn a_qnh_is_reduced_to_the_ground_by_the_standard_atmosphere() {
-    // 1016 hPa at 20 m: 1016 (1 - 0.0065 * 20 / 288.15)^5.25588.
+    // 1016 hPa at 20 m: 1016 (1 - 0.0065 h / 288.15)^(g0 / (R_d 0.0065)), h = 20 m geometric as
+    // geopotential height.
     let answer = ok("/v1/impact", &examples::scenario_surface()).await;
-    let expected = 1016.0 * (1.0 - 0.0065 * 20.0 / 288.15_f64).powf(5.25588);
+    let h = 6_356_766.0 * 20.0 / (6_356_766.0 + 20.0);
+    let expected = 1016.0 * (1.0 - 0.0065 * h / 288.15_f64).powf(9.80665 / (287.05 * 0.0065));
     close("surface pressure", num(&answer, "/air/ground/pressure_hpa"), expected, 1e-9);
     close("surface temperature", num(&answer, "/air/ground/temperature_c"), 22.0, 1e-9);
     // 800 m higher, the standard lapse rate (6.5 K per km of geopotential height).

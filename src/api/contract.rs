@@ -83,7 +83,12 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
     let speed = limits::RELEASE_SPEED_MPS;
     let wind_speed = limits::WIND_SPEED_MPS;
     let horizontal = within(limits::HORIZONTAL_M);
+    // An altitude is a height above a ground plane at an elevation: both ranges bound it.
+    let (elevation, up) = (limits::GROUND_ELEVATION_M, limits::RELEASE_UP_M);
+    let altitude = closed(elevation.min + up.min, elevation.max + up.max);
     let mut list = vec![
+        ("PositionInput", "altitude_msl_m", altitude.clone()),
+        ("AircraftInput", "altitude_msl_m", altitude),
         ("PositionInput", "east_m", horizontal.clone()),
         ("PositionInput", "north_m", horizontal.clone()),
         ("PositionInput", "lat_deg", closed(-90.0, 90.0)),
@@ -142,12 +147,12 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("AtmosphereSurface", "qnh_hpa", within(atmosphere::QNH_HPA)),
         ("AtmosphereSurface", "surface_pressure_hpa", within(atmosphere::SURFACE_PRESSURE_HPA)),
         ("AtmosphereSurface", "surface_temperature_c", within(atmosphere::SURFACE_TEMPERATURE_C)),
-        ("AtmosphereSurface", "surface_dewpoint_c", json!({"minimum": -100})),
+        ("AtmosphereSurface", "surface_dewpoint_c", closed(-100.0, atmosphere::SURFACE_TEMPERATURE_C.max)),
         ("SoundingInput", "levels", items(sounding::MIN_LEVELS, sounding::MAX_LEVELS)),
         ("SoundingLevelInput", "altitude_msl_m", within(sounding::ALTITUDE_MSL_M)),
         ("SoundingLevelInput", "pressure_hpa", within(sounding::PRESSURE_HPA)),
         ("SoundingLevelInput", "temperature_c", within(sounding::TEMPERATURE_C)),
-        ("SoundingLevelInput", "dewpoint_c", json!({"minimum": sounding::TEMPERATURE_C.min})),
+        ("SoundingLevelInput", "dewpoint_c", within(sounding::TEMPERATURE_C)),
         ("SoundingLevelInput", "relative_humidity_percent", within(sounding::RELATIVE_HUMIDITY_PERCENT)),
         ("SoundingLevelInput", "wind_speed_mps", within(sounding::LEVEL_WIND_SPEED_MPS)),
         ("SoundingLevelInput", "wind_from_deg", bearing()),
@@ -303,7 +308,9 @@ fn batch_items(schemas: &mut Value) {
         "discriminator": {"propertyName": "kind", "mapping": mapping},
     });
     if let Value::Object(map) = schemas {
+        // Each item's request and kind are now its own schema's.
         map.remove("BatchRequestBody");
+        map.remove("BatchKind");
     }
 }
 
@@ -371,5 +378,96 @@ fn merge(into: &mut Map<String, Value>, from: Value) {
                 into.insert(key, value);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names of the schemas a request body or parameter of `document` reaches.
+    fn request_schemas(document: &Value) -> Vec<String> {
+        fn walk(value: &Value, schemas: &Value, found: &mut Vec<String>) {
+            match value {
+                Value::Object(map) => {
+                    if let Some(name) = map.get("$ref").and_then(Value::as_str).and_then(|r| r.rsplit('/').next())
+                        && !found.iter().any(|f| f == name)
+                    {
+                        found.push(name.to_owned());
+                        walk(&schemas[name], schemas, found);
+                    }
+                    map.values().for_each(|v| walk(v, schemas, found));
+                }
+                Value::Array(items) => items.iter().for_each(|v| walk(v, schemas, found)),
+                _ => {}
+            }
+        }
+        let mut found = Vec::new();
+        for operation in document["paths"].as_object().into_iter().flat_map(|paths| paths.values()) {
+            for part in ["requestBody", "parameters"] {
+                for method in operation.as_object().into_iter().flat_map(|o| o.values()) {
+                    walk(&method[part], &document["components"]["schemas"], &mut found);
+                }
+            }
+        }
+        found
+    }
+
+    #[test]
+    fn every_number_and_list_of_a_request_is_bounded() {
+        let document = crate::api::openapi();
+        let schemas = &document["components"]["schemas"];
+        let names = request_schemas(&document);
+        assert!(names.len() > 30, "{names:?}");
+        for name in names {
+            for (field, property) in schemas[&name]["properties"].as_object().into_iter().flatten() {
+                let has = |keys: [&str; 2]| keys.iter().any(|k| property.get(*k).is_some());
+                match property["type"].as_str() {
+                    Some("number" | "integer") => assert!(
+                        has(["minimum", "exclusiveMinimum"]) && has(["maximum", "exclusiveMaximum"]),
+                        "{name}.{field} has no range"
+                    ),
+                    Some("array") => {
+                        assert!(has(["minItems", "minItems"]) && has(["maxItems", "maxItems"]), "{name}.{field}")
+                    }
+                    // A batch item's id is any label of the caller's.
+                    Some("string") if field == "id" => {}
+                    Some("string") => assert!(
+                        has(["enum", "const"]) || property.get("maxLength").is_some(),
+                        "{name}.{field} is an unbounded string"
+                    ),
+                    _ => {}
+                }
+                assert!(
+                    property["type"] != "null" && property["type"].as_array().is_none(),
+                    "{name}.{field} is nullable"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_batch_item_is_chosen_by_its_kind() {
+        let document = crate::api::openapi();
+        let item = &document["components"]["schemas"]["BatchItem"];
+        assert_eq!(item["discriminator"]["propertyName"], "kind");
+        let mapping = item["discriminator"]["mapping"].as_object().unwrap();
+        assert_eq!(mapping.len(), 4);
+        for (kind, reference) in mapping {
+            let name = reference.as_str().unwrap().rsplit('/').next().unwrap();
+            assert_eq!(document["components"]["schemas"][name]["properties"]["kind"]["const"], kind.as_str());
+        }
+    }
+
+    #[test]
+    fn the_format_parameter_offers_what_each_operation_answers_in() {
+        let document = crate::api::openapi();
+        let formats = |path: &str| {
+            let parameters = &document["paths"][path]["post"]["parameters"];
+            parameters.as_array().unwrap().iter().find(|p| p["name"] == "format").unwrap()["schema"]["enum"].clone()
+        };
+        assert_eq!(formats("/v1/trajectory"), json!(["json", "csv", "geojson"]));
+        assert_eq!(formats("/v1/release-point"), json!(["json", "geojson"]));
+        assert_eq!(formats("/v1/batch"), json!(["json", "ndjson"]));
     }
 }

@@ -135,10 +135,7 @@ pub fn batch() -> Value {
         {"kind": "impact", "id": "local", "request": scenario_local()},
         {"kind": "time_to_target", "id": "geodetic", "request": scenario_geodetic()},
         {"kind": "release_point", "id": "plan", "request": release_point_geodetic()},
-        {"kind": "impact", "id": "bad", "request": {
-            "release": {"position": {"up_m": 200}, "velocity": {"east_mps": 50}},
-            "cargo": {"mass_kg": -10, "drag_coefficient": 1.05, "reference_area_m2": 0.09}
-        }}
+        {"kind": "trajectory", "id": "path", "request": trajectory_local()}
     ]})
 }
 

@@ -52,12 +52,13 @@ pub struct AppState {
 target, release point and trajectory.\n\nConventions: SI units, the unit in each field name; a local east-north-up \
 frame in metres on a flat earth, `up_m = 0` on the ground plane; angles in degrees true, clockwise from north. Wind \
 is the air's velocity over the ground: as a vector it says where the air goes, as `from_deg` where it comes from (a \
-wind from 270 blows toward the east). Unknown fields are refused. Every error, unknown routes (404) included, is \
-RFC 9457 `application/problem+json`.",
-        license(name = "MIT OR Apache-2.0")
+wind from 270 blows toward the east). Unknown fields are refused, and so is `null` (leave a field out to take its \
+default). Every error, unknown routes (404) included, is RFC 9457 `application/problem+json`.",
+        license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0")
     ),
-    // The `format` query parameter refers to it; parameters do not register their schemas.
-    components(schemas(extract::Format)),
+    servers((url = "/", description = "The instance serving this document")),
+    // No operation needs credentials (yet): an empty requirement says so.
+    security(()),
     tags(
         (name = "ballistics", description = "Drop planning"),
         (name = "weather", description = "Weather data in the forms crews have it"),

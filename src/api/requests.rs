@@ -38,11 +38,11 @@ pub struct PositionInput {
     pub north_m: Option<f64>,
     /// Latitude on WGS84, degrees north, [-90, 90] (geodetic form).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 47.3769)]
     pub lat_deg: Option<f64>,
     /// Longitude on WGS84, degrees east, [-180, 180] (geodetic form).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 8.5417)]
     pub lon_deg: Option<f64>,
     /// Height above the ground plane, m; must be positive. Give this or `altitude_msl_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -50,7 +50,7 @@ pub struct PositionInput {
     pub up_m: Option<f64>,
     /// Altitude above mean sea level, m. Give this or `up_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 608.0)]
     pub altitude_msl_m: Option<f64>,
 }
 
@@ -69,11 +69,11 @@ pub struct GroundPointInput {
     pub north_m: Option<f64>,
     /// Latitude on WGS84, degrees north, [-90, 90] (geodetic form).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 47.3769)]
     pub lat_deg: Option<f64>,
     /// Longitude on WGS84, degrees east, [-180, 180] (geodetic form).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 8.5417)]
     pub lon_deg: Option<f64>,
 }
 
@@ -192,17 +192,17 @@ pub struct ParachuteInput {
     /// Drag coefficient of the canopy on its nominal area pi D0^2 / 4, [0.01, 10]; needs
     /// `nominal_diameter_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 0.8)]
     pub drag_coefficient: Option<f64>,
     /// Nominal diameter D0 of the canopy, m, (0, 200]: with `drag_coefficient` it gives the drag
     /// area; with `fill_constant` the filling time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 12.0)]
     pub nominal_diameter_m: Option<f64>,
     /// Steady descent speed of this load under this stage in still air at 1.225 kg/m^3, m/s,
     /// [0.1, 100], as manufacturers and ballistic tables quote it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 7.0)]
     pub rate_of_descent_mps: Option<f64>,
     /// Trigger: seconds after release, [0, 3600] (static line, timer; 0 = at release).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -211,7 +211,7 @@ pub struct ParachuteInput {
     /// Trigger: when the cargo descends through this height above the ground plane, m (an
     /// altimeter zeroed on the drop zone); above 0 and below the release height.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 400.0)]
     pub deploy_at_up_m: Option<f64>,
     /// From the trigger to the start of inflation, s, [0, 60] (default 0); the drag area stays
     /// what it was.
@@ -225,7 +225,7 @@ pub struct ParachuteInput {
     /// Knacke's fill constant n, (0, 100]: the filling time is n D0 / V, V the speed through the
     /// air at the start of inflation (4 to 8 for solid round canopies); needs `nominal_diameter_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 6.0)]
     pub fill_constant: Option<f64>,
     /// Pflanz's exponent j of the drag area's growth, (0, 20] (default 1): about 6 for flat
     /// circular canopies, 2 for extended skirts, 1 for ribbon and ring-slot canopies (Knacke, NWC
@@ -235,7 +235,7 @@ pub struct ParachuteInput {
     pub inflation_exponent: Option<f64>,
     /// Knacke's opening-force coefficient Cx, (0, 5] (default 1.5), for `opening_force_estimate_n`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 1.5)]
     pub opening_force_coefficient: Option<f64>,
 }
 
@@ -361,7 +361,7 @@ pub struct WindShear {
     pub power_law_exponent: Option<f64>,
     /// Aerodynamic roughness length of the terrain, m (0.03 for open grass).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 0.1)]
     pub roughness_length_m: Option<f64>,
 }
 
@@ -442,7 +442,8 @@ pub struct AtmosphereIsa {
 /// pressure at `ground_elevation_m`, with the standard lapse rate above; with a dewpoint, the
 /// surface vapour pressure ratio e / p held at every height. Give `qnh_hpa` (the pressure reduced
 /// to sea level with the standard atmosphere: the surface pressure at elevation z is
-/// QNH (1 - 0.0065 z / 288.15)^5.25588) or `surface_pressure_hpa`.
+/// QNH (1 - 0.0065 h / 288.15)^5.25593, h the geopotential height of the elevation) or
+/// `surface_pressure_hpa`.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AtmosphereSurface {
@@ -452,7 +453,7 @@ pub struct AtmosphereSurface {
     pub qnh_hpa: Option<f64>,
     /// The pressure at the ground plane, hPa, [300, 1100].
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 1011.2)]
     pub surface_pressure_hpa: Option<f64>,
     /// The temperature at the ground plane, degrees C, [-80, 60].
     #[schema(example = 24.0)]
@@ -510,7 +511,7 @@ pub struct SoundingLevelInput {
     pub dewpoint_c: Option<f64>,
     /// Relative humidity over water, %, [0, 100].
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 79.0)]
     pub relative_humidity_percent: Option<f64>,
     /// Wind speed, m/s (with `wind_from_deg`; absent: interpolated from the levels that have one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -774,7 +775,7 @@ pub struct AircraftHeading {
     pub airspeed_mps: f64,
     /// Heading, degrees true, [0, 360); omitted: into the wind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 250.0)]
     pub heading_deg: Option<f64>,
     /// Vertical speed, positive up, m/s (default 0).
     #[serde(default)]
@@ -801,7 +802,7 @@ pub struct AircraftInput {
     pub up_m: Option<f64>,
     /// Release altitude above mean sea level, m. Give this or `up_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 608.0)]
     pub altitude_msl_m: Option<f64>,
     /// Speed and direction.
     pub velocity: AircraftVelocityInput,

@@ -317,7 +317,7 @@ pub struct ModelTime {
     pub dimensionless_time: Option<f64>,
     /// Why the model gave no answer, when it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = "the closed form cannot describe a climbing release")]
     pub unavailable: Option<String>,
 }
 
@@ -505,16 +505,16 @@ pub struct SampleOutput {
     pub speed_mps: f64,
     /// Latitude on WGS84, degrees north; present when the frame has a geodetic origin.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 47.3769)]
     pub lat_deg: Option<f64>,
     /// Longitude on WGS84, degrees east; present when the frame has a geodetic origin.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 8.5417)]
     pub lon_deg: Option<f64>,
     /// The parachute stage last deployed at this time (its lines stretching, filling or open);
     /// absent in free fall.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = "main")]
     pub stage: Option<String>,
 }
 
@@ -581,7 +581,7 @@ pub struct ContributionOutput {
     pub input: String,
     /// The parachute stage of a `deployment_delay` or `drag_area` input.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = "main")]
     pub stage: Option<String>,
     /// Its unit.
     #[schema(example = "m/s")]
@@ -614,11 +614,11 @@ pub struct PointOutput {
     pub north_m: f64,
     /// Latitude on WGS84, degrees north; present when the frame has a geodetic origin.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 47.3769)]
     pub lat_deg: Option<f64>,
     /// Longitude on WGS84, degrees east; present when the frame has a geodetic origin.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 8.5417)]
     pub lon_deg: Option<f64>,
 }
 
@@ -629,11 +629,11 @@ pub struct DispersionOutput {
     pub method: DispersionMethodName,
     /// Monte Carlo samples.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 10000)]
     pub samples: Option<usize>,
     /// Monte Carlo seed.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = json!(null))]
+    #[schema(example = 42)]
     pub seed: Option<u64>,
     /// The mean impact point.
     pub mean_impact: PositionOutput,
@@ -752,6 +752,6 @@ pub struct HealthResponse {
     #[schema(example = "ok")]
     pub status: String,
     /// The service version.
-    #[schema(example = "0.1.0")]
+    #[schema(example = "0.2.0")]
     pub version: String,
 }

@@ -8,7 +8,12 @@ use crate::api::responses::HealthResponse;
 use crate::config::Readiness;
 
 /// Liveness: answers as long as the process serves requests.
-#[utoipa::path(get, path = "/healthz", tag = "service", responses((status = 200, body = HealthResponse)))]
+#[utoipa::path(
+    get,
+    path = "/healthz",
+    tag = "service",
+    responses((status = 200, description = "Alive: `status` is `ok`", body = HealthResponse))
+)]
 pub async fn healthz() -> Json<HealthResponse> {
     Json(HealthResponse { status: "ok".into(), version: env!("CARGO_PKG_VERSION").into() })
 }

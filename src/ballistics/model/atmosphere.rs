@@ -14,8 +14,6 @@ const T0_K: f64 = 288.15;
 const P0_PA: f64 = 101_325.0;
 /// Tropospheric temperature lapse rate, K/m.
 pub const LAPSE_K_PER_M: f64 = 0.0065;
-/// The standard atmosphere's exponent of QNH's relation to the surface pressure, g0 / (R L).
-const QNH_EXPONENT: f64 = 5.25588;
 
 /// Most Chebyshev terms of a [`DensityProfile`] (bands wider than 2 km).
 const PROFILE_TERMS: usize = 16;
@@ -178,10 +176,12 @@ impl Atmosphere {
         )))
     }
 
-    /// The surface pressure at `elevation_m` above mean sea level for a QNH, Pa: the pressure
-    /// reduced to sea level with the standard atmosphere, QNH (1 - 0.0065 z / 288.15)^5.25588.
+    /// The surface pressure at `elevation_m` above mean sea level for a QNH, Pa: the standard
+    /// atmosphere's pressure there with the QNH at sea level, QNH (1 - 0.0065 h / 288.15)^n,
+    /// h the geopotential height of the elevation and n = g0 / (R_d 0.0065) = 5.25593 (the same
+    /// relation and gas constant as the ISA profile).
     pub fn surface_pressure_from_qnh_pa(qnh_pa: f64, elevation_m: f64) -> f64 {
-        qnh_pa * (1.0 - LAPSE_K_PER_M * elevation_m / T0_K).powf(QNH_EXPONENT)
+        Isa::anchored(elevation_m, 0.0, T0_K, qnh_pa, 0.0).temperature_and_pressure(elevation_m).1
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
@@ -354,10 +354,14 @@ mod tests {
         for up in [0.0, 150.0, 2000.0, 9000.0] {
             assert_eq!(surface.state(up), warm.state(up), "at {up} m");
         }
-        // At an elevation the surface pressure follows QNH by the standard atmosphere.
+        // At an elevation the surface pressure follows QNH by the standard atmosphere: QNH
+        // 1013.25 hPa gives the ISA's own pressure there.
         let high = Atmosphere::surface_pressure_from_qnh_pa(101_325.0, 1000.0);
-        assert!((high - 101_325.0 * (1.0 - 0.0065 * 1000.0 / 288.15_f64).powf(5.25588)).abs() < 1e-9);
-        assert!((high - 89_874.6).abs() < 1.0, "{high}");
+        let h = air::geopotential_m(1000.0);
+        let n = air::G0 / (R_DRY * LAPSE_K_PER_M);
+        assert!((high - 101_325.0 * (1.0 - 0.0065 * h / 288.15_f64).powf(n)).abs() < 1e-9);
+        assert!((high - Atmosphere::isa(0.0, 0.0).unwrap().state(1000.0).pressure_pa.unwrap()).abs() < 1e-9);
+        assert!((high - 89_876.3).abs() < 1.0, "{high}");
     }
 
     #[test]
