@@ -78,7 +78,8 @@ fn items(min: usize, max: usize) -> Value {
     json!({ "minItems": min, "maxItems": max })
 }
 
-/// The keywords each property takes beyond its type: `(schema, property, keywords)`.
+/// The keywords each property takes beyond its type: `(schema, property, keywords)`, the
+/// requests' and a GeoJSON feature's open properties.
 fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, Value)> {
     let speed = limits::RELEASE_SPEED_MPS;
     let wind_speed = limits::WIND_SPEED_MPS;
@@ -166,6 +167,8 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("DispersionRequest", "seed", json!({"minimum": 0, "maximum": u64::MAX})),
         ("DispersionRequest", "keep_points", json!({"minimum": 0, "maximum": MAX_KEPT_POINTS})),
         ("BatchRequest", "items", items(1, batch::MAX_ITEMS)),
+        // An answer's: any members, so that generated clients can read them.
+        ("Feature", "properties", json!({"additionalProperties": true})),
     ];
     for (schema, velocity) in [("VelocityTrack", "ground_speed_mps"), ("AircraftTrack", "ground_speed_mps")]
         .into_iter()
