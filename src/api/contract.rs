@@ -16,7 +16,7 @@ use serde_json::{Map, Value, json};
 
 use super::examples;
 use super::extract::Format;
-use super::handlers::{batch, release_point, trajectory};
+use super::handlers::{batch, dispersion, release_point, trajectory};
 use crate::ballistics::model::limits::{self, Limit};
 use crate::ballistics::model::{atmosphere, parachute, sounding, wind};
 use crate::ballistics::plan::window::TARGET_RADIUS_M;
@@ -46,6 +46,7 @@ pub fn exact(api: utoipa::openapi::OpenApi, max_trajectory_points: usize) -> Val
         ("/v1/trajectory", &trajectory::FORMATS[..]),
         ("/v1/release-point", &release_point::FORMATS[..]),
         ("/v1/batch", &batch::FORMATS[..]),
+        ("/v1/dispersion", &dispersion::FORMATS[..]),
     ] {
         offer(&mut document, path, formats);
     }
@@ -469,8 +470,9 @@ mod tests {
             let parameters = &document["paths"][path]["post"]["parameters"];
             parameters.as_array().unwrap().iter().find(|p| p["name"] == "format").unwrap()["schema"]["enum"].clone()
         };
-        assert_eq!(formats("/v1/trajectory"), json!(["json", "csv", "geojson"]));
-        assert_eq!(formats("/v1/release-point"), json!(["json", "geojson"]));
+        assert_eq!(formats("/v1/trajectory"), json!(["json", "csv", "geojson", "svg"]));
+        assert_eq!(formats("/v1/release-point"), json!(["json", "geojson", "svg"]));
+        assert_eq!(formats("/v1/dispersion"), json!(["json", "svg"]));
         assert_eq!(formats("/v1/batch"), json!(["json", "ndjson"]));
     }
 }

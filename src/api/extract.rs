@@ -167,6 +167,8 @@ pub enum Format {
     Geojson,
     /// `application/x-ndjson`: one JSON object per line, streamed (batches).
     Ndjson,
+    /// `image/svg+xml`: a plot of the answer.
+    Svg,
 }
 
 /// The `format` query parameter, which overrides the `Accept` header.
@@ -185,6 +187,7 @@ impl Format {
             Self::Csv => "csv",
             Self::Geojson => "geojson",
             Self::Ndjson => "ndjson",
+            Self::Svg => "svg",
         }
     }
 
@@ -195,6 +198,7 @@ impl Format {
             Self::Csv => "text/csv",
             Self::Geojson => super::geojson::GEO_JSON,
             Self::Ndjson => super::handlers::batch::NDJSON,
+            Self::Svg => super::plots::SVG,
         }
     }
 

@@ -11,6 +11,7 @@ pub mod geojson;
 pub mod handlers;
 pub mod layers;
 pub mod metrics;
+pub mod plots;
 pub mod present;
 pub mod problem;
 pub mod requests;
@@ -112,6 +113,9 @@ pub fn router(config: &Config) -> Router {
     };
     let app = api
         .route("/openapi.json", get(served))
+        .route("/", get(handlers::page::index))
+        .route("/planner/app.js", get(handlers::page::script))
+        .route("/planner/style.css", get(handlers::page::style))
         .merge(SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json")))
         .fallback(|| async { Problem::new(StatusCode::NOT_FOUND, "no such route; see /docs for the API") })
         .method_not_allowed_fallback(|| async {

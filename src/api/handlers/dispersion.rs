@@ -1,19 +1,25 @@
 //! `POST /v1/dispersion`: how big the landing area is when the inputs are uncertain.
 
 use axum::Json;
-use axum::extract::State;
+use axum::extract::{RawQuery, State};
+use axum::http::HeaderMap;
+use axum::response::{IntoResponse, Response};
 
 use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, GroundTarget, ScenarioFields};
-use crate::api::extract::JsonBody;
+use crate::api::extract::{Format, FormatQuery, JsonBody};
+use crate::api::plots;
 use crate::api::present;
-use crate::api::problem::{FieldProblem, Problem, Problems};
+use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{DispersionMethodName, DispersionRequest};
 use crate::api::responses::DispersionResponse;
 use crate::api::work::{Budgets, Cost};
 use crate::ballistics::uncertainty::dispersion::{MAX_SAMPLES, linearization_solves, linearized_solves};
 use crate::ballistics::{Input, Model, MonteCarloOptions, Uncertainty, Work, linearized, monte_carlo};
 use nalgebra::Vector2;
+
+/// The formats this operation answers in, the default first.
+pub const FORMATS: [Format; 2] = [Format::Json, Format::Svg];
 
 /// Monte Carlo samples when the request names none.
 const DEFAULT_SAMPLES: u64 = 10_000;
@@ -22,21 +28,33 @@ const DEFAULT_SAMPLES: u64 = 10_000;
 /// 1- and 2-sigma error ellipses, CEP50 and CEP90 around the mean and around the target, and
 /// either the error budget (`linearized`: each input's share, from the full model's
 /// sensitivities) or the sampled impacts (`monte_carlo`: the full model for every sample,
-/// reproducible by seed).
+/// reproducible by seed). As an SVG plot (`Accept: image/svg+xml` or `?format=svg`): the landing
+/// in plan, with the ellipses, the CEP circles, the mean, the target and the kept points.
 #[utoipa::path(
     post,
     path = "/v1/dispersion",
     tag = "ballistics",
+    params(FormatQuery),
     request_body(content = DispersionRequest, examples(
         ("Linearized, local frame" = (summary = "Error budget of the seed drop", value = json!(crate::api::examples::dispersion_local()))),
         ("Monte Carlo, geodetic" = (summary = "2000 samples with points to plot", value = json!(crate::api::examples::dispersion_geodetic())))
     )),
-    responses((status = 200, description = "The dispersion", body = DispersionResponse), Problems)
+    responses(
+        (status = 200, description = "The dispersion", content(
+            (DispersionResponse = "application/json"),
+            (String = "image/svg+xml", example = json!("<svg width=\"800\" height=\"600\" viewBox=\"0 0 800 600\" xmlns=\"http://www.w3.org/2000/svg\">...</svg>"))
+        )),
+        (status = 406, description = "Neither JSON nor SVG is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
+        Problems
+    )
 )]
 pub async fn dispersion(
     State(state): State<AppState>,
+    RawQuery(query): RawQuery,
+    headers: HeaderMap,
     JsonBody(request): JsonBody<DispersionRequest>,
-) -> Result<Json<DispersionResponse>, Problem> {
+) -> Result<Response, Problem> {
+    let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
     // A sample count out of range is refused inline, at once: no hint from it.
     let falls = match request.method.unwrap_or_default() {
         DispersionMethodName::MonteCarlo => match request.samples.unwrap_or(DEFAULT_SAMPLES) {
@@ -45,7 +63,11 @@ pub async fn dispersion(
         },
         DispersionMethodName::Linearized => 1 + linearization_solves(Input::all(0).count(), 0),
     };
-    state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await.map(Json)
+    let response = state.admission.run(falls, move |work, budgets| answer(&request, work, budgets)).await?;
+    Ok(match format {
+        Format::Svg => plots::response(plots::dispersion(&response)?),
+        _ => Json(response).into_response(),
+    })
 }
 
 /// The answer to a dispersion request.

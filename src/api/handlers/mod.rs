@@ -7,6 +7,7 @@ pub mod dispersion;
 pub mod health;
 pub mod impact;
 pub mod metrics;
+pub mod page;
 pub mod release_point;
 pub mod soundings;
 pub mod time_to_target;

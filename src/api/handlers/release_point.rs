@@ -9,6 +9,7 @@ use crate::api::AppState;
 use crate::api::convert::{self, CheckedPlan};
 use crate::api::extract::{Format, FormatQuery, JsonBody};
 use crate::api::geojson::{self, FeatureCollection};
+use crate::api::plots;
 use crate::api::present;
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{OptimizeName, ReleasePointRequest};
@@ -27,12 +28,14 @@ const DEFAULT_PROBABILITY: f64 = 0.9;
 
 /// The formats this operation answers in, the default first.
 /// The formats this operation answers in, the default first.
-pub const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
+pub const FORMATS: [Format; 3] = [Format::Json, Format::Geojson, Format::Svg];
 
 /// The computed air release point for a target, verified by a forward simulation, and, from
 /// the aircraft's current position, the distance and time until release. As GeoJSON
 /// (`Accept: application/geo+json` or `?format=geojson`, positions on the earth needed): the
-/// target, the release point, the predicted impact and the run-in line.
+/// target, the release point, the predicted impact and the run-in line. As an SVG plot
+/// (`Accept: image/svg+xml` or `?format=svg`): the same in plan, with the release window and the
+/// wind at release.
 #[utoipa::path(
     post,
     path = "/v1/release-point",
@@ -47,9 +50,10 @@ pub const FORMATS: [Format; 2] = [Format::Json, Format::Geojson];
     responses(
         (status = 200, description = "The release point", content(
             (ReleasePointResponse = "application/json"),
-            (FeatureCollection = "application/geo+json")
+            (FeatureCollection = "application/geo+json"),
+            (String = "image/svg+xml", example = json!("<svg width=\"800\" height=\"600\" viewBox=\"0 0 800 600\" xmlns=\"http://www.w3.org/2000/svg\">...</svg>"))
         )),
-        (status = 406, description = "Neither JSON nor GeoJSON is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
+        (status = 406, description = "None of JSON, GeoJSON and SVG is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
         Problems
     )
 )]
@@ -66,6 +70,7 @@ pub async fn release_point(
             let collection = geojson::release_point(&response)?;
             ([(header::CONTENT_TYPE, HeaderValue::from_static(geojson::GEO_JSON))], Json(collection)).into_response()
         }
+        Format::Svg => plots::response(plots::release_point(&response)?),
         _ => Json(response).into_response(),
     })
 }

@@ -107,7 +107,8 @@ impl Prepared {
             b0: analysis.b0,
             gr: analysis.gr,
             dimensionless_time: analysis.dimensionless_time,
-            terminal_speed_mps: (drag > 0.0).then(|| (scenario.environment().gravity_mps2() / drag).sqrt()),
+            // Absent without drag, and when the drag is so small that the speed overflows.
+            terminal_speed_mps: Some((scenario.environment().gravity_mps2() / drag).sqrt()).filter(|v| v.is_finite()),
             models: vec![
                 time(Model::Numerical, Ok(numerical.time_of_fall_s())),
                 time(Model::Analytic, analytic.as_ref().map(|a| a.time_of_fall_s()).map_err(Clone::clone)),

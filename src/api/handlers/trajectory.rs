@@ -9,6 +9,7 @@ use crate::api::AppState;
 use crate::api::convert::{CheckedScenario, ScenarioFields};
 use crate::api::extract::{Format, FormatQuery, JsonBody};
 use crate::api::geojson::{self, FeatureCollection};
+use crate::api::plots::{self, WindBand};
 use crate::api::present;
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{SamplingInput, TrajectoryRequest};
@@ -20,8 +21,9 @@ use crate::ballistics::{Sampling, Work, trajectory as sample_path};
 const DEFAULT_POINTS: usize = 100;
 
 /// The formats this operation answers in, the default first.
-/// The formats this operation answers in, the default first.
-pub const FORMATS: [Format; 3] = [Format::Json, Format::Csv, Format::Geojson];
+pub const FORMATS: [Format; 4] = [Format::Json, Format::Csv, Format::Geojson, Format::Svg];
+/// Height bands of a plot's wind arrows.
+const WIND_BANDS: usize = 4;
 
 /// The CSV header, in the order of [`csv_row`]; `lat_deg,lon_deg` follow when the frame is on
 /// the earth, and `stage` when the cargo has parachutes.
@@ -30,7 +32,8 @@ const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_
 /// The trajectory sampled in time from release to impact, as JSON (default), as CSV with a
 /// header row (`Accept: text/csv` or `?format=csv`), or as GeoJSON (`Accept:
 /// application/geo+json` or `?format=geojson`; positions on the earth needed): the path as a
-/// LineString of [lon, lat, altitude] and the release and impact points.
+/// LineString of [lon, lat, altitude] and the release and impact points; or as an SVG plot
+/// (`Accept: image/svg+xml` or `?format=svg`): a side view and a plan view with the wind.
 #[utoipa::path(
     post,
     path = "/v1/trajectory",
@@ -44,9 +47,10 @@ const CSV_HEADER: &str = "t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_
         (status = 200, description = "The trajectory", content(
             (TrajectoryResponse = "application/json"),
             (String = "text/csv", example = json!("t_s,east_m,north_m,up_m,altitude_msl_m,east_mps,north_mps,up_mps,speed_mps\n0.0,0.0,0.0,200.0,200.0,50.0,0.0,0.0,50.0\n")),
-            (FeatureCollection = "application/geo+json")
+            (FeatureCollection = "application/geo+json"),
+            (String = "image/svg+xml", example = json!("<svg width=\"800\" height=\"600\" viewBox=\"0 0 800 600\" xmlns=\"http://www.w3.org/2000/svg\">...</svg>"))
         )),
-        (status = 406, description = "Neither JSON, CSV nor GeoJSON is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
+        (status = 406, description = "None of JSON, CSV, GeoJSON and SVG is acceptable to the client", body = ProblemDocument, content_type = "application/problem+json"),
         Problems
     )
 )]
@@ -58,11 +62,12 @@ pub async fn trajectory(
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
     let limit = state.max_trajectory_points;
-    let (response, geodetic) =
+    let (response, geodetic, bands) =
         state.admission.run(1, move |work, budgets| answer(&request, limit, work, budgets)).await?;
     Ok(match format {
         // NDJSON is not offered here.
         Format::Json | Format::Ndjson => Json(response).into_response(),
+        Format::Svg => plots::response(plots::trajectory(&response, &bands)?),
         Format::Csv => {
             let mut csv = String::with_capacity(CSV_HEADER.len() + response.samples.len() * 160);
             csv.push_str(CSV_HEADER);
@@ -79,17 +84,19 @@ pub async fn trajectory(
     })
 }
 
-/// The JSON answer to a trajectory request with at most `limit` samples, and whether its
-/// samples have latitudes and longitudes.
+/// The JSON answer to a trajectory request with at most `limit` samples, whether its samples
+/// have latitudes and longitudes, and the wind in height bands for a plot.
 pub fn answer(
     request: &TrajectoryRequest,
     limit: usize,
     work: &Work,
     budgets: &Budgets,
-) -> Result<(TrajectoryResponse, bool), Problem> {
+) -> Result<(TrajectoryResponse, bool, Vec<WindBand>), Problem> {
     let prepared = Prepared::new(request, limit, work)?;
     budgets.admit(&prepared.cost, work)?;
-    prepared.answer(work)
+    let bands = prepared.wind_bands();
+    let (response, geodetic) = prepared.answer(work)?;
+    Ok((response, geodetic, bands))
 }
 
 /// A trajectory request checked and its fall probed for the number of samples, with its cost.
@@ -131,6 +138,19 @@ impl Prepared {
             .solves("", 2, probe.stats.evaluations as u64, "falls")
             .points(sampling_pointer, sampling.count(probe.time_of_fall_s()), "trajectory samples");
         Ok(Self { checked, sampling, limit, cost })
+    }
+
+    /// The wind at the middle of each of [`WIND_BANDS`] bands from the ground to the release
+    /// height.
+    pub fn wind_bands(&self) -> Vec<WindBand> {
+        let scenario = &self.checked.scenario;
+        let top = scenario.height_m();
+        (0..WIND_BANDS)
+            .map(|band| {
+                let up_m = top * (band as f64 + 0.5) / WIND_BANDS as f64;
+                WindBand { up_m, wind: present::wind_output(scenario.environment().wind().at(up_m)) }
+            })
+            .collect()
     }
 
     /// The sampled trajectory, and whether its samples have latitudes and longitudes.

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The planner page (GET /) in a real browser: Debian's chromium and chromium-driver, headless,
+# driven by selenium from PyPI (pinned, in a venv under target/), against the release binary on a
+# free port of 127.0.0.1. Runs tests/browser/test_planner.py with pytest (pinned) and saves a
+# screenshot of the first view to target/ci-browser/planner.png (a CI artifact). Needs root for
+# apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+START=$SECONDS
+
+SELENIUM_VERSION=4.51.0
+PYTEST_VERSION=9.2.0
+OUT=target/ci-browser
+VENV=target/browser-venv
+mkdir -p "$OUT"
+rm -f "$OUT/planner.png" "$OUT/server.log"
+
+echo "== tools: chromium and chromium-driver (Debian), selenium $SELENIUM_VERSION and pytest $PYTEST_VERSION (PyPI)"
+if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null
+fi
+# selenium's own driver manager never runs: the test names Debian's chromedriver and chromium.
+export SE_OFFLINE=true
+if ! "$VENV/bin/python" - "$SELENIUM_VERSION" "$PYTEST_VERSION" 2>/dev/null <<'EOF'; then
+import sys, pytest, selenium
+sys.exit(0 if (selenium.__version__, pytest.__version__) == tuple(sys.argv[1:3]) else 1)
+EOF
+    rm -rf "$VENV"
+    python3 -m venv "$VENV"
+    PIP_ROOT_USER_ACTION=ignore "$VENV/bin/pip" install -q --disable-pip-version-check \
+        "selenium==$SELENIUM_VERSION" "pytest==$PYTEST_VERSION"
+fi
+chromium --version 2>/dev/null | head -1
+chromedriver --version | head -1
+
+if [ -n "${AIRDROP_BIN:-}" ]; then
+    BIN=$AIRDROP_BIN
+    echo "== using $BIN"
+else
+    echo "== release build (reused when up to date)"
+    cargo build --release --locked
+    BIN=target/release/airdrop-planner
+fi
+
+echo "== start the release binary"
+PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+ADDR=127.0.0.1:$PORT
+"$BIN" --bind "$ADDR" --log-level warn >"$OUT/server.log" 2>&1 &
+PID=$!
+trap 'kill "$PID" 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+    if "$BIN" healthcheck --bind "$ADDR" 2>/dev/null; then break; fi
+    sleep 0.1
+done
+"$BIN" healthcheck --bind "$ADDR"
+echo "serving at http://$ADDR/"
+
+echo "== browser test: tests/browser/test_planner.py"
+AIRDROP_URL="http://$ADDR" AIRDROP_SCREENSHOT="$OUT/planner.png" \
+    "$VENV/bin/python" -m pytest -p no:cacheprovider -rs -q tests/browser/test_planner.py
+
+echo "== stop the server"
+kill "$PID"
+wait "$PID" 2>/dev/null || true
+trap - EXIT
+test -s "$OUT/planner.png"
+echo "screenshot of the first view: $OUT/planner.png"
+echo "browser test: $((SECONDS - START)) s in all"

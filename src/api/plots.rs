@@ -1,0 +1,436 @@
+//! SVG plots of answers (`?format=svg`): the trajectory's side and plan views, the landing
+//! dispersion, and the release plan, drawn with plotters' SVG backend at 800 x 600.
+//!
+//! Plan views have north up and one scale on both axes. Text is measured with an embedded subset
+//! of DejaVu Sans (the machine may have no font at all, as CI and the distroless image have
+//! none); the SVG carries it as `<text>` for the viewer to draw. Text from the request (a stage's
+//! name) is escaped by the backend.
+
+use std::sync::OnceLock;
+
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+
+use super::problem::Problem;
+use super::responses::{
+    DispersionResponse, EllipseOutput, PositionOutput, ReleasePointResponse, TrajectoryResponse, WindOutput,
+};
+
+/// The media type of the plots.
+pub const SVG: &str = "image/svg+xml";
+/// Width and height of every plot, px.
+const SIZE: (u32, u32) = (800, 600);
+/// The font family every text uses.
+const FONT: &str = "sans-serif";
+/// Margin around a chart, px.
+const MARGIN: u32 = 12;
+/// Height of the x axis' labels and description, px.
+const X_LABELS: u32 = 42;
+/// Width of the y axis' labels and description, px.
+const Y_LABELS: u32 = 64;
+
+const TRACK: RGBColor = RGBColor(31, 119, 180);
+const RELEASE: RGBColor = RGBColor(44, 160, 44);
+const IMPACT: RGBColor = RGBColor(214, 39, 40);
+const TARGET: RGBColor = RGBColor(0, 0, 0);
+const STAGE: RGBColor = RGBColor(148, 103, 189);
+const WIND: RGBColor = RGBColor(127, 127, 127);
+const SPREAD: RGBColor = RGBColor(255, 127, 14);
+
+/// A plot as a response.
+pub fn response(svg: String) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static(SVG))], svg).into_response()
+}
+
+/// The wind at one height, for the arrows of a plan view.
+pub struct WindBand {
+    /// Height above the ground plane, m.
+    pub up_m: f64,
+    /// The wind there.
+    pub wind: WindOutput,
+}
+
+/// Why a plot could not be drawn: a fault of ours, never of the request.
+fn fault(error: impl std::fmt::Display) -> Problem {
+    Problem::internal(&format!("the plot could not be drawn: {error}"))
+}
+
+/// Registers the embedded font once.
+fn font() -> Result<(), Problem> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let registered = *REGISTERED.get_or_init(|| {
+        register_font(FONT, FontStyle::Normal, include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf")).is_ok()
+    });
+    if registered { Ok(()) } else { Err(fault("the embedded font does not load")) }
+}
+
+/// Draws with `draw` on an 800 x 600 white canvas and returns the SVG.
+fn svg(draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<(), Problem>) -> Result<String, Problem> {
+    font()?;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(fault)?;
+        draw(&root)?;
+        root.present().map_err(fault)?;
+    }
+    Ok(text)
+}
+
+/// `[lo, hi]` widened by 8 % on each side (and to at least `min_span`).
+fn padded(lo: f64, hi: f64, min_span: f64) -> (f64, f64) {
+    let span = (hi - lo).max(min_span);
+    let middle = 0.5 * (lo + hi);
+    (middle - 0.58 * span, middle + 0.58 * span)
+}
+
+/// The east and north ranges of `points` padded and made one scale for a plot `width` x
+/// `height` px: north up, a metre as long on both axes.
+fn plan_ranges(points: &[(f64, f64)], width: u32, height: u32) -> ((f64, f64), (f64, f64)) {
+    let (mut east, mut north) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+    for &(x, y) in points {
+        east = (east.0.min(x), east.1.max(x));
+        north = (north.0.min(y), north.1.max(y));
+    }
+    let (east, north) = (padded(east.0, east.1, 10.0), padded(north.0, north.1, 10.0));
+    let plot_w = f64::from(width.saturating_sub(Y_LABELS + 2 * MARGIN).max(1));
+    let plot_h = f64::from(height.saturating_sub(X_LABELS + 2 * MARGIN).max(1));
+    let metres_per_px = ((east.1 - east.0) / plot_w).max((north.1 - north.0) / plot_h);
+    let grow = |(lo, hi): (f64, f64), px: f64| {
+        let middle = 0.5 * (lo + hi);
+        (middle - 0.5 * metres_per_px * px, middle + 0.5 * metres_per_px * px)
+    };
+    (grow(east, plot_w), grow(north, plot_h))
+}
+
+/// A chart of `area` (already titled) over the given ranges, with its mesh and axis
+/// descriptions.
+fn chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, Problem> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(fault)?;
+    // Whole metres once the span is wider than a few tens of them.
+    let decimals = |span: f64| if span > 20.0 { 0 } else { 1 };
+    let (x_decimals, y_decimals) = (decimals(x.1 - x.0), decimals(y.1 - y.0));
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
+        .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(fault)?;
+    Ok(chart)
+}
+
+/// Draws the chart's legend in the corner of its plot that holds the fewest of `marks` (data
+/// coordinates), upper right when they tie.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, marks: &[(f64, f64)]) -> Result<(), Problem> {
+    let (x, y) = (chart.x_range(), chart.y_range());
+    let (mid_x, mid_y) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let crowding = |right: bool, upper: bool| {
+        marks.iter().filter(|(px, py)| (*px > mid_x) == right && (*py > mid_y) == upper).count()
+    };
+    let position = corners
+        .into_iter()
+        .min_by_key(|(_, right, upper)| crowding(*right, *upper))
+        .map_or(SeriesLabelPosition::UpperRight, |(position, _, _)| position);
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((FONT, 13))
+        .draw()
+        .map_err(fault)
+}
+
+/// A chart in metres on both axes.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One labelled point marker: a filled circle of `color`.
+fn point(chart: &mut Chart<'_, '_>, at: (f64, f64), color: RGBColor, label: &str) -> Result<(), Problem> {
+    chart
+        .draw_series(std::iter::once(Circle::new(at, 6, color.filled())))
+        .map_err(fault)?
+        .label(label)
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+    Ok(())
+}
+
+/// One labelled line through `points` in `color`.
+fn line(chart: &mut Chart<'_, '_>, points: Vec<(f64, f64)>, style: ShapeStyle, label: &str) -> Result<(), Problem> {
+    chart
+        .draw_series(std::iter::once(PathElement::new(points, style)))
+        .map_err(fault)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    Ok(())
+}
+
+/// An arrow from `from` along `delta` (data units), its head a fifth of its length.
+fn arrow(from: (f64, f64), delta: (f64, f64), style: ShapeStyle) -> Vec<PathElement<(f64, f64)>> {
+    let to = (from.0 + delta.0, from.1 + delta.1);
+    let back = (-delta.0 * 0.2, -delta.1 * 0.2);
+    let side = (-back.1 * 0.5, back.0 * 0.5);
+    vec![
+        PathElement::new(vec![from, to], style),
+        PathElement::new(vec![to, (to.0 + back.0 + side.0, to.1 + back.1 + side.1)], style),
+        PathElement::new(vec![to, (to.0 + back.0 - side.0, to.1 + back.1 - side.1)], style),
+    ]
+}
+
+/// The wind arrows of a plan view, drawn at `anchors` (east, north) with one length scale, the
+/// longest a tenth of `span` m; each labelled with its height and speed.
+fn wind_arrows(
+    chart: &mut Chart<'_, '_>,
+    bands: &[(f64, f64, &WindBand)],
+    span: f64,
+    label: &str,
+) -> Result<(), Problem> {
+    let fastest = bands.iter().map(|(_, _, band)| band.wind.speed_mps).fold(0.0, f64::max);
+    if fastest <= 0.0 {
+        return Ok(());
+    }
+    let scale = 0.1 * span / fastest;
+    let style = WIND.stroke_width(2);
+    // A band whose wind is the one below's (a constant wind) adds nothing.
+    let mut distinct: Vec<&(f64, f64, &WindBand)> = Vec::new();
+    for band in bands {
+        let same = distinct.last().is_some_and(|(_, _, last)| {
+            (last.wind.east_mps - band.2.wind.east_mps).hypot(last.wind.north_mps - band.2.wind.north_mps) < 0.05
+        });
+        if !same {
+            distinct.push(band);
+        }
+    }
+    let bands = distinct;
+    let arrows = bands.iter().flat_map(|(east, north, band)| {
+        arrow((*east, *north), (band.wind.east_mps * scale, band.wind.north_mps * scale), style)
+    });
+    chart
+        .draw_series(arrows)
+        .map_err(fault)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    // Each label a little north of its arrow's tail.
+    let texts = bands.iter().map(|(east, north, band)| {
+        Text::new(
+            format!("{:.0} m: {:.1} m/s from {:.0}°", band.up_m, band.wind.speed_mps, band.wind.from_deg),
+            (*east, *north + 0.03 * span),
+            (FONT, 12).into_font().color(&WIND),
+        )
+    });
+    chart.draw_series(texts).map_err(fault)?;
+    Ok(())
+}
+
+/// The trajectory: a side view (height over the distance along the ground track, the stages'
+/// deployment and full-open points marked) above a plan view (the ground track, release,
+/// impact, and the wind at the heights of `bands`).
+pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<String, Problem> {
+    let samples = &answer.samples;
+    // Distance along the ground track, sample by sample.
+    let mut along = Vec::with_capacity(samples.len());
+    let mut total = 0.0;
+    for (i, s) in samples.iter().enumerate() {
+        if i > 0 {
+            total += (s.east_m - samples[i - 1].east_m).hypot(s.north_m - samples[i - 1].north_m);
+        }
+        along.push(total);
+    }
+    let at_time = |t: f64| {
+        samples
+            .iter()
+            .zip(&along)
+            .min_by(|a, b| (a.0.t_s - t).abs().total_cmp(&(b.0.t_s - t).abs()))
+            .map(|(s, d)| (*d, s.up_m))
+    };
+    let top = samples.iter().map(|s| s.up_m).fold(0.0, f64::max);
+    svg(|root| {
+        let (upper, lower) = root.split_vertically(SIZE.1 / 2);
+        // Side view.
+        let upper = upper.titled("Side view", (FONT, 17)).map_err(fault)?;
+        let (x, y) = (padded(0.0, total, 10.0), (0.0, top * 1.12 + 1.0));
+        let mut side = chart(
+            &upper,
+            (x.0.min(0.0), x.1),
+            y,
+            "distance along the ground track (m)",
+            "height above the ground (m)",
+        )?;
+        let path: Vec<(f64, f64)> = along.iter().zip(samples).map(|(d, s)| (*d, s.up_m)).collect();
+        line(&mut side, path.clone(), TRACK.stroke_width(2), "trajectory")?;
+        if let (Some(first), Some(last)) = (path.first(), path.last()) {
+            point(&mut side, *first, RELEASE, "release")?;
+            point(&mut side, *last, IMPACT, "impact")?;
+        }
+        for stage in &answer.impact.stages {
+            if let Some(at) = stage.deploy_time_s.and_then(at_time) {
+                side.draw_series(std::iter::once(TriangleMarker::new(at, 7, STAGE.filled())))
+                    .map_err(fault)?
+                    .label(format!("{}: deployed", stage.name))
+                    .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, STAGE.filled()));
+            }
+            if let Some(at) = stage.full_open_time_s.and_then(at_time) {
+                side.draw_series(std::iter::once(Circle::new(at, 6, STAGE.stroke_width(2))))
+                    .map_err(fault)?
+                    .label(format!("{}: fully open", stage.name))
+                    .legend(|(x, y)| Circle::new((x + 10, y), 5, STAGE.stroke_width(2)));
+            }
+        }
+        legend(&mut side, &path)?;
+        // Plan view.
+        let lower = lower.titled("Plan view (north up)", (FONT, 17)).map_err(fault)?;
+        let (width, height) = lower.dim_in_pixel();
+        let track: Vec<(f64, f64)> = samples.iter().map(|s| (s.east_m, s.north_m)).collect();
+        let (east, north) = plan_ranges(&track, width, height);
+        let mut plan = chart(&lower, east, north, "east (m)", "north (m)")?;
+        line(&mut plan, track.clone(), TRACK.stroke_width(2), "ground track")?;
+        if let (Some(first), Some(last)) = (track.first(), track.last()) {
+            point(&mut plan, *first, RELEASE, "release")?;
+            point(&mut plan, *last, IMPACT, "impact")?;
+        }
+        // Each band's arrow where the cargo passes its height.
+        let anchored: Vec<(f64, f64, &WindBand)> = bands
+            .iter()
+            .filter_map(|band| {
+                let s =
+                    samples.iter().min_by(|a, b| (a.up_m - band.up_m).abs().total_cmp(&(b.up_m - band.up_m).abs()))?;
+                Some((s.east_m, s.north_m, band))
+            })
+            .collect();
+        wind_arrows(&mut plan, &anchored, (east.1 - east.0).max(north.1 - north.0), "wind (where the air goes)")?;
+        legend(&mut plan, &track)
+    })
+}
+
+/// The outline of `ellipse` around `center`, as points.
+fn outline(center: (f64, f64), ellipse: &EllipseOutput) -> Vec<(f64, f64)> {
+    let (sin, cos) = ellipse.orientation_deg.to_radians().sin_cos();
+    (0..=96)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 96.0;
+            let (major, minor) = (ellipse.semi_major_m * a.cos(), ellipse.semi_minor_m * a.sin());
+            // The major axis points `orientation_deg` clockwise from north.
+            (center.0 + major * sin + minor * cos, center.1 + major * cos - minor * sin)
+        })
+        .collect()
+}
+
+/// A circle of `radius` around `center`, as points.
+fn circle(center: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
+    (0..=96)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 96.0;
+            (center.0 + radius * a.cos(), center.1 + radius * a.sin())
+        })
+        .collect()
+}
+
+fn xy(p: &PositionOutput) -> (f64, f64) {
+    (p.east_m, p.north_m)
+}
+
+/// The landing dispersion in plan: the 1- and 2-sigma ellipses and the CEP50 and CEP90 circles
+/// around the mean impact, the mean, the target, and the Monte Carlo points when kept.
+pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
+    let d = &answer.dispersion;
+    let mean = xy(&d.mean_impact);
+    let target = xy(&d.target);
+    let one = outline(mean, &d.ellipse_1sigma);
+    let two = outline(mean, &d.ellipse_2sigma);
+    let cep50 = circle(mean, d.cep_around_mean.cep50_m);
+    let cep90 = circle(mean, d.cep_around_mean.cep90_m);
+    let points: Vec<(f64, f64)> = d.points.iter().map(|p| (p.east_m, p.north_m)).collect();
+    let mut extent: Vec<(f64, f64)> = two.iter().chain(&cep90).chain(&points).copied().collect();
+    extent.push(target);
+    svg(|root| {
+        let area = root.titled("Landing dispersion (north up)", (FONT, 18)).map_err(fault)?;
+        let (width, height) = area.dim_in_pixel();
+        let (east, north) = plan_ranges(&extent, width, height);
+        let mut plan = chart(&area, east, north, "east (m)", "north (m)")?;
+        if !points.is_empty() {
+            plan.draw_series(points.iter().map(|p| Circle::new(*p, 2, TRACK.mix(0.45).filled())))
+                .map_err(fault)?
+                .label("Monte Carlo impacts")
+                .legend(|(x, y)| Circle::new((x + 10, y), 3, TRACK.mix(0.6).filled()));
+        }
+        line(&mut plan, one, SPREAD.stroke_width(2), "1-sigma ellipse")?;
+        line(&mut plan, two, SPREAD.mix(0.6).stroke_width(2), "2-sigma ellipse")?;
+        line(&mut plan, cep50, STAGE.stroke_width(1), &format!("CEP50 {:.1} m", d.cep_around_mean.cep50_m))?;
+        line(&mut plan, cep90, STAGE.mix(0.6).stroke_width(1), &format!("CEP90 {:.1} m", d.cep_around_mean.cep90_m))?;
+        point(&mut plan, mean, IMPACT, "mean impact")?;
+        plan.draw_series(std::iter::once(Cross::new(target, 8, TARGET.stroke_width(2))))
+            .map_err(fault)?
+            .label("target")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, TARGET.stroke_width(2)));
+        legend(&mut plan, &extent)
+    })
+}
+
+/// The release plan in plan view: the target, the release point, the predicted impact, the
+/// run-in line from the current position, the release window, the wind at release.
+pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
+    let target = xy(&answer.target);
+    let release = xy(&answer.release_point);
+    let impact = xy(&answer.predicted_impact);
+    let along = (answer.track_deg.to_radians().sin(), answer.track_deg.to_radians().cos());
+    let current = answer.current_position.as_ref().map(xy);
+    let window = answer.release_window.as_ref().and_then(|w| w.probable.as_ref().or(w.exact.as_ref()));
+    let segment = window.map(|w| {
+        let at = |offset: f64| (release.0 + along.0 * offset, release.1 + along.1 * offset);
+        vec![at(w.start_m), at(w.end_m)]
+    });
+    let mut extent = vec![target, release, impact];
+    extent.extend(current);
+    extent.extend(segment.iter().flatten());
+    svg(|root| {
+        let area = root.titled("Release plan (north up)", (FONT, 18)).map_err(fault)?;
+        let (width, height) = area.dim_in_pixel();
+        let (east, north) = plan_ranges(&extent, width, height);
+        let span = (east.1 - east.0).max(north.1 - north.0);
+        let mut plan = chart(&area, east, north, "east (m)", "north (m)")?;
+        // The run-in: from the current position (or a stretch before the release) through it.
+        let from = current.unwrap_or((release.0 - along.0 * 0.3 * span, release.1 - along.1 * 0.3 * span));
+        line(&mut plan, vec![from, release], TRACK.stroke_width(2), "run-in")?;
+        if let Some(segment) = segment {
+            line(&mut plan, segment, RELEASE.stroke_width(5), "release window")?;
+        }
+        if let Some(current) = current {
+            point(&mut plan, current, TRACK, "aircraft now")?;
+        }
+        point(&mut plan, release, RELEASE, "release point")?;
+        line(&mut plan, vec![release, impact], IMPACT.mix(0.5).stroke_width(1), "fall (release to impact)")?;
+        point(&mut plan, impact, IMPACT, "predicted impact")?;
+        plan.draw_series(std::iter::once(Cross::new(target, 8, TARGET.stroke_width(2))))
+            .map_err(fault)?
+            .label("target")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, TARGET.stroke_width(2)));
+        let band = WindBand { up_m: answer.release_point.up_m, wind: answer.wind_at_release };
+        wind_arrows(&mut plan, &[(release.0, release.1, &band)], span, "wind at release (where the air goes)")?;
+        legend(&mut plan, &extent)
+    })
+}

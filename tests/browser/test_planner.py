@@ -1,0 +1,285 @@
+"""The planner page (GET /) in headless Chromium, through selenium and Debian's chromedriver.
+
+Run by .ci/browser.sh, which starts the release binary and sets AIRDROP_URL (the server's base URL)
+and AIRDROP_SCREENSHOT (where to save the first view). Every number the page shows is checked
+against what the API answers for the very body the page sent, read back from its "copy as curl"
+command; requests of the test itself go through urllib.
+"""
+
+import json
+import os
+import re
+import urllib.error
+import urllib.request
+
+import pytest
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+from selenium.webdriver.support.ui import Select, WebDriverWait
+
+BASE = os.environ.get("AIRDROP_URL", "http://127.0.0.1:8080").rstrip("/")
+SCREENSHOT = os.environ.get("AIRDROP_SCREENSHOT")
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+CHROMEDRIVER = os.environ.get("CHROMEDRIVER", "/usr/bin/chromedriver")
+TIMEOUT_S = 30
+
+
+# ---------------------------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------------------------
+
+
+def api(path, body):
+    """POSTs JSON to the server; returns (status, content type, body bytes)."""
+    request = urllib.request.Request(
+        BASE + path, data=json.dumps(body).encode(), headers={"content-type": "application/json"}, method="POST"
+    )
+    try:
+        with urllib.request.urlopen(request, timeout=TIMEOUT_S) as response:
+            return response.status, response.headers.get("content-type", ""), response.read()
+    except urllib.error.HTTPError as error:
+        return error.code, error.headers.get("content-type", ""), error.read()
+
+
+def draws_svg(path, body):
+    """Whether the server answers SVG for `path` (the plots are being added to the server)."""
+    status, content_type, _ = api(path, body)
+    return status == 200 and content_type.startswith("image/svg+xml")
+
+
+def sent_request(driver):
+    """The (path, body) of the request the page sent last, parsed from its curl command."""
+    command = driver.find_element(By.ID, "curl").text
+    match = re.fullmatch(r"curl -s '([^']*)' -H 'content-type: application/json'(?: -H \"[^\"]*\")? -d '(.*)'", command, re.S)
+    assert match, f"not the curl command of a JSON request: {command!r}"
+    url, body = match.groups()
+    assert url.startswith(BASE + "/v1/"), url
+    return url[len(BASE):], json.loads(body.replace("'\\''", "'"))
+
+
+def completed_runs(driver):
+    return int(driver.find_element(By.ID, "results").get_attribute("data-completed-runs") or 0)
+
+
+def wait_for_run(driver, before):
+    """Waits until the page has finished one more run (answer, plots and downloads)."""
+    WebDriverWait(driver, TIMEOUT_S).until(lambda d: completed_runs(d) > before)
+
+
+def shown_number(driver, field):
+    """The first number in the answer table's cell of `field` (data-field)."""
+    text = driver.find_element(By.CSS_SELECTOR, f'#answer-table td[data-field="{field}"]').text
+    return float(re.search(r"-?\d+(?:\.\d+)?", text).group())
+
+
+def severe_entries(driver, allowed=()):
+    """The browser's SEVERE console entries, less those matching an `allowed` pattern."""
+    entries = [entry for entry in driver.get_log("browser") if entry["level"] == "SEVERE"]
+    return [entry for entry in entries if not any(re.search(pattern, entry["message"]) for pattern in allowed)]
+
+
+def set_number(driver, element_id, value):
+    """Types a value into an input, as a person would (select all, type)."""
+    field = driver.find_element(By.ID, element_id)
+    field.send_keys(Keys.CONTROL, "a")
+    field.send_keys(str(value))
+
+
+def press(driver, element_id):
+    before = completed_runs(driver)
+    driver.find_element(By.ID, element_id).click()
+    wait_for_run(driver, before)
+
+
+def plot_images(driver):
+    return driver.find_elements(By.CSS_SELECTOR, "#plots figure img")
+
+
+def loaded(driver, image):
+    return driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth", image) > 0
+
+
+# The SVG formats are new in the server: until it answers them, Chromium logs each 400 of a
+# plot request as a SEVERE "network" entry (the page itself shows a message, no console error).
+SVG_400 = r"format=svg - Failed to load resource: the server responded with a status of 400"
+
+
+# ---------------------------------------------------------------------------------------------
+# Fixtures
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def browser():
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for argument in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu", "--window-size=1280,1250"):
+        options.add_argument(argument)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    yield driver
+    driver.quit()
+
+
+@pytest.fixture
+def page(browser):
+    """The page freshly loaded, its first answer (the seed reference drop) shown."""
+    browser.get_log("browser")  # drain what earlier tests left
+    browser.get(BASE + "/")
+    wait_for_run(browser, 0)
+    return browser
+
+
+# ---------------------------------------------------------------------------------------------
+# Tests
+# ---------------------------------------------------------------------------------------------
+
+
+def test_first_view_shows_the_answer_of_the_example(page):
+    path, body = sent_request(page)
+    assert path == "/v1/impact"
+    status, _, answer = api(path, body)
+    assert status == 200
+    answer = json.loads(answer)
+    assert abs(shown_number(page, "time_of_fall_s") - answer["time_of_fall_s"]) < 6e-4
+    assert abs(shown_number(page, "impact_energy_j") - answer["impact_energy_j"]) < 0.6
+    for label in ("Time of fall", "Impact point", "Impact speed", "Impact energy", "Drift", "Ballistic wind", "Air at release", "Notes"):
+        assert label in page.find_element(By.ID, "answer-table").text
+    assert "Lands" in page.find_element(By.ID, "status").text
+    # The plot is there or has been replaced by a message; the CSV download is ready.
+    assert page.find_elements(By.CSS_SELECTOR, "#plots figure img, #plots .plot-missing")
+    assert page.find_element(By.ID, "dl-csv").get_attribute("href").startswith("blob:")
+    assert page.find_element(By.ID, "dl-geojson").get_attribute("aria-disabled") == "true"
+    assert "latitude/longitude" in page.find_element(By.ID, "geojson-note").text
+    if SCREENSHOT:
+        os.makedirs(os.path.dirname(SCREENSHOT) or ".", exist_ok=True)
+        page.save_screenshot(SCREENSHOT)
+    allowed = () if draws_svg("/v1/trajectory?format=svg", body) else (SVG_400,)
+    assert severe_entries(page, allowed) == []
+
+
+def test_first_view_draws_the_trajectory_plot(page):
+    _, body = sent_request(page)
+    if not draws_svg("/v1/trajectory?format=svg", body):
+        message = page.find_element(By.CSS_SELECTOR, "#plots .plot-missing").text
+        assert message.startswith("No plot")
+        pytest.skip(f"the server draws no SVG yet (POST /v1/trajectory?format=svg); the page says: {message}")
+    images = plot_images(page)
+    assert images, "no <img> in the plots area"
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: loaded(d, images[0]))
+    assert images[0].get_attribute("src").startswith("blob:")
+    assert "Trajectory" in images[0].get_attribute("alt")
+    assert severe_entries(page) == []
+
+
+def test_a_new_mass_gives_the_time_of_fall_the_api_answers(page):
+    before = shown_number(page, "time_of_fall_s")
+    set_number(page, "cargo-mass", 3.5)
+    press(page, "btn-impact")
+    path, body = sent_request(page)
+    assert path == "/v1/impact" and body["cargo"]["mass_kg"] == 3.5
+    status, _, answer = api(path, body)
+    assert status == 200
+    expected = json.loads(answer)["time_of_fall_s"]
+    shown = shown_number(page, "time_of_fall_s")
+    assert abs(shown - expected) < 6e-4, (shown, expected)
+    assert abs(shown - before) > 0.01, "the time of fall did not change with the mass"
+    allowed = () if draws_svg("/v1/trajectory?format=svg", body) else (SVG_400,)
+    assert severe_entries(page, allowed) == []
+
+
+def test_a_negative_mass_is_shown_by_the_mass_input(page):
+    set_number(page, "cargo-mass", -1)
+    press(page, "btn-impact")
+    path, body = sent_request(page)
+    status, content_type, problem = api(path, body)
+    assert status == 422 and content_type == "application/problem+json"
+    detail = next(e["detail"] for e in json.loads(problem)["errors"] if e["pointer"] == "/cargo/mass_kg")
+    mass = page.find_element(By.ID, "cargo-mass")
+    assert mass.get_attribute("aria-invalid") == "true"
+    described = " ".join(page.find_element(By.ID, i).text for i in mass.get_attribute("aria-describedby").split())
+    assert detail in described
+    assert not page.find_element(By.ID, "error-summary").is_displayed(), "the error has its input: no summary"
+    # Chromium logs the 422 itself as a network entry; nothing else may be logged.
+    assert severe_entries(page, (r"/v1/impact - Failed to load resource: the server responded with a status of 422",)) == []
+    # Fixed and sent again: the message is gone.
+    set_number(page, "cargo-mass", 10)
+    press(page, "btn-impact")
+    assert mass.get_attribute("aria-invalid") is None
+    assert not page.find_elements(By.CSS_SELECTOR, ".field-error")
+
+
+def test_an_error_in_a_parachute_row_is_shown_by_that_row(page):
+    Select(page.find_element(By.ID, "example")).select_by_value("bundle")
+    press(page, "load-example")
+    assert "cargo canopy" in page.find_element(By.ID, "answer-table").text
+    drag = page.find_element(By.CSS_SELECTOR, '[data-pointer="/cargo/parachutes/0/rate_of_descent_mps"]')
+    drag.send_keys(Keys.CONTROL, "a")
+    drag.send_keys("-7")
+    press(page, "btn-impact")
+    assert drag.get_attribute("aria-invalid") == "true"
+    message = page.find_element(By.ID, drag.get_attribute("aria-describedby").split()[0]).text
+    assert "got -7" in message
+
+
+def test_release_point_and_dispersion_answer_as_the_api_does(page):
+    for button, path, field in (("btn-release", "/v1/release-point", "time_of_fall_s"), ("btn-dispersion", "/v1/dispersion", "time_of_fall_s")):
+        press(page, button)
+        sent_path, body = sent_request(page)
+        assert sent_path == path
+        status, _, answer = api(path, body)
+        assert status == 200
+        answer = json.loads(answer)
+        fall = answer.get("nominal", answer)
+        assert abs(shown_number(page, field) - fall["time_of_fall_s"]) < 6e-4
+        svg = draws_svg(path + "?format=svg", body)
+        if svg:
+            images = plot_images(page)
+            assert images
+            WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
+        else:
+            assert page.find_elements(By.CSS_SELECTOR, "#plots .plot-missing")
+    assert "CEP90" in page.find_element(By.ID, "answer-table").text
+    assert severe_entries(page, (SVG_400,)) == []
+
+
+def test_geodetic_example_offers_geojson(page):
+    Select(page.find_element(By.ID, "example")).select_by_value("zurich")
+    press(page, "load-example")
+    link = page.find_element(By.ID, "dl-geojson")
+    assert link.get_attribute("href").startswith("blob:") and link.get_attribute("download") == "trajectory.geojson"
+    assert "° N" in page.find_element(By.CSS_SELECTOR, '#answer-table td[data-field="impact"]').text
+
+
+def test_sounding_example_reads_the_pasted_table(page):
+    Select(page.find_element(By.ID, "example")).select_by_value("perth")
+    press(page, "load-example")
+    assert "6 levels read" in page.find_element(By.ID, "sounding-info").text
+    _, body = sent_request(page)
+    assert len(body["sounding"]["levels"]) == 6 and "wind" not in body and "atmosphere" not in body
+
+
+def test_the_keyboard_reaches_and_presses_impact(page):
+    """Tab from the mass input reaches the Impact button; Enter, then Space, press it."""
+    for key, mass in ((Keys.ENTER, 20), (Keys.SPACE, 30)):
+        set_number(page, "cargo-mass", mass)
+        for _ in range(150):
+            if page.switch_to.active_element.get_attribute("id") == "btn-impact":
+                break
+            page.switch_to.active_element.send_keys(Keys.TAB)
+        button = page.switch_to.active_element
+        assert button.get_attribute("id") == "btn-impact", "Tab never reached the Impact button"
+        assert page.execute_script("return getComputedStyle(arguments[0]).outlineStyle", button) != "none"
+        before = completed_runs(page)
+        button.send_keys(key)
+        wait_for_run(page, before)
+        assert sent_request(page)[1]["cargo"]["mass_kg"] == mass
+
+
+def test_copy_as_curl_shows_the_command_and_says_what_happened(page):
+    page.find_element(By.ID, "copy-curl").click()
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: d.find_element(By.ID, "copy-status").text)
+    assert page.find_element(By.ID, "curl").text.startswith("curl -s '" + BASE + "/v1/impact'")
+    assert severe_entries(page, (SVG_400,)) == []
