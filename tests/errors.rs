@@ -47,7 +47,7 @@ async fn an_oversized_body_is_413() {
 #[tokio::test]
 async fn unknown_routes_are_404_and_wrong_methods_405() {
     send(raw(Method::GET, "/v2/impact", None, Body::empty())).await.problem(404);
-    send(raw(Method::GET, "/", None, Body::empty())).await.problem(404);
+    send(raw(Method::GET, "/nowhere", None, Body::empty())).await.problem(404);
     for uri in ENDPOINTS {
         let reply = send(raw(Method::GET, uri, None, Body::empty())).await;
         reply.problem(405);
