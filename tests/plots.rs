@@ -1,5 +1,6 @@
 //! SVG plots (`?format=svg`) through the real router: parsed as XML and checked element by
-//! element, and kept stable by snapshots (tests/snapshots, `cargo insta review` to accept a
+//! element, and kept stable by snapshots: `docs/plots/*.svg`, which README shows, must be what
+//! the server draws today (`UPDATE_PLOTS=1 cargo test --test plots` rewrites them after a
 //! deliberate change).
 
 mod common;
@@ -49,6 +50,17 @@ fn count(svg: &str, tag: &str) -> usize {
     roxmltree::Document::parse(svg).expect("well-formed SVG").descendants().filter(|n| n.has_tag_name(tag)).count()
 }
 
+/// `svg` must be the snapshot `docs/plots/{name}.svg` (rewritten with `UPDATE_PLOTS=1`).
+fn snapshot(name: &str, svg: &str) {
+    let path = format!("{}/docs/plots/{name}.svg", env!("CARGO_MANIFEST_DIR"));
+    if std::env::var_os("UPDATE_PLOTS").is_some() {
+        std::fs::write(&path, svg).expect("write the snapshot");
+        return;
+    }
+    let kept = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(kept == svg, "{path} is not what the server draws: rerun with UPDATE_PLOTS=1 if the change is meant");
+}
+
 fn has(texts: &[String], wanted: &str) {
     assert!(texts.iter().any(|t| t == wanted), "no text {wanted:?} in {texts:?}");
 }
@@ -77,7 +89,7 @@ async fn a_trajectory_plot_has_a_side_view_and_a_plan_view_with_their_legends_an
     assert!(count(&svg, "circle") >= 4);
     // The layered wind of the example differs by height: an arrow label per distinct band.
     assert!(texts.iter().filter(|t| t.contains(" m/s from ")).count() >= 2, "{texts:?}");
-    insta::assert_snapshot!("trajectory_geodetic", svg);
+    snapshot("trajectory", &svg);
 }
 
 #[tokio::test]
@@ -111,7 +123,7 @@ async fn a_dispersion_plot_shows_the_ellipses_the_ceps_the_mean_the_target_and_t
     has(&texts, &format!("CEP90 {:.1} m", cep("cep90_m")));
     // Every kept point, the mean's marker and the legend's.
     assert!(count(&svg, "circle") >= 300 + 2, "{}", count(&svg, "circle"));
-    insta::assert_snapshot!("dispersion_geodetic", svg);
+    snapshot("dispersion", &svg);
 }
 
 #[tokio::test]
@@ -132,7 +144,7 @@ async fn a_release_plan_shows_the_run_in_the_window_and_the_wind() {
     ] {
         has(&texts, wanted);
     }
-    insta::assert_snapshot!("release_point_local", svg);
+    snapshot("release_point", &svg);
 }
 
 #[tokio::test]

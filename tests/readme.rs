@@ -170,6 +170,10 @@ fn example(lines: &[&str], start: usize) -> Result<(Example, usize), String> {
                     None => data.into_bytes(),
                 });
             }
+            // The answer goes to a file (a plot): only its status is checked.
+            "-o" | "--output" => {
+                argument()?;
+            }
             option if option.starts_with('-') => return Err(format!("curl option {option} is not supported")),
             url if example.path.is_empty() => {
                 let rest = url.strip_prefix("http://").unwrap_or(url);
