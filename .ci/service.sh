@@ -36,7 +36,10 @@ BIN=target/release/airdrop-planner
 echo "== start the release binary"
 PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 ADDR=127.0.0.1:$PORT
-"$BIN" --bind "$ADDR" --log-format json --log-level warn >"$OUT/server.log" 2>&1 &
+# With access keys on (the checks below send the key), the rate limit off.
+KEY=ci-key-$(python3 -c 'import secrets; print(secrets.token_hex(16))')
+printf '# CI\nci: %s\n' "$KEY" >"$OUT/keys"
+"$BIN" --bind "$ADDR" --log-format json --log-level warn --api-keys-file "$OUT/keys" >"$OUT/server.log" 2>&1 &
 PID=$!
 trap 'kill "$PID" 2>/dev/null || true' EXIT
 # The container's HEALTHCHECK, run directly: it must turn healthy within 10 s.
@@ -66,6 +69,7 @@ echo "== schemathesis: every operation, every check, $EXAMPLES examples each, se
     "$SCRIPTS/schemathesis" --config-file "$PWD/../../.ci/schemathesis.toml" run "http://$ADDR/openapi.json" \
     --checks all --exclude-checks positive_data_acceptance,negative_data_rejection \
     --max-examples "$EXAMPLES" --seed "$SEED" --workers 1 --request-timeout 20 --generation-database none \
+    --header "Authorization: Bearer $KEY" \
     --report ndjson,junit --report-dir schemathesis)
 python3 .ci/schemathesis_counts.py "$OUT"/schemathesis/ndjson-*.ndjson "$EXAMPLES"
 echo "requests excused, by check, operation and rule (refused: what no rule excused):"
@@ -73,7 +77,7 @@ cat "$OUT/excused.json"
 
 echo "== wrk: /v1/impact and /v1/trajectory, zero errors and zero non-2xx"
 for endpoint in impact trajectory; do
-    BODY_FILE="bench/$endpoint.json" wrk -t2 -c32 -d5s --latency -s bench/post.lua "http://$ADDR/v1/$endpoint" \
+    AUTHORIZATION="Bearer $KEY" BODY_FILE="bench/$endpoint.json" wrk -t2 -c32 -d5s --latency -s bench/post.lua "http://$ADDR/v1/$endpoint" \
         | tee "$OUT/wrk-$endpoint.txt"
     if grep -qE "Non-2xx|Socket errors" "$OUT/wrk-$endpoint.txt"; then
         echo "wrk /v1/$endpoint: errors or non-2xx responses" >&2

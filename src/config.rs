@@ -8,6 +8,8 @@ use std::time::Duration;
 
 use axum::http::{HeaderValue, Uri};
 
+use crate::api::access::Access;
+
 /// What an instance of the service is configured with. The binary builds it from its command
 /// line and environment (`airdrop-planner --help`); the tests start from [`Config::default`].
 #[derive(Debug, Clone)]
@@ -44,6 +46,8 @@ pub struct Config {
     /// Most bytes of request bodies held at once (uploads in flight and bodies being answered);
     /// a body that does not fit is answered 503 with `retry-after` before it is read.
     pub upload_budget_bytes: usize,
+    /// Access keys and rate limits (both off by default).
+    pub access: Access,
 }
 
 /// The default number of heavy workers: one less than the cores, at least one, so that one core
@@ -68,6 +72,7 @@ impl Default for Config {
             work_queue: 16,
             upload_timeout: Duration::from_secs(5),
             upload_budget_bytes: 64 * 1024 * 1024,
+            access: Access::new(None, false, None),
         }
     }
 }

@@ -7,6 +7,7 @@ pub mod ballistics;
 pub mod config;
 pub mod server;
 pub mod telemetry;
+pub mod tls;
 
 pub use config::Config;
 

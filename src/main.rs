@@ -3,13 +3,16 @@
 //! health of a running instance (the container's `HEALTHCHECK`).
 
 use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
+use airdrop_planner::api::access::{Access, KeyFile, Rate};
 use airdrop_planner::config::default_workers;
 use airdrop_planner::config::{AllowedOrigins, Readiness, parse_duration, parse_duration_or_zero};
 use airdrop_planner::server::{self, ServerSettings};
 use airdrop_planner::telemetry::{self, LogFormat};
+use airdrop_planner::tls;
 use airdrop_planner::{Config, api, app};
 use clap::{CommandFactory, Parser, Subcommand};
 use tokio::sync::oneshot;
@@ -117,6 +120,28 @@ struct Cli {
     #[arg(long, env = "AIRDROP_SHUTDOWN_GRACE", default_value = "20s", value_parser = parse_duration, global = true)]
     shutdown_grace: Duration,
 
+    /// Serve HTTPS with this certificate chain (PEM), with `--tls-key`; TLS 1.2 and 1.3 only.
+    #[arg(long, env = "AIRDROP_TLS_CERT", requires = "tls_key", global = true)]
+    tls_cert: Option<PathBuf>,
+
+    /// The private key (PEM) of `--tls-cert`.
+    #[arg(long, env = "AIRDROP_TLS_KEY", requires = "tls_cert", global = true)]
+    tls_key: Option<PathBuf>,
+
+    /// Access keys: a file of one key per line (`name:key`, or a bare key; `#` comments). With
+    /// it, every /v1 request needs `Authorization: Bearer <key>`. Reloaded on SIGHUP.
+    #[arg(long, env = "AIRDROP_API_KEYS_FILE", global = true)]
+    api_keys_file: Option<PathBuf>,
+
+    /// With access keys, also require one for /metrics, /docs and /openapi.json.
+    #[arg(long, env = "AIRDROP_PROTECT_DOCS", global = true)]
+    protect_docs: bool,
+
+    /// Rate limit per client (its key, or its address without keys) on /v1: `RATE` or
+    /// `RATE/BURST` requests per second, a request weighted by its estimated cost; past it, 429.
+    #[arg(long, env = "AIRDROP_RATE_LIMIT", global = true)]
+    rate_limit: Option<Rate>,
+
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -139,9 +164,10 @@ enum Command {
 }
 
 impl Cli {
-    /// The app's part of the configuration.
-    fn config(&self, readiness: Readiness) -> Config {
-        Config {
+    /// The app's part of the configuration; the key file is read here.
+    fn config(&self, readiness: Readiness) -> Result<Config, String> {
+        let keys = self.api_keys_file.clone().map(KeyFile::open).transpose().map_err(|error| error.to_string())?;
+        Ok(Config {
             max_trajectory_points: self.max_trajectory_points as usize,
             body_limit_bytes: self.body_limit_bytes as usize,
             batch_body_limit_bytes: self.batch_body_limit_bytes as usize,
@@ -155,12 +181,21 @@ impl Cli {
             work_queue: self.work_queue as usize,
             upload_timeout: self.upload_timeout,
             upload_budget_bytes: self.upload_budget_bytes as usize,
-        }
+            access: Access::new(keys, self.protect_docs, self.rate_limit),
+        })
     }
 
-    /// How connections are handled.
-    fn server_settings(&self) -> ServerSettings {
-        ServerSettings { max_connections: self.max_connections as usize, header_read_timeout: self.header_read_timeout }
+    /// How connections are handled; the TLS files are read here.
+    fn server_settings(&self) -> Result<ServerSettings, String> {
+        let tls = match (&self.tls_cert, &self.tls_key) {
+            (Some(certificate), Some(key)) => Some(tls::server_config(certificate, key)?),
+            _ => None,
+        };
+        Ok(ServerSettings {
+            max_connections: self.max_connections as usize,
+            header_read_timeout: self.header_read_timeout,
+            tls,
+        })
     }
 
     /// Settings that are valid alone but not together, in words.
@@ -193,7 +228,7 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Some(Command::Healthcheck { timeout }) => healthcheck(loopback_for(cli.bind), timeout),
+        Some(Command::Healthcheck { timeout }) => healthcheck(loopback_for(cli.bind), cli.tls_cert.as_deref(), timeout),
         Some(Command::Serve) | None => serve(&cli),
     }
 }
@@ -216,7 +251,18 @@ fn serve(cli: &Cli) -> ExitCode {
 
 async fn run(cli: &Cli) -> ExitCode {
     let readiness = Readiness::default();
-    let config = cli.config(readiness.clone());
+    let settings = cli.server_settings().and_then(|settings| Ok((settings, cli.config(readiness.clone())?)));
+    let (settings, config) = match settings {
+        Ok(both) => both,
+        Err(error) => {
+            tracing::error!(%error, "cannot start");
+            eprintln!("airdrop-planner: {error}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if let Some(keys) = config.access.keys() {
+        reload_on_hangup(keys.clone());
+    }
     let mut signals = match Signals::new() {
         Ok(signals) => signals,
         Err(error) => {
@@ -235,6 +281,9 @@ async fn run(cli: &Cli) -> ExitCode {
     let address = listener.local_addr().map_or_else(|_| cli.bind.to_string(), |a| a.to_string());
     tracing::info!(
         %address,
+        tls = cli.tls_cert.is_some(),
+        keys = config.access.keys().is_some(),
+        rate_limit = ?cli.rate_limit,
         version = env!("CARGO_PKG_VERSION"),
         body_limit_bytes = config.body_limit_bytes,
         batch_body_limit_bytes = config.batch_body_limit_bytes,
@@ -256,7 +305,7 @@ async fn run(cli: &Cli) -> ExitCode {
     );
 
     let (stop_accepting, stopped) = oneshot::channel::<()>();
-    let server = server::serve(listener, app(&config), cli.server_settings(), async move {
+    let server = server::serve(listener, app(&config), settings, async move {
         let _ = stopped.await;
     });
     let mut server = tokio::spawn(server);
@@ -290,6 +339,28 @@ async fn run(cli: &Cli) -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+/// Reads the key file again on every SIGHUP; a file that does not read keeps the keys in force.
+fn reload_on_hangup(keys: KeyFile) {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        let Ok(mut hangups) = signal(SignalKind::hangup()) else {
+            tracing::warn!("cannot listen for SIGHUP: the key file will not be reloaded");
+            return;
+        };
+        tokio::spawn(async move {
+            while hangups.recv().await.is_some() {
+                match keys.reload() {
+                    Ok(count) => tracing::info!(keys = count, "key file reloaded"),
+                    Err(error) => tracing::error!(%error, "key file not reloaded; the keys in force stay"),
+                }
+            }
+        });
+    }
+    #[cfg(not(unix))]
+    drop(keys);
 }
 
 /// The exit code of the server task.
@@ -353,29 +424,43 @@ fn loopback_for(bind: SocketAddr) -> SocketAddr {
     }
 }
 
-/// GET /healthz over plain HTTP/1.1 with std only: 0 on 200, 1 otherwise.
-fn healthcheck(address: SocketAddr, timeout: Duration) -> ExitCode {
-    match probe(address, timeout) {
+/// GET /healthz over HTTP/1.1 (HTTPS trusting exactly `certificate` when TLS is on): 0 on 200,
+/// 1 otherwise.
+fn healthcheck(address: SocketAddr, certificate: Option<&Path>, timeout: Duration) -> ExitCode {
+    let scheme = if certificate.is_some() { "https" } else { "http" };
+    match probe(address, certificate, timeout) {
         Ok(status) if status == "200" => ExitCode::SUCCESS,
         Ok(status) => {
-            eprintln!("airdrop-planner healthcheck: http://{address}/healthz answered {status}");
+            eprintln!("airdrop-planner healthcheck: {scheme}://{address}/healthz answered {status}");
             ExitCode::FAILURE
         }
         Err(error) => {
-            eprintln!("airdrop-planner healthcheck: http://{address}/healthz: {error}");
+            eprintln!("airdrop-planner healthcheck: {scheme}://{address}/healthz: {error}");
             ExitCode::FAILURE
         }
     }
 }
 
-/// The status code of GET /healthz at `address`.
-fn probe(address: SocketAddr, timeout: Duration) -> std::io::Result<String> {
+/// The status code of GET /healthz at `address`, over TLS when a certificate is given.
+fn probe(address: SocketAddr, certificate: Option<&Path>, timeout: Duration) -> std::io::Result<String> {
     use std::io::{BufRead, BufReader, Write};
-    let mut stream = std::net::TcpStream::connect_timeout(&address, timeout)?;
+    let stream = std::net::TcpStream::connect_timeout(&address, timeout)?;
     stream.set_read_timeout(Some(timeout))?;
     stream.set_write_timeout(Some(timeout))?;
+    let mut stream: Box<dyn ReadWrite> = match certificate {
+        None => Box::new(stream),
+        Some(certificate) => {
+            let invalid = |error: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, error);
+            let config = tls::pinned_client(certificate).map_err(invalid)?;
+            let name = tokio_rustls::rustls::pki_types::ServerName::IpAddress(address.ip().into());
+            let connection = tokio_rustls::rustls::ClientConnection::new(config, name)
+                .map_err(|error| invalid(error.to_string()))?;
+            Box::new(tokio_rustls::rustls::StreamOwned::new(connection, stream))
+        }
+    };
     // One write: a server may answer (and close) as soon as it has the request line.
     stream.write_all(format!("GET /healthz HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n").as_bytes())?;
+    stream.flush()?;
     let mut status_line = String::new();
     BufReader::new(stream).read_line(&mut status_line)?;
     match status_line.split_whitespace().collect::<Vec<_>>().as_slice() {
@@ -383,6 +468,11 @@ fn probe(address: SocketAddr, timeout: Duration) -> std::io::Result<String> {
         _ => Err(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not an HTTP answer: {status_line:?}"))),
     }
 }
+
+/// A byte stream both ways: a TCP connection, or TLS over one.
+trait ReadWrite: std::io::Read + std::io::Write {}
+
+impl<T: std::io::Read + std::io::Write> ReadWrite for T {}
 
 #[cfg(test)]
 mod tests {
@@ -397,7 +487,7 @@ mod tests {
     #[test]
     fn the_cli_defaults_are_the_library_defaults() {
         let cli = Cli::try_parse_from(["airdrop-planner"]).expect("defaults parse");
-        let config = cli.config(Readiness::default());
+        let config = cli.config(Readiness::default()).expect("no key file to read");
         let default = Config::default();
         assert_eq!(config.max_trajectory_points, default.max_trajectory_points);
         assert_eq!(config.body_limit_bytes, default.body_limit_bytes);

@@ -1,21 +1,31 @@
-//! The HTTP/1.1 server: connections accepted up to a cap, each request head read within a
-//! deadline (which also closes idle keep-alive connections), the app served on each connection,
-//! and a graceful drain on shutdown.
+//! The HTTP/1.1 server: connections accepted up to a cap, over TLS when configured (the handshake
+//! within the header deadline), each request head read within a deadline (which also closes idle
+//! keep-alive connections), the app served on each connection with the client's address
+//! (`ConnectInfo`), and a graceful drain on shutdown.
 
 use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 
+use std::net::SocketAddr;
+
 use axum::Router;
+use axum::extract::ConnectInfo;
+use axum::http::Request;
+use hyper::body::Incoming;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::server::graceful::GracefulShutdown;
 use hyper_util::service::TowerToHyperService;
+use tokio::io::{AsyncRead, AsyncWrite};
 use tokio::net::TcpListener;
 use tokio::sync::Semaphore;
+use tokio_rustls::TlsAcceptor;
+use tokio_rustls::rustls::ServerConfig;
+use tower::ServiceExt;
 
 /// How connections are handled.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct ServerSettings {
     /// Most connections open at once; past it the listener stops accepting (new connections wait
     /// in the kernel's backlog) until one closes.
@@ -23,6 +33,8 @@ pub struct ServerSettings {
     /// Longest the head of a request (request line and headers) may take to arrive, and longest
     /// an idle keep-alive connection stays open; the connection is then closed.
     pub header_read_timeout: Duration,
+    /// Serve HTTPS with this configuration (plain HTTP when `None`).
+    pub tls: Option<Arc<ServerConfig>>,
 }
 
 /// Pause after a failed `accept` (out of file descriptors, say) before trying again.
@@ -42,9 +54,9 @@ pub async fn serve(listener: TcpListener, app: Router, settings: ServerSettings,
             () = &mut shutdown => break,
         };
         let Ok(place) = place else { break };
-        let stream = tokio::select! {
+        let (stream, peer) = tokio::select! {
             accepted = listener.accept() => match accepted {
-                Ok((stream, _)) => stream,
+                Ok(accepted) => accepted,
                 Err(error) => {
                     tracing::warn!(%error, "cannot accept a connection");
                     tokio::time::sleep(ACCEPT_BACKOFF).await;
@@ -56,15 +68,41 @@ pub async fn serve(listener: TcpListener, app: Router, settings: ServerSettings,
         if let Err(error) = stream.set_nodelay(true) {
             tracing::debug!(%error, "cannot set TCP_NODELAY");
         }
-        let connection = builder.serve_connection(TokioIo::new(stream), TowerToHyperService::new(app.clone()));
-        let connection = graceful.watch(connection);
+        let (builder, watcher, app) = (builder.clone(), graceful.watcher(), app.clone());
+        let tls = settings.tls.clone().map(TlsAcceptor::from);
+        let handshake_timeout = settings.header_read_timeout;
         tokio::spawn(async move {
-            if let Err(error) = connection.await {
-                tracing::debug!(%error, "connection ended with an error");
+            match tls {
+                None => connection(builder, watcher, app, peer, stream).await,
+                Some(acceptor) => match tokio::time::timeout(handshake_timeout, acceptor.accept(stream)).await {
+                    Ok(Ok(stream)) => connection(builder, watcher, app, peer, stream).await,
+                    Ok(Err(error)) => tracing::debug!(%error, %peer, "TLS handshake failed"),
+                    Err(_) => tracing::debug!(%peer, "TLS handshake too slow"),
+                },
             }
             drop(place);
         });
     }
     drop(listener);
     graceful.shutdown().await;
+}
+
+/// Serves `app` on one connection from `peer`, each request carrying the peer's address.
+async fn connection<S>(
+    builder: http1::Builder,
+    watcher: hyper_util::server::graceful::Watcher,
+    app: Router,
+    peer: SocketAddr,
+    stream: S,
+) where
+    S: AsyncRead + AsyncWrite + Unpin + Send + 'static,
+{
+    let app = app.map_request(move |mut request: Request<Incoming>| {
+        request.extensions_mut().insert(ConnectInfo(peer));
+        request
+    });
+    let connection = watcher.watch(builder.serve_connection(TokioIo::new(stream), TowerToHyperService::new(app)));
+    if let Err(error) = connection.await {
+        tracing::debug!(%error, "connection ended with an error");
+    }
 }

@@ -1,11 +1,13 @@
 //! No request makes the service fail: random JSON, and the reference scenario with any one field
 //! replaced by a hostile value, sent to every POST operation of the OpenAPI document, never get a
-//! 5xx (a panic would be caught and answered 500, so this also shows that none happens).
+//! 5xx (a panic would be caught and answered 500, so this also shows that none happens). The
+//! server has access keys on, and every request carries a good one (none is ever 401).
 
 mod common;
 
 use std::sync::LazyLock;
 
+use airdrop_planner::api::access::{Access, KeyFile};
 use airdrop_planner::{Config, api, app};
 use axum::Router;
 use axum::body::Body;
@@ -20,8 +22,16 @@ use tower::ServiceExt;
 /// when it has none).
 static OPERATIONS: LazyLock<Vec<(String, Value)>> = LazyLock::new(operations);
 
-/// The router under test.
-static ROUTER: LazyLock<Router> = LazyLock::new(|| app(&Config::default()));
+/// The access key every request carries.
+const KEY: &str = "corpus-key-0123456789";
+
+/// The router under test, with access keys on.
+static ROUTER: LazyLock<Router> = LazyLock::new(|| {
+    let file = std::env::temp_dir().join(format!("airdrop-corpus-keys-{}", std::process::id()));
+    std::fs::write(&file, format!("corpus: {KEY}\n")).expect("the key file");
+    let keys = KeyFile::open(file).expect("the key file reads");
+    app(&Config { access: Access::new(Some(keys), true, None), ..Config::default() })
+});
 
 fn operations() -> Vec<(String, Value)> {
     let document = api::openapi();
@@ -41,6 +51,7 @@ fn operations() -> Vec<(String, Value)> {
 fn check(runtime: &tokio::runtime::Runtime, router: &Router, path: &str, body: &[u8]) -> Result<(), TestCaseError> {
     let request = Request::post(path)
         .header(header::CONTENT_TYPE, "application/json")
+        .header(header::AUTHORIZATION, format!("Bearer {KEY}"))
         .body(Body::from(body.to_vec()))
         .expect("request");
     let (status, content_type, bytes) = runtime.block_on(async {
@@ -52,6 +63,7 @@ fn check(runtime: &tokio::runtime::Runtime, router: &Router, path: &str, body: &
         (status, content_type, bytes)
     });
     let text = String::from_utf8_lossy(&bytes);
+    prop_assert!(status != 401, "{path} refused the key: {text}");
     prop_assert!(
         !status.is_server_error(),
         "{path} answered {status}: {text}\nrequest: {}",

@@ -111,18 +111,20 @@ export type NoneNever = Assert<
 >;
 // The text bodies are strings.
 export type TextAnswers = Assert<Equal<[TrajectoryCsv, MetricsOk, SoundingsRequest], [string, string, string]>>;
-// A client sends `?format=` on the three endpoints that have more than one answer format.
+// A client sends `?format=` on the four endpoints that have more than one answer format.
 export type Formats = Assert<
     Equal<
         [
             paths["/v1/release-point"]["post"]["parameters"]["query"],
             paths["/v1/trajectory"]["post"]["parameters"]["query"],
             paths["/v1/batch"]["post"]["parameters"]["query"],
+            paths["/v1/dispersion"]["post"]["parameters"]["query"],
         ],
         [
-            { format?: "json" | "geojson" } | undefined,
-            { format?: "json" | "csv" | "geojson" } | undefined,
+            { format?: "json" | "geojson" | "svg" } | undefined,
+            { format?: "json" | "csv" | "geojson" | "svg" } | undefined,
             { format?: "json" | "ndjson" } | undefined,
+            { format?: "json" | "svg" } | undefined,
         ]
     >
 >;

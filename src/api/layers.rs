@@ -10,15 +10,17 @@
 //!    matched route, status, latency);
 //! 3. metrics by matched route and status ([`super::metrics`]);
 //! 4. gzip compression of responses over 1 KiB when the client accepts it;
-//! 5. CORS, when origins are configured;
-//! 6. problem+json for the bodiless error responses of the layers below (the timeout's);
-//! 7. panics caught and answered 500;
-//! 8. the request timeout: 408;
-//! 9. the intake: the body is read, within its route's size limit (413), the upload deadline
-//!    (408, and the connection closed) and the memory budget of bodies (503 with `retry-after`,
-//!    before anything is read); then the concurrency limit, which counts only requests whose body
-//!    has arrived (past it, 503 with `retry-after`). Stalled uploads therefore hold no place.
-//!    Probes and metrics pass untouched.
+//! 5. CORS, when origins are configured (preflight requests are answered here, without a key);
+//! 6. access ([`super::access`]): the key on the guarded routes (401) and the client's rate
+//!    limit (429), before any body is read;
+//! 7. problem+json for the bodiless error responses of the layers below (the timeout's);
+//! 8. panics caught and answered 500;
+//! 9. the request timeout: 408;
+//! 10. the intake: the body is read, within its route's size limit (413), the upload deadline
+//!     (408, and the connection closed) and the memory budget of bodies (503 with `retry-after`,
+//!     before anything is read); then the concurrency limit, which counts only requests whose
+//!     body has arrived (past it, 503 with `retry-after`). Stalled uploads therefore hold no
+//!     place. Probes and metrics pass untouched.
 
 use std::any::Any;
 use std::sync::Arc;
@@ -43,6 +45,7 @@ use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::{MakeSpan, OnResponse, TraceLayer};
 use tracing::Span;
 
+use super::access;
 use super::metrics::{self as http_metrics, Metrics, UNMATCHED_ROUTE};
 use super::problem::Problem;
 use crate::config::{AllowedOrigins, Config};
@@ -99,6 +102,7 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
                 .compress_when(DefaultPredicate::new().and(SizeAbove::new(COMPRESS_ABOVE_BYTES))),
         )
         .layer(option_layer(cors(&config.cors_allowed_origins)))
+        .layer(middleware::from_fn_with_state(config.access.clone(), access::guard))
         .layer(middleware::from_fn_with_state(timeout, problem_for_bare_errors))
         .layer(CatchPanicLayer::custom(answer_panic))
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout))
@@ -128,7 +132,14 @@ impl<B> MakeSpan<B> for RequestSpan {
         let route = request.extensions().get::<MatchedPath>().map_or(UNMATCHED_ROUTE, MatchedPath::as_str);
         // At the error level so that the span, and with it the request id, is on every line that
         // is logged at all, whatever the configured level.
-        tracing::error_span!("request", request_id = %id, method = %request.method(), route = %route, path = %request.uri().path())
+        tracing::error_span!(
+            "request",
+            request_id = %id,
+            method = %request.method(),
+            route = %route,
+            path = %request.uri().path(),
+            client = tracing::field::Empty
+        )
     }
 }
 
@@ -162,8 +173,8 @@ fn cors(origins: &AllowedOrigins) -> Option<CorsLayer> {
         CorsLayer::new()
             .allow_origin(allow_origin)
             .allow_methods([Method::GET, Method::POST, Method::HEAD, Method::OPTIONS])
-            .allow_headers([header::CONTENT_TYPE, header::ACCEPT, REQUEST_ID])
-            .expose_headers([REQUEST_ID, header::RETRY_AFTER])
+            .allow_headers([header::CONTENT_TYPE, header::ACCEPT, header::AUTHORIZATION, REQUEST_ID])
+            .expose_headers([REQUEST_ID, header::RETRY_AFTER, header::WWW_AUTHENTICATE])
             .max_age(Duration::from_secs(3600)),
     )
 }

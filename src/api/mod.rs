@@ -1,6 +1,7 @@
 //! The HTTP API: request and response types, their conversion to core values, handlers, the
 //! error type and the OpenAPI document.
 
+pub mod access;
 pub mod contract;
 pub mod convert;
 pub mod examples;
@@ -58,8 +59,10 @@ default). Every error, unknown routes (404) included, is RFC 9457 `application/p
         license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0")
     ),
     servers((url = "/", description = "The instance serving this document")),
-    // No operation needs credentials (yet): an empty requirement says so.
-    security(()),
+    // Access keys are a setting: every operation may be called without (the empty requirement)
+    // or with a bearer key, so the document does not depend on the configuration.
+    security((), ("bearer" = [])),
+    modifiers(&BearerScheme),
     tags(
         (name = "ballistics", description = "Drop planning"),
         (name = "weather", description = "Weather data in the forms crews have it"),
@@ -67,6 +70,24 @@ default). Every error, unknown routes (404) included, is RFC 9457 `application/p
     )
 )]
 struct ApiDoc;
+
+/// Declares the bearer scheme of the access keys (`--api-keys-file`).
+struct BearerScheme;
+
+impl utoipa::Modify for BearerScheme {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let components = openapi.components.get_or_insert_with(Default::default);
+        let scheme = HttpBuilder::new()
+            .scheme(HttpAuthScheme::Bearer)
+            .description(Some(
+                "An access key of the server's key file, when it has one: `Authorization: Bearer <key>` (a \
+                 missing or wrong key is 401).",
+            ))
+            .build();
+        components.add_security_scheme("bearer", SecurityScheme::Http(scheme));
+    }
+}
 
 /// The router and the OpenAPI document it serves; heavy work is counted in `metrics`.
 fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenApi) {

@@ -171,6 +171,13 @@ pub enum Problems {
     /// The body is not well-formed JSON.
     #[response(status = 400, content_type = "application/problem+json")]
     BadRequest(ProblemDocument),
+    /// The server needs an access key and the request has none, or not a valid one.
+    #[response(
+        status = 401,
+        content_type = "application/problem+json",
+        headers(("www-authenticate" = String, description = "`Bearer`"))
+    )]
+    Unauthorized(ProblemDocument),
     /// The method is not allowed on this path.
     #[response(status = 405, content_type = "application/problem+json")]
     MethodNotAllowed(ProblemDocument),
@@ -186,6 +193,14 @@ pub enum Problems {
     /// The body is JSON but not a valid request: each offending field is listed by JSON pointer.
     #[response(status = 422, content_type = "application/problem+json")]
     UnprocessableEntity(ProblemDocument),
+    /// The client is over its rate limit (a request weighs its estimated cost): retry after the
+    /// `retry-after` seconds.
+    #[response(
+        status = 429,
+        content_type = "application/problem+json",
+        headers(("retry-after" = u32, description = "Seconds to wait before retrying"))
+    )]
+    TooManyRequests(ProblemDocument),
     /// The service failed (a bug of ours, never caused by the input).
     #[response(status = 500, content_type = "application/problem+json")]
     InternalServerError(ProblemDocument),

@@ -23,6 +23,7 @@ use std::time::{Duration, Instant};
 use axum::http::StatusCode;
 use tokio::sync::{Semaphore, oneshot};
 
+use super::access;
 use super::metrics::WorkMetrics;
 use super::problem::{FieldProblem, Problem};
 use crate::ballistics::{SolveError, Stop, Work};
@@ -301,6 +302,8 @@ impl Admission {
         T: Send + 'static,
         F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
     {
+        // A request costs its rate limit a token per fall it is expected to take.
+        access::charge(falls)?;
         let expected = falls.saturating_mul(TYPICAL_FALL_EVALUATIONS);
         if expected > LIGHT_EVALUATIONS {
             return self.run_heavy(Some(expected), job).await;
@@ -310,6 +313,7 @@ impl Admission {
             Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => problem.estimate(),
             answered => return answered,
         };
+        access::charge(estimate.unwrap_or(self.budgets.evaluations) / TYPICAL_FALL_EVALUATIONS)?;
         self.run_heavy(estimate, job).await
     }
 

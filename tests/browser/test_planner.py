@@ -6,9 +6,13 @@ against what the API answers for the very body the page sent, read back from its
 command; requests of the test itself go through urllib.
 """
 
+import http.server
 import json
 import os
 import re
+import shutil
+import subprocess
+import threading
 import urllib.error
 import urllib.request
 
@@ -106,9 +110,63 @@ def loaded(driver, image):
 SVG_400 = r"format=svg - Failed to load resource: the server responded with a status of 400"
 
 
+class KeyProxy(http.server.BaseHTTPRequestHandler):
+    """Forwards to the server, answering 401 to API requests without `Bearer KEY` (the access-key
+    feature the server will have; the page must already cope with it)."""
+
+    KEY = "test-key-0123456789"
+
+    def do_GET(self):
+        self.forward(None)
+
+    def do_POST(self):
+        body = self.rfile.read(int(self.headers.get("content-length") or 0))
+        if self.path.startswith("/v1/") and self.headers.get("authorization") != f"Bearer {self.KEY}":
+            problem = {"type": "about:blank", "title": "Unauthorized", "status": 401, "detail": "an access key is needed"}
+            self.reply(401, "application/problem+json", json.dumps(problem).encode(), {"www-authenticate": "Bearer"})
+        else:
+            self.forward(body)
+
+    def forward(self, body):
+        headers = {"content-type": self.headers["content-type"]} if self.headers.get("content-type") else {}
+        request = urllib.request.Request(BASE + self.path, data=body, headers=headers, method=self.command)
+        try:
+            with urllib.request.urlopen(request, timeout=TIMEOUT_S) as response:
+                status, answer_headers, data = response.status, response.headers, response.read()
+        except urllib.error.HTTPError as error:
+            status, answer_headers, data = error.code, error.headers, error.read()
+        extra = {"content-security-policy": answer_headers.get("content-security-policy", "")}
+        self.reply(status, answer_headers.get("content-type", "application/octet-stream"), data, extra)
+
+    def reply(self, status, content_type, data, extra):
+        self.send_response(status)
+        self.send_header("content-type", content_type)
+        self.send_header("content-length", str(len(data)))
+        for name, value in extra.items():
+            if value:
+                self.send_header(name, value)
+        self.end_headers()
+        self.wfile.write(data)
+
+    def log_message(self, *args):
+        pass
+
+
 # ---------------------------------------------------------------------------------------------
 # Fixtures
 # ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def key_proxy():
+    """The server behind a proxy on another port of 127.0.0.1 that asks for an access key."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), KeyProxy)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+    server.server_close()
+
 
 
 @pytest.fixture(scope="module")
@@ -215,6 +273,18 @@ def test_an_error_in_a_parachute_row_is_shown_by_that_row(page):
     Select(page.find_element(By.ID, "example")).select_by_value("bundle")
     press(page, "load-example")
     assert "cargo canopy" in page.find_element(By.ID, "answer-table").text
+    # A name with a quote: the curl command escapes it for the shell, and runs as shown.
+    name = page.find_element(By.CSS_SELECTOR, '[data-pointer="/cargo/parachutes/0/name"]')
+    name.send_keys(Keys.CONTROL, "a")
+    name.send_keys("pilot's canopy")
+    press(page, "btn-impact")
+    assert sent_request(page)[1]["cargo"]["parachutes"][0]["name"] == "pilot's canopy"
+    assert "Stage “pilot's canopy”" in page.find_element(By.ID, "answer-table").text
+    if shutil.which("curl"):
+        command = page.find_element(By.ID, "curl").text
+        answer = json.loads(subprocess.run(["bash", "-c", command], capture_output=True, check=True, timeout=TIMEOUT_S).stdout)
+        assert answer["stages"][0]["name"] == "pilot's canopy"
+        assert abs(shown_number(page, "time_of_fall_s") - answer["time_of_fall_s"]) < 6e-4
     drag = page.find_element(By.CSS_SELECTOR, '[data-pointer="/cargo/parachutes/0/rate_of_descent_mps"]')
     drag.send_keys(Keys.CONTROL, "a")
     drag.send_keys("-7")
@@ -283,3 +353,22 @@ def test_copy_as_curl_shows_the_command_and_says_what_happened(page):
     WebDriverWait(page, TIMEOUT_S).until(lambda d: d.find_element(By.ID, "copy-status").text)
     assert page.find_element(By.ID, "curl").text.startswith("curl -s '" + BASE + "/v1/impact'")
     assert severe_entries(page, (SVG_400,)) == []
+
+
+def test_a_401_asks_for_the_key_keeps_it_in_this_tab_and_never_writes_it_out(browser, key_proxy):
+    browser.get_log("browser")
+    browser.get(key_proxy + "/")
+    wait_for_run(browser, 0)
+    assert browser.find_element(By.ID, "key-form").is_displayed()
+    key_input = browser.switch_to.active_element
+    assert key_input.get_attribute("id") == "key-input" and key_input.get_attribute("type") == "password"
+    key_input.send_keys(KeyProxy.KEY, Keys.ENTER)
+    wait_for_run(browser, 1)
+    assert "Lands" in browser.find_element(By.ID, "status").text
+    assert not browser.find_element(By.ID, "key-form").is_displayed()
+    assert browser.execute_script("return sessionStorage.getItem('airdrop-planner.access-key')") == KeyProxy.KEY
+    assert browser.execute_script("return localStorage.length") == 0
+    curl = browser.find_element(By.ID, "curl").text
+    assert '-H "Authorization: Bearer $AIRDROP_KEY"' in curl and KeyProxy.KEY not in curl
+    assert plot_images(browser) or browser.find_elements(By.CSS_SELECTOR, "#plots .plot-missing")
+    assert severe_entries(browser, (r"/v1/impact - Failed to load resource: the server responded with a status of 401", SVG_400)) == []

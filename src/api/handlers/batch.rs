@@ -15,6 +15,7 @@ use tokio::sync::{mpsc, oneshot};
 use utoipa::ToSchema;
 
 use crate::api::AppState;
+use crate::api::access;
 use crate::api::extract::{Format, FormatQuery, JsonBody, from_value};
 use crate::api::handlers::{impact, release_point, time_to_target, trajectory};
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
@@ -168,6 +169,8 @@ pub async fn batch(
             format!("must hold 1 to {MAX_ITEMS} items, got {count}"),
         )]));
     }
+    // A batch costs its rate limit a token per item.
+    access::charge(count as u64)?;
     let limit = state.max_trajectory_points;
     let items = Arc::new(request.items);
     if !streamed {

@@ -98,7 +98,7 @@
         "rel-vel": "vector", "vel-east": 50, "vel-north": 0, "vel-up": 0,
         "cargo-mass": 10, "cargo-form": "drag", "cargo-cd": 1.05, "cargo-area": 0.09,
         "wind-form": "vector", "wind-east": -3, "wind-north": 5,
-        "atm-form": "constant", "atm-density": 1.225,
+        "atm-form": "constant", "atm-density": 1.225, "cur-east": 200, "cur-north": 1850,
       },
     },
     {
@@ -122,7 +122,7 @@
         "rel-height": 80, "rel-vel": "heading", "vel-as": 25, "vel-heading": 120,
         "cargo-mass": 2, "cargo-cd": 0.9, "cargo-area": 0.04,
         "wind-form": "from", "wind-speed": 4, "wind-from-deg": 300, "atm-form": "isa",
-        "tgt-east": 0, "tgt-north": 0, "ac-height": 80, "ac-as": 25,
+        "tgt-east": 0, "tgt-north": 0, "cur-east": 1700, "cur-north": -1000, "ac-height": 80, "ac-as": 25,
       },
       chutes: [{
         name: "medical canopy", "drag-kind": "drag_coefficient", drag: 0.8, d0: 1.2,
@@ -567,7 +567,7 @@
     }
     const more = shownByFields ? el("p", {}, `${shownByFields} more shown by their fields.`) : null;
     const title = [reply.status || "", (reply.problem && reply.problem.title) || "Error"].join(" ").trim();
-    summary.replaceChildren(el("h3", {}, `The server refused the request (${title})`), list, more);
+    summary.replaceChildren(...[el("h3", {}, `The server refused the request (${title})`), list, more].filter(Boolean));
     summary.hidden = false;
   }
 
@@ -815,8 +815,11 @@
       link.href = url;
       link.download = filename;
       link.removeAttribute("aria-disabled");
+      link.removeAttribute("role");
     } else {
+      // A link without a target, announced as a disabled link (the WAI-ARIA pattern).
       link.removeAttribute("href");
+      link.setAttribute("role", "link");
       link.setAttribute("aria-disabled", "true");
     }
   }
@@ -887,14 +890,12 @@
     }
   }
 
-  /** A 401: ask for the key, then send the request again. */
+  /** A 401: show the key form (the run that got it focuses it); a kept key was refused. */
   function askForKey() {
-    state.pendingAction = state.last ? state.last.action : "impact";
-    const form = $("#key-form");
-    if (!form.hidden) return;
-    form.hidden = false;
-    announce("This server asks for an access key: enter it below.");
-    $("#key-input").focus();
+    const refused = Boolean(storedKey());
+    storeKey("");
+    $("#key-hint-refused").hidden = !refused;
+    $("#key-form").hidden = false;
   }
 
   function saveKey(event) {
@@ -929,6 +930,7 @@
   async function run(action) {
     const spec = ACTIONS[action];
     const runId = ++state.runId;
+    state.pendingAction = action;
     clearErrors();
     $("#results").setAttribute("aria-busy", "true");
     announce(`${spec.label}: computing…`);
@@ -949,6 +951,12 @@
       showCurl();
       const reply = await post(spec.path, body);
       if (runId !== state.runId) return;
+      if (reply.status === 401) {
+        clearAnswer("No answer: this server asks for an access key.");
+        announce(`${spec.label}: this server asks for an access key; enter it in the form above the answer.`);
+        $("#key-input").focus();
+        return;
+      }
       if (!reply.ok) {
         showProblem(reply);
         clearAnswer("No answer: the request was refused.");

@@ -1,0 +1,403 @@
+//! Who may plan: access keys and per-client rate limits, both off by default.
+//!
+//! - **Keys** (`--api-keys-file`): one key per line, `name:key` or a bare key (named by its line),
+//!   `#` comments and blank lines allowed. With keys, every `/v1` request needs
+//!   `Authorization: Bearer <key>`; a missing, malformed or unknown key is 401 with
+//!   `WWW-Authenticate: Bearer`, the same answer whatever was wrong. Keys are compared in
+//!   constant time (each candidate against every key) and never logged: logs and metrics carry
+//!   the key's name. The probes, the planner page and (unless `--protect-docs`) `/metrics`,
+//!   `/docs` and `/openapi.json` stay open. The file is reloaded on SIGHUP.
+//! - **Rate limits** (`--rate-limit RATE[/BURST]`): a token bucket per client (its key's name,
+//!   or its address without keys) over the `/v1` routes. Every request takes a token on arrival;
+//!   a request's estimated cost takes more when it is known (a batch's items, a Monte Carlo run's
+//!   samples, one per typical fall of heavy work), at most a full burst, so one large request
+//!   empties the bucket rather than being refused for ever. Past the bucket: 429 with
+//!   `retry-after`. Failed authentications are limited per address, before any body is read.
+
+use std::fmt;
+use std::net::{IpAddr, SocketAddr};
+use std::num::NonZeroU32;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, RwLock};
+use std::time::Duration;
+
+use axum::extract::{ConnectInfo, Request, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use governor::clock::{Clock, DefaultClock};
+use governor::{DefaultKeyedRateLimiter, Quota, RateLimiter};
+use subtle::ConstantTimeEq;
+
+use super::problem::Problem;
+
+/// Failed authentications an address may make per minute (and at once).
+const AUTH_FAILURES_PER_MINUTE: u32 = 30;
+
+/// One access key: its name (for logs and metrics) and its secret.
+#[derive(Clone)]
+struct Key {
+    name: String,
+    secret: Vec<u8>,
+}
+
+/// The keys of a key file.
+#[derive(Clone, Default)]
+pub struct Keys(Vec<Key>);
+
+impl fmt::Debug for Keys {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Never the secrets.
+        f.debug_list().entries(self.0.iter().map(|key| &key.name)).finish()
+    }
+}
+
+/// Why a key file could not be read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct KeysError(String);
+
+impl fmt::Display for KeysError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for KeysError {}
+
+impl Keys {
+    /// The keys of the file's `text`: one per line, `name:key` or a bare key (named `line-N`),
+    /// comments after `#` at the start of a line, blank lines skipped. A key is at least 16
+    /// characters of printable ASCII without spaces; names are unique.
+    pub fn parse(text: &str) -> Result<Self, KeysError> {
+        let mut keys: Vec<Key> = Vec::new();
+        for (index, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let number = index + 1;
+            let (name, secret) = match line.split_once(':') {
+                Some((name, secret)) => (name.trim().to_owned(), secret.trim()),
+                None => (format!("line-{number}"), line),
+            };
+            if secret.len() < 16 || !secret.bytes().all(|b| b.is_ascii_graphic()) {
+                return Err(KeysError(format!(
+                    "line {number}: a key must be at least 16 printable characters without spaces"
+                )));
+            }
+            if name.is_empty() || !name.bytes().all(|b| b.is_ascii_graphic()) {
+                return Err(KeysError(format!("line {number}: a key's name must be printable, without spaces")));
+            }
+            if keys.iter().any(|key| key.name == name) {
+                return Err(KeysError(format!("line {number}: the name {name:?} is given twice")));
+            }
+            keys.push(Key { name, secret: secret.as_bytes().to_vec() });
+        }
+        if keys.is_empty() {
+            return Err(KeysError("the file holds no key".into()));
+        }
+        Ok(Self(keys))
+    }
+
+    /// The keys of the file at `path`.
+    pub fn load(path: &Path) -> Result<Self, KeysError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|error| KeysError(format!("cannot read the key file {}: {error}", path.display())))?;
+        Self::parse(&text).map_err(|KeysError(message)| KeysError(format!("{}: {message}", path.display())))
+    }
+
+    /// The name of the key `candidate`, compared with every key in constant time.
+    fn name_of(&self, candidate: &[u8]) -> Option<&str> {
+        let mut found = None;
+        for key in &self.0 {
+            if bool::from(key.secret.ct_eq(candidate)) {
+                found = Some(key.name.as_str());
+            }
+        }
+        found
+    }
+
+    /// How many keys there are.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there is none (never, once parsed).
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+/// The keys in force, replaced whole when the file is reloaded.
+#[derive(Debug, Clone)]
+pub struct KeyFile {
+    path: PathBuf,
+    keys: Arc<RwLock<Arc<Keys>>>,
+}
+
+impl KeyFile {
+    /// Loads the key file at `path`.
+    pub fn open(path: PathBuf) -> Result<Self, KeysError> {
+        let keys = Keys::load(&path)?;
+        Ok(Self { path, keys: Arc::new(RwLock::new(Arc::new(keys))) })
+    }
+
+    /// Reads the file again; on an error the keys in force stay, and the error is returned.
+    pub fn reload(&self) -> Result<usize, KeysError> {
+        let keys = Keys::load(&self.path)?;
+        let count = keys.len();
+        *self.keys.write().unwrap_or_else(|poisoned| poisoned.into_inner()) = Arc::new(keys);
+        Ok(count)
+    }
+
+    fn current(&self) -> Arc<Keys> {
+        self.keys.read().unwrap_or_else(|poisoned| poisoned.into_inner()).clone()
+    }
+}
+
+/// A rate: tokens per second and the bucket's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rate {
+    /// Tokens per second.
+    pub per_second: NonZeroU32,
+    /// The bucket's size: how many requests may come at once.
+    pub burst: NonZeroU32,
+}
+
+impl std::str::FromStr for Rate {
+    type Err = String;
+
+    /// `RATE` (the burst equal to it) or `RATE/BURST`, requests per second.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let number = |part: &str| {
+            part.trim().parse::<u32>().ok().and_then(NonZeroU32::new).ok_or_else(|| {
+                format!("{text:?} is not a rate: give RATE or RATE/BURST, whole requests per second above 0")
+            })
+        };
+        match text.split_once('/') {
+            Some((rate, burst)) => Ok(Self { per_second: number(rate)?, burst: number(burst)? }),
+            None => number(text).map(|rate| Self { per_second: rate, burst: rate }),
+        }
+    }
+}
+
+/// Who a request is, for its rate limit and its log line.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Client {
+    /// The name of the key it gave.
+    Key(String),
+    /// Its address, when the server has no keys.
+    Address(IpAddr),
+}
+
+impl fmt::Display for Client {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Key(name) => write!(f, "key:{name}"),
+            Self::Address(address) => write!(f, "address:{address}"),
+        }
+    }
+}
+
+/// The buckets of every client.
+pub struct RateLimits {
+    rate: Rate,
+    buckets: DefaultKeyedRateLimiter<Client>,
+}
+
+impl fmt::Debug for RateLimits {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("RateLimits").field("rate", &self.rate).finish_non_exhaustive()
+    }
+}
+
+impl RateLimits {
+    /// Buckets of `rate`.
+    pub fn new(rate: Rate) -> Self {
+        let quota = Quota::per_second(rate.per_second).allow_burst(rate.burst);
+        Self { rate, buckets: RateLimiter::keyed(quota) }
+    }
+
+    /// Takes `tokens` (at most a full bucket) from `client`'s bucket, or says how long to wait.
+    fn take(&self, client: &Client, tokens: u32) -> Result<(), Duration> {
+        let tokens = NonZeroU32::new(tokens.clamp(1, self.rate.burst.get())).unwrap_or(self.rate.burst);
+        match self.buckets.check_key_n(client, tokens) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(not_until)) => Err(not_until.wait_time_from(DefaultClock::default().now())),
+            // Never: the tokens are capped at the bucket's size.
+            Err(_) => Err(Duration::from_secs(1)),
+        }
+    }
+}
+
+/// The access settings of a server.
+#[derive(Debug, Clone)]
+pub struct Access {
+    keys: Option<KeyFile>,
+    protect_docs: bool,
+    limits: Option<Arc<RateLimits>>,
+    failures: Arc<DefaultKeyedRateLimiter<IpAddr>>,
+}
+
+impl Access {
+    /// Keys from `keys` (none: open), `/metrics`, `/docs` and `/openapi.json` behind them when
+    /// `protect_docs`, and per-client buckets of `rate`.
+    pub fn new(keys: Option<KeyFile>, protect_docs: bool, rate: Option<Rate>) -> Self {
+        let per_minute = NonZeroU32::new(AUTH_FAILURES_PER_MINUTE).unwrap_or(NonZeroU32::MIN);
+        Self {
+            keys,
+            protect_docs,
+            limits: rate.map(|rate| Arc::new(RateLimits::new(rate))),
+            failures: Arc::new(RateLimiter::keyed(Quota::per_minute(per_minute))),
+        }
+    }
+
+    /// The key file, when the server has keys.
+    pub fn keys(&self) -> Option<&KeyFile> {
+        self.keys.as_ref()
+    }
+
+    /// Whether `path` needs a key (when there are keys).
+    fn guarded(&self, path: &str) -> bool {
+        let docs = path == "/metrics" || path == "/openapi.json" || path == "/docs" || path.starts_with("/docs/");
+        path.starts_with("/v1/") || (self.protect_docs && docs)
+    }
+}
+
+tokio::task_local! {
+    /// The request's client and its buckets, for [`charge`] while the request is answered.
+    static CHARGER: Option<(Arc<RateLimits>, Client)>;
+}
+
+/// Takes `tokens - 1` more tokens (the request's estimated cost beyond the token it took on
+/// arrival) from the bucket of the request being answered, when rate limits are on.
+pub fn charge(tokens: u64) -> Result<(), Problem> {
+    let extra = u32::try_from(tokens.saturating_sub(1)).unwrap_or(u32::MAX);
+    if extra == 0 {
+        return Ok(());
+    }
+    // At most what a full bucket holds beside the arrival's token: a large request empties it.
+    let outcome = CHARGER.try_with(|charger| {
+        charger.as_ref().and_then(|(limits, client)| {
+            let extra = extra.min(limits.rate.burst.get() - 1);
+            (extra > 0).then(|| limits.take(client, extra))
+        })
+    });
+    match outcome {
+        Ok(Some(Err(wait))) => Err(too_many(wait, "this request's cost is more than what is left of your rate limit")),
+        _ => Ok(()),
+    }
+}
+
+/// A 429 telling the client to wait `wait`.
+fn too_many(wait: Duration, detail: &str) -> Problem {
+    let seconds = wait.as_secs_f64().ceil().max(1.0) as u64;
+    Problem::new(StatusCode::TOO_MANY_REQUESTS, format!("{detail}: retry in {seconds} s")).with_retry_after(seconds)
+}
+
+/// The bearer token of `request`, if it has a well-formed one.
+fn bearer(request: &Request) -> Option<&[u8]> {
+    let value = request.headers().get(header::AUTHORIZATION)?.as_bytes();
+    let (scheme, token) = value.split_at_checked(7)?;
+    (scheme.eq_ignore_ascii_case(b"bearer ") && !token.is_empty()).then_some(token)
+}
+
+/// The middleware: the key checked on the guarded routes (401, and failures limited per
+/// address), the client's bucket on `/v1` (429), the client named in the request's log span.
+pub async fn guard(State(access): State<Access>, request: Request, next: Next) -> Response {
+    let address = request
+        .extensions()
+        .get::<ConnectInfo<SocketAddr>>()
+        .map_or(IpAddr::from([0, 0, 0, 0]), |ConnectInfo(address)| address.ip());
+    let path = request.uri().path();
+    let api = path.starts_with("/v1/");
+    let client = match &access.keys {
+        Some(file) if access.guarded(path) => {
+            let keys = file.current();
+            match bearer(&request).and_then(|token| keys.name_of(token)) {
+                Some(name) => Client::Key(name.to_owned()),
+                None => {
+                    if let Err(not_until) = access.failures.check_key(&address) {
+                        let wait = not_until.wait_time_from(DefaultClock::default().now());
+                        return too_many(wait, "too many failed authentications from your address").into_response();
+                    }
+                    tracing::warn!(%address, "request without a valid access key");
+                    return unauthorized();
+                }
+            }
+        }
+        Some(_) => Client::Address(address),
+        None => Client::Address(address),
+    };
+    tracing::Span::current().record("client", tracing::field::display(&client));
+    let charger = match &access.limits {
+        Some(limits) if api => {
+            if let Err(wait) = limits.take(&client, 1) {
+                return too_many(wait, "you are over your rate limit").into_response();
+            }
+            Some((limits.clone(), client))
+        }
+        _ => None,
+    };
+    CHARGER.scope(charger, next.run(request)).await
+}
+
+/// 401 with `WWW-Authenticate: Bearer`, the same whatever was wrong with the key.
+fn unauthorized() -> Response {
+    let mut response = Problem::new(
+        StatusCode::UNAUTHORIZED,
+        "this server needs an access key: send the header `Authorization: Bearer <key>`",
+    )
+    .into_response();
+    response.headers_mut().insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    response
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_key_file_has_names_comments_and_bare_keys() {
+        let keys = Keys::parse("# crew keys\n\ntablet-1: 0123456789abcdef0123\n  fedcba9876543210fedc  \n").unwrap();
+        assert_eq!(keys.len(), 2);
+        assert_eq!(keys.name_of(b"0123456789abcdef0123"), Some("tablet-1"));
+        assert_eq!(keys.name_of(b"fedcba9876543210fedc"), Some("line-4"));
+        assert_eq!(keys.name_of(b"0123456789abcdef012"), None);
+        assert_eq!(format!("{keys:?}"), "[\"tablet-1\", \"line-4\"]", "no secret in the debug form");
+    }
+
+    #[test]
+    fn a_bad_key_file_names_its_line() {
+        assert_eq!(
+            Keys::parse("a: short").unwrap_err().0,
+            "line 1: a key must be at least 16 printable characters without spaces"
+        );
+        assert!(Keys::parse("x: 0123456789abcdef\nx: 0123456789abcdefg").unwrap_err().0.starts_with("line 2"));
+        assert!(Keys::parse("# only a comment\n").is_err());
+    }
+
+    #[test]
+    fn rates_read_as_rate_or_rate_over_burst() {
+        let rate: Rate = "5/20".parse().unwrap();
+        assert_eq!((rate.per_second.get(), rate.burst.get()), (5, 20));
+        let rate: Rate = "8".parse().unwrap();
+        assert_eq!((rate.per_second.get(), rate.burst.get()), (8, 8));
+        assert!("0".parse::<Rate>().is_err() && "5/x".parse::<Rate>().is_err());
+    }
+
+    #[test]
+    fn a_bucket_empties_and_refills() {
+        let limits = RateLimits::new("10/3".parse().unwrap());
+        let client = Client::Key("a".into());
+        for _ in 0..3 {
+            assert!(limits.take(&client, 1).is_ok());
+        }
+        let wait = limits.take(&client, 1).unwrap_err();
+        assert!(wait <= Duration::from_millis(100), "{wait:?}");
+        // Another client has its own bucket; a cost over the bucket takes it all.
+        let other = Client::Key("b".into());
+        assert!(limits.take(&other, 1000).is_ok());
+        assert!(limits.take(&other, 1).is_err());
+    }
+}
