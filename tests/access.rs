@@ -54,7 +54,10 @@ fn without_a_valid_key_a_v1_request_is_401_and_the_probes_stay_open() {
     for open in ["/healthz", "/readyz", "/", "/openapi.json", "/metrics"] {
         assert_eq!(connection.request(&get(open, false)).unwrap().status, 200, "{open}");
     }
-    // Logs name the key, never the key itself.
+    // Metrics count by the key's name; logs name the key; neither holds the key itself.
+    let metrics = String::from_utf8(connection.request(&get("/metrics", false)).unwrap().body).unwrap();
+    assert!(metrics.contains(r#"http_requests_by_key_total{key="tablet",status="200"} 2"#), "{metrics}");
+    assert!(!metrics.contains(GOOD));
     let logs = server.logs().join("\n");
     assert!(logs.contains("key:tablet"), "{logs}");
     assert!(!logs.contains(GOOD));

@@ -335,11 +335,16 @@ pub async fn guard(State(access): State<Access>, request: Request, next: Next) -
             if let Err(wait) = limits.take(&client, 1) {
                 return too_many(wait, "you are over your rate limit").into_response();
             }
-            Some((limits.clone(), client))
+            Some((limits.clone(), client.clone()))
         }
         _ => None,
     };
-    CHARGER.scope(charger, next.run(request)).await
+    let mut response = CHARGER.scope(charger, next.run(request)).await;
+    // For the metrics, which count requests by key name.
+    if let Client::Key(_) = &client {
+        response.extensions_mut().insert(client);
+    }
+    response
 }
 
 /// 401 with `WWW-Authenticate: Bearer`, the same whatever was wrong with the key.

@@ -7,6 +7,8 @@ use std::fs;
 use std::time::Instant;
 
 use axum::extract::{MatchedPath, Request, State};
+
+use super::access::Client;
 use axum::http::Method;
 use axum::middleware::Next;
 use axum::response::Response;
@@ -29,6 +31,15 @@ pub const UNMATCHED_ROUTE: &str = "unmatched";
 const LATENCY_BUCKETS_S: [f64; 14] =
     [0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 1.0, 2.5, 10.0];
 
+/// The label of one access key's series: its name (never the key).
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct KeyLabels {
+    /// The key's name in the key file.
+    key: String,
+    /// The response status code.
+    status: u16,
+}
+
 /// The labels of one request series.
 #[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
 struct RequestLabels {
@@ -47,6 +58,7 @@ type LatencyFamily = Family<RequestLabels, Histogram, fn() -> Histogram>;
 pub struct Metrics {
     registry: Registry,
     requests: Family<RequestLabels, Counter>,
+    by_key: Family<KeyLabels, Counter>,
     latency: LatencyFamily,
     in_flight: Gauge,
     /// The heavy pool's figures.
@@ -91,6 +103,12 @@ impl Metrics {
             latency.clone(),
         );
         registry.register("http_requests_in_flight", "HTTP requests being served now", in_flight.clone());
+        let by_key = Family::<KeyLabels, Counter>::default();
+        registry.register(
+            "http_requests_by_key",
+            "HTTP requests answered with an access key, by the key's name and status",
+            by_key.clone(),
+        );
         let work = WorkMetrics::default();
         registry.register("work_queue_depth", "Heavy jobs waiting for a thread of the work pool", work.queued.clone());
         registry.register("work_running", "Heavy jobs running on the work pool", work.running.clone());
@@ -105,7 +123,7 @@ impl Metrics {
             work.cancelled.clone(),
         );
         registry.register_collector(Box::new(ProcessCollector::new()));
-        Self { registry, requests, latency, in_flight, work }
+        Self { registry, requests, by_key, latency, in_flight, work }
     }
 
     /// Every metric in the Prometheus text format.
@@ -134,6 +152,9 @@ pub async fn record(State(metrics): State<std::sync::Arc<Metrics>>, request: Req
     drop(in_flight);
     let labels = RequestLabels { method, route, status: response.status().as_u16() };
     metrics.observe(&labels, started.elapsed().as_secs_f64());
+    if let Some(Client::Key(key)) = response.extensions().get::<Client>() {
+        metrics.by_key.get_or_create(&KeyLabels { key: key.clone(), status: labels.status }).inc();
+    }
     response
 }
 
