@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The planner page (GET /) in a real browser: Debian's chromium and chromium-driver, headless,
 # driven by selenium from PyPI (pinned, in a venv under target/), against the release binary on a
-# free port of 127.0.0.1. Runs tests/browser/test_planner.py with pytest (pinned) and saves a
+# free port of 127.0.0.1, and a second one that requires an access key (--api-keys-file). Runs tests/browser/test_planner.py with pytest (pinned) and saves a
 # screenshot of the first view to target/ci-browser/planner.png (a CI artifact). Needs root for
 # apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
 set -euo pipefail
@@ -43,26 +43,38 @@ else
     BIN=target/release/airdrop-planner
 fi
 
-echo "== start the release binary"
-PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-ADDR=127.0.0.1:$PORT
+free_port() {
+    python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+wait_healthy() {
+    for _ in $(seq 100); do
+        if "$BIN" healthcheck --bind "$1" 2>/dev/null; then return; fi
+        sleep 0.1
+    done
+    "$BIN" healthcheck --bind "$1"
+}
+
+echo "== start the release binary, open and with an access key"
+ADDR=127.0.0.1:$(free_port)
+KEYED_ADDR=127.0.0.1:$(free_port)
+KEY=browser-test-$RANDOM$RANDOM$RANDOM
+printf '# the browser test'"'"'s key\nbrowser:%s\n' "$KEY" >"$OUT/keys"
 "$BIN" --bind "$ADDR" --log-level warn >"$OUT/server.log" 2>&1 &
 PID=$!
-trap 'kill "$PID" 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-    if "$BIN" healthcheck --bind "$ADDR" 2>/dev/null; then break; fi
-    sleep 0.1
-done
-"$BIN" healthcheck --bind "$ADDR"
-echo "serving at http://$ADDR/"
+"$BIN" --bind "$KEYED_ADDR" --api-keys-file "$OUT/keys" --log-level warn >"$OUT/keyed-server.log" 2>&1 &
+KEYED_PID=$!
+trap 'kill "$PID" "$KEYED_PID" 2>/dev/null || true' EXIT
+wait_healthy "$ADDR"
+wait_healthy "$KEYED_ADDR"
+echo "serving at http://$ADDR/ and, with a key, at http://$KEYED_ADDR/"
 
 echo "== browser test: tests/browser/test_planner.py"
-AIRDROP_URL="http://$ADDR" AIRDROP_SCREENSHOT="$OUT/planner.png" \
+AIRDROP_URL="http://$ADDR" AIRDROP_KEYED_URL="http://$KEYED_ADDR" AIRDROP_KEY="$KEY" AIRDROP_SCREENSHOT="$OUT/planner.png" \
     "$VENV/bin/python" -m pytest -p no:cacheprovider -rs -q tests/browser/test_planner.py
 
 echo "== stop the server"
-kill "$PID"
-wait "$PID" 2>/dev/null || true
+kill "$PID" "$KEYED_PID"
+wait "$PID" "$KEYED_PID" 2>/dev/null || true
 trap - EXIT
 test -s "$OUT/planner.png"
 echo "screenshot of the first view: $OUT/planner.png"

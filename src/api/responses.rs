@@ -752,6 +752,6 @@ pub struct HealthResponse {
     #[schema(example = "ok")]
     pub status: String,
     /// The service version.
-    #[schema(example = "0.2.0")]
+    #[schema(example = "0.3.0")]
     pub version: String,
 }

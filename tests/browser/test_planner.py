@@ -1,18 +1,17 @@
 """The planner page (GET /) in headless Chromium, through selenium and Debian's chromedriver.
 
-Run by .ci/browser.sh, which starts the release binary and sets AIRDROP_URL (the server's base URL)
-and AIRDROP_SCREENSHOT (where to save the first view). Every number the page shows is checked
+Run by .ci/browser.sh, which starts the release binary twice and sets AIRDROP_URL (the server's base
+URL), AIRDROP_KEYED_URL and AIRDROP_KEY (a second server that requires that access key) and
+AIRDROP_SCREENSHOT (where to save the first view). Every number the page shows is checked
 against what the API answers for the very body the page sent, read back from its "copy as curl"
 command; requests of the test itself go through urllib.
 """
 
-import http.server
 import json
 import os
 import re
 import shutil
 import subprocess
-import threading
 import urllib.error
 import urllib.request
 
@@ -24,6 +23,8 @@ from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.support.ui import Select, WebDriverWait
 
 BASE = os.environ.get("AIRDROP_URL", "http://127.0.0.1:8080").rstrip("/")
+KEYED = os.environ.get("AIRDROP_KEYED_URL", "").rstrip("/")
+KEY = os.environ.get("AIRDROP_KEY", "")
 SCREENSHOT = os.environ.get("AIRDROP_SCREENSHOT")
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 CHROMEDRIVER = os.environ.get("CHROMEDRIVER", "/usr/bin/chromedriver")
@@ -45,12 +46,6 @@ def api(path, body):
             return response.status, response.headers.get("content-type", ""), response.read()
     except urllib.error.HTTPError as error:
         return error.code, error.headers.get("content-type", ""), error.read()
-
-
-def draws_svg(path, body):
-    """Whether the server answers SVG for `path` (the plots are being added to the server)."""
-    status, content_type, _ = api(path, body)
-    return status == 200 and content_type.startswith("image/svg+xml")
 
 
 def sent_request(driver):
@@ -105,68 +100,9 @@ def loaded(driver, image):
     return driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth", image) > 0
 
 
-# The SVG formats are new in the server: until it answers them, Chromium logs each 400 of a
-# plot request as a SEVERE "network" entry (the page itself shows a message, no console error).
-SVG_400 = r"format=svg - Failed to load resource: the server responded with a status of 400"
-
-
-class KeyProxy(http.server.BaseHTTPRequestHandler):
-    """Forwards to the server, answering 401 to API requests without `Bearer KEY` (the access-key
-    feature the server will have; the page must already cope with it)."""
-
-    KEY = "test-key-0123456789"
-
-    def do_GET(self):
-        self.forward(None)
-
-    def do_POST(self):
-        body = self.rfile.read(int(self.headers.get("content-length") or 0))
-        if self.path.startswith("/v1/") and self.headers.get("authorization") != f"Bearer {self.KEY}":
-            problem = {"type": "about:blank", "title": "Unauthorized", "status": 401, "detail": "an access key is needed"}
-            self.reply(401, "application/problem+json", json.dumps(problem).encode(), {"www-authenticate": "Bearer"})
-        else:
-            self.forward(body)
-
-    def forward(self, body):
-        headers = {"content-type": self.headers["content-type"]} if self.headers.get("content-type") else {}
-        request = urllib.request.Request(BASE + self.path, data=body, headers=headers, method=self.command)
-        try:
-            with urllib.request.urlopen(request, timeout=TIMEOUT_S) as response:
-                status, answer_headers, data = response.status, response.headers, response.read()
-        except urllib.error.HTTPError as error:
-            status, answer_headers, data = error.code, error.headers, error.read()
-        extra = {"content-security-policy": answer_headers.get("content-security-policy", "")}
-        self.reply(status, answer_headers.get("content-type", "application/octet-stream"), data, extra)
-
-    def reply(self, status, content_type, data, extra):
-        self.send_response(status)
-        self.send_header("content-type", content_type)
-        self.send_header("content-length", str(len(data)))
-        for name, value in extra.items():
-            if value:
-                self.send_header(name, value)
-        self.end_headers()
-        self.wfile.write(data)
-
-    def log_message(self, *args):
-        pass
-
-
 # ---------------------------------------------------------------------------------------------
 # Fixtures
 # ---------------------------------------------------------------------------------------------
-
-
-@pytest.fixture
-def key_proxy():
-    """The server behind a proxy on another port of 127.0.0.1 that asks for an access key."""
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), KeyProxy)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    yield f"http://127.0.0.1:{server.server_address[1]}"
-    server.shutdown()
-    server.server_close()
-
 
 
 @pytest.fixture(scope="module")
@@ -206,24 +142,18 @@ def test_first_view_shows_the_answer_of_the_example(page):
     for label in ("Time of fall", "Impact point", "Impact speed", "Impact energy", "Drift", "Ballistic wind", "Air at release", "Notes"):
         assert label in page.find_element(By.ID, "answer-table").text
     assert "Lands" in page.find_element(By.ID, "status").text
-    # The plot is there or has been replaced by a message; the CSV download is ready.
-    assert page.find_elements(By.CSS_SELECTOR, "#plots figure img, #plots .plot-missing")
+    # The plot is there; the CSV download is ready.
+    assert plot_images(page)
     assert page.find_element(By.ID, "dl-csv").get_attribute("href").startswith("blob:")
     assert page.find_element(By.ID, "dl-geojson").get_attribute("aria-disabled") == "true"
     assert "latitude/longitude" in page.find_element(By.ID, "geojson-note").text
     if SCREENSHOT:
         os.makedirs(os.path.dirname(SCREENSHOT) or ".", exist_ok=True)
         page.save_screenshot(SCREENSHOT)
-    allowed = () if draws_svg("/v1/trajectory?format=svg", body) else (SVG_400,)
-    assert severe_entries(page, allowed) == []
+    assert severe_entries(page) == []
 
 
 def test_first_view_draws_the_trajectory_plot(page):
-    _, body = sent_request(page)
-    if not draws_svg("/v1/trajectory?format=svg", body):
-        message = page.find_element(By.CSS_SELECTOR, "#plots .plot-missing").text
-        assert message.startswith("No plot")
-        pytest.skip(f"the server draws no SVG yet (POST /v1/trajectory?format=svg); the page says: {message}")
     images = plot_images(page)
     assert images, "no <img> in the plots area"
     WebDriverWait(page, TIMEOUT_S).until(lambda d: loaded(d, images[0]))
@@ -244,8 +174,7 @@ def test_a_new_mass_gives_the_time_of_fall_the_api_answers(page):
     shown = shown_number(page, "time_of_fall_s")
     assert abs(shown - expected) < 6e-4, (shown, expected)
     assert abs(shown - before) > 0.01, "the time of fall did not change with the mass"
-    allowed = () if draws_svg("/v1/trajectory?format=svg", body) else (SVG_400,)
-    assert severe_entries(page, allowed) == []
+    assert severe_entries(page) == []
 
 
 def test_a_negative_mass_is_shown_by_the_mass_input(page):
@@ -304,15 +233,12 @@ def test_release_point_and_dispersion_answer_as_the_api_does(page):
         answer = json.loads(answer)
         fall = answer.get("nominal", answer)
         assert abs(shown_number(page, field) - fall["time_of_fall_s"]) < 6e-4
-        svg = draws_svg(path + "?format=svg", body)
-        if svg:
-            images = plot_images(page)
-            assert images
-            WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
-        else:
-            assert page.find_elements(By.CSS_SELECTOR, "#plots .plot-missing")
+        status, content_type, _ = api(path + "?format=svg", body)
+        assert status == 200 and content_type.startswith("image/svg+xml")
+        assert plot_images(page)
+        WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
     assert "CEP90" in page.find_element(By.ID, "answer-table").text
-    assert severe_entries(page, (SVG_400,)) == []
+    assert severe_entries(page) == []
 
 
 def test_geodetic_example_offers_geojson(page):
@@ -352,23 +278,24 @@ def test_copy_as_curl_shows_the_command_and_says_what_happened(page):
     page.find_element(By.ID, "copy-curl").click()
     WebDriverWait(page, TIMEOUT_S).until(lambda d: d.find_element(By.ID, "copy-status").text)
     assert page.find_element(By.ID, "curl").text.startswith("curl -s '" + BASE + "/v1/impact'")
-    assert severe_entries(page, (SVG_400,)) == []
+    assert severe_entries(page) == []
 
 
-def test_a_401_asks_for_the_key_keeps_it_in_this_tab_and_never_writes_it_out(browser, key_proxy):
+@pytest.mark.skipif(not KEYED, reason="AIRDROP_KEYED_URL is not set (.ci/browser.sh sets it)")
+def test_a_401_asks_for_the_key_keeps_it_in_this_tab_and_never_writes_it_out(browser):
     browser.get_log("browser")
-    browser.get(key_proxy + "/")
+    browser.get(KEYED + "/")
     wait_for_run(browser, 0)
     assert browser.find_element(By.ID, "key-form").is_displayed()
     key_input = browser.switch_to.active_element
     assert key_input.get_attribute("id") == "key-input" and key_input.get_attribute("type") == "password"
-    key_input.send_keys(KeyProxy.KEY, Keys.ENTER)
+    key_input.send_keys(KEY, Keys.ENTER)
     wait_for_run(browser, 1)
     assert "Lands" in browser.find_element(By.ID, "status").text
     assert not browser.find_element(By.ID, "key-form").is_displayed()
-    assert browser.execute_script("return sessionStorage.getItem('airdrop-planner.access-key')") == KeyProxy.KEY
+    assert browser.execute_script("return sessionStorage.getItem('airdrop-planner.access-key')") == KEY
     assert browser.execute_script("return localStorage.length") == 0
     curl = browser.find_element(By.ID, "curl").text
-    assert '-H "Authorization: Bearer $AIRDROP_KEY"' in curl and KeyProxy.KEY not in curl
-    assert plot_images(browser) or browser.find_elements(By.CSS_SELECTOR, "#plots .plot-missing")
-    assert severe_entries(browser, (r"/v1/impact - Failed to load resource: the server responded with a status of 401", SVG_400)) == []
+    assert '-H "Authorization: Bearer $AIRDROP_KEY"' in curl and KEY not in curl
+    assert plot_images(browser)
+    assert severe_entries(browser, (r"/v1/impact - Failed to load resource: the server responded with a status of 401",)) == []
