@@ -15,9 +15,11 @@
 //!   `retry-after`. Failed authentications are limited per address, before any body is read.
 
 use std::fmt;
+use std::hash::Hash;
 use std::net::{IpAddr, SocketAddr};
 use std::num::NonZeroU32;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, RwLock};
 use std::time::Duration;
 
@@ -199,10 +201,50 @@ impl fmt::Display for Client {
     }
 }
 
+/// Buckets kept for at least this many clients before full ones are dropped.
+const PRUNE_FLOOR: usize = 1024;
+
+/// Keyed token buckets whose map is pruned as it grows: when it has doubled since the last
+/// prune, the buckets that are full again (clients idle long enough) are dropped, so memory
+/// follows the clients active within a refill time, not every client ever seen.
+struct Buckets<K: Hash + Eq + Clone> {
+    limiter: DefaultKeyedRateLimiter<K>,
+    prune_at: AtomicUsize,
+}
+
+impl<K: Hash + Eq + Clone> fmt::Debug for Buckets<K> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Buckets").field("clients", &self.limiter.len()).finish()
+    }
+}
+
+impl<K: Hash + Eq + Clone> Buckets<K> {
+    fn new(quota: Quota) -> Self {
+        Self { limiter: RateLimiter::keyed(quota), prune_at: AtomicUsize::new(PRUNE_FLOOR) }
+    }
+
+    /// Takes `tokens` from `key`'s bucket: `Err(wait)` when they are not there yet, `Err(None)`
+    /// when the bucket could never hold them.
+    fn check(&self, key: &K, tokens: NonZeroU32) -> Result<(), Option<Duration>> {
+        let outcome = match self.limiter.check_key_n(key, tokens) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(not_until)) => Err(Some(not_until.wait_time_from(DefaultClock::default().now()))),
+            Err(_) => Err(None),
+        };
+        let len = self.limiter.len();
+        if len >= self.prune_at.load(Ordering::Relaxed) {
+            self.limiter.retain_recent();
+            self.limiter.shrink_to_fit();
+            self.prune_at.store((2 * self.limiter.len()).max(PRUNE_FLOOR), Ordering::Relaxed);
+        }
+        outcome
+    }
+}
+
 /// The buckets of every client.
 pub struct RateLimits {
     rate: Rate,
-    buckets: DefaultKeyedRateLimiter<Client>,
+    buckets: Buckets<Client>,
 }
 
 impl fmt::Debug for RateLimits {
@@ -215,18 +257,14 @@ impl RateLimits {
     /// Buckets of `rate`.
     pub fn new(rate: Rate) -> Self {
         let quota = Quota::per_second(rate.per_second).allow_burst(rate.burst);
-        Self { rate, buckets: RateLimiter::keyed(quota) }
+        Self { rate, buckets: Buckets::new(quota) }
     }
 
     /// Takes `tokens` (at most a full bucket) from `client`'s bucket, or says how long to wait.
     fn take(&self, client: &Client, tokens: u32) -> Result<(), Duration> {
         let tokens = NonZeroU32::new(tokens.clamp(1, self.rate.burst.get())).unwrap_or(self.rate.burst);
-        match self.buckets.check_key_n(client, tokens) {
-            Ok(Ok(())) => Ok(()),
-            Ok(Err(not_until)) => Err(not_until.wait_time_from(DefaultClock::default().now())),
-            // Never: the tokens are capped at the bucket's size.
-            Err(_) => Err(Duration::from_secs(1)),
-        }
+        // `None` never happens: the tokens are capped at the bucket's size.
+        self.buckets.check(client, tokens).map_err(|wait| wait.unwrap_or(Duration::from_secs(1)))
     }
 }
 
@@ -236,7 +274,7 @@ pub struct Access {
     keys: Option<KeyFile>,
     protect_docs: bool,
     limits: Option<Arc<RateLimits>>,
-    failures: Arc<DefaultKeyedRateLimiter<IpAddr>>,
+    failures: Arc<Buckets<IpAddr>>,
 }
 
 impl Access {
@@ -248,7 +286,7 @@ impl Access {
             keys,
             protect_docs,
             limits: rate.map(|rate| Arc::new(RateLimits::new(rate))),
-            failures: Arc::new(RateLimiter::keyed(Quota::per_minute(per_minute))),
+            failures: Arc::new(Buckets::new(Quota::per_minute(per_minute))),
         }
     }
 
@@ -317,8 +355,8 @@ pub async fn guard(State(access): State<Access>, request: Request, next: Next) -
             match bearer(&request).and_then(|token| keys.name_of(token)) {
                 Some(name) => Client::Key(name.to_owned()),
                 None => {
-                    if let Err(not_until) = access.failures.check_key(&address) {
-                        let wait = not_until.wait_time_from(DefaultClock::default().now());
+                    if let Err(wait) = access.failures.check(&address, NonZeroU32::MIN) {
+                        let wait = wait.unwrap_or(Duration::from_secs(60));
                         return too_many(wait, "too many failed authentications from your address").into_response();
                     }
                     tracing::warn!(%address, "request without a valid access key");
@@ -380,6 +418,29 @@ mod tests {
         );
         assert!(Keys::parse("x: 0123456789abcdef\nx: 0123456789abcdefg").unwrap_err().0.starts_with("line 2"));
         assert!(Keys::parse("# only a comment\n").is_err());
+    }
+
+    #[test]
+    fn buckets_of_idle_clients_are_dropped_as_the_map_grows() {
+        // One token per 200 ms; governor drops a bucket once it has been full for one period.
+        let period = Duration::from_millis(200);
+        let buckets = Buckets::new(Quota::with_period(period).expect("a period").allow_burst(NonZeroU32::MIN));
+        // Clients seen once, each bucket emptied: none may be dropped while it refills.
+        for client in 0..PRUNE_FLOOR as u32 {
+            assert_eq!(buckets.check(&client, NonZeroU32::MIN), Ok(()));
+        }
+        assert_eq!(buckets.limiter.len(), PRUNE_FLOOR);
+        assert!(buckets.check(&0, NonZeroU32::MIN).is_err(), "the first client's bucket is kept, empty");
+        // Later those buckets are full again: when the map has doubled they are dropped and the
+        // new clients' kept.
+        std::thread::sleep(3 * period);
+        for client in PRUNE_FLOOR as u32..2 * PRUNE_FLOOR as u32 {
+            assert_eq!(buckets.check(&client, NonZeroU32::MIN), Ok(()));
+        }
+        assert_eq!(buckets.limiter.len(), PRUNE_FLOOR, "{buckets:?} kept");
+        assert!(buckets.check(&(2 * PRUNE_FLOOR as u32 - 1), NonZeroU32::MIN).is_err(), "a new client's kept");
+        let two = NonZeroU32::new(2).unwrap();
+        assert_eq!(buckets.check(&u32::MAX, two), Err(None), "more than a bucket holds");
     }
 
     #[test]
