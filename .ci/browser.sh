@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The planner page (GET /) in a real browser: Debian's chromium and chromium-driver, headless,
 # driven by selenium from PyPI (pinned, in a venv under target/), against the release binary on a
-# free port of 127.0.0.1, and a second one that requires an access key (--api-keys-file). Runs tests/browser/test_planner.py with pytest (pinned) and saves a
-# screenshot of the first view to target/ci-browser/planner.png (a CI artifact). Needs root for
-# apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
+# free port of 127.0.0.1 and a second one that requires an access key (--api-keys-file). Runs
+# tests/browser/test_planner.py with pytest (pinned) and saves a screenshot of the first view to
+# target/ci-browser/planner.png (a CI artifact). Needs root for apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 START=$SECONDS
@@ -13,7 +13,7 @@ PYTEST_VERSION=9.2.0
 OUT=target/ci-browser
 VENV=target/browser-venv
 mkdir -p "$OUT"
-rm -f "$OUT/planner.png" "$OUT/server.log"
+rm -f "$OUT/planner.png"
 
 echo "== tools: chromium and chromium-driver (Debian), selenium $SELENIUM_VERSION and pytest $PYTEST_VERSION (PyPI)"
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
@@ -72,7 +72,7 @@ echo "== browser test: tests/browser/test_planner.py"
 AIRDROP_URL="http://$ADDR" AIRDROP_KEYED_URL="http://$KEYED_ADDR" AIRDROP_KEY="$KEY" AIRDROP_SCREENSHOT="$OUT/planner.png" \
     "$VENV/bin/python" -m pytest -p no:cacheprovider -rs -q tests/browser/test_planner.py
 
-echo "== stop the server"
+echo "== stop the servers"
 kill "$PID" "$KEYED_PID"
 wait "$PID" "$KEYED_PID" 2>/dev/null || true
 trap - EXIT

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The OpenAPI document as clients read it: valid (openapi-spec-validator, PyPI) and lint-clean
 # (Redocly CLI's recommended rules, npm, with the rules openapi/redocly.yaml switches off and
-# why; every example must validate against its schema), and the committed copy the one the
-# binary generates (tests/openapi.rs checks that too). Pinned versions.
+# why; every example must validate against its schema). That the committed copy is the one the
+# binary generates is tests/openapi.rs's check. Pinned versions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The service as it ships: the Dockerfile linted, the release binary started, its health-check
 # subcommand, schemathesis against its own /openapi.json, a short wrk load test, and a graceful
-# stop. Run by .ci/run after the unit and integration tests; needs root for apt-get when wrk is
-# missing. Traffic goes to 127.0.0.1 only.
+# stop. Run by .ci/run before cargo test; needs root for apt-get when wrk is missing. Traffic
+# goes to 127.0.0.1 only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

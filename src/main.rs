@@ -67,7 +67,7 @@ struct Cli {
           value_parser = clap::value_parser!(u32).range(2..=1_000_000), global = true)]
     max_trajectory_points: u32,
 
-    /// Work budget of one request, in evaluations of the equations of motion (about 25 to 60 ns
+    /// Work budget of one request, in evaluations of the equations of motion (about 20 to 40 ns
     /// each): a request estimated to need more is answered 422 before it runs.
     #[arg(long, env = "AIRDROP_WORK_BUDGET", default_value = "50000000",
           value_parser = clap::value_parser!(u64).range(1_000..), global = true)]

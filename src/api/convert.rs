@@ -742,14 +742,6 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
     }
 }
 
-/// The aircraft's vertical speed, m/s.
-fn aircraft_climb(input: &AircraftInput) -> f64 {
-    match &input.velocity {
-        AircraftVelocityInput::Track(v) => v.vertical_speed_mps,
-        AircraftVelocityInput::Heading(v) => v.vertical_speed_mps,
-    }
-}
-
 fn aircraft(input: &AircraftInput, up_m: f64) -> Aircraft {
     let (approach, vertical_speed_mps) = match &input.velocity {
         AircraftVelocityInput::Track(v) => {
@@ -807,7 +799,8 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
             collect(&mut problems, check_height_triggers(cargo, up_m));
         }
         if let (Some(environment), Some(up_m)) = (&environment, up_m) {
-            let top_up_m = apex_up_m(up_m, aircraft_climb(aircraft), environment.gravity_mps2());
+            let top_up_m =
+                apex_up_m(up_m, self::aircraft(aircraft, up_m).vertical_speed_mps, environment.gravity_mps2());
             collect(&mut problems, check_sounding_reach(environment, top_up_m));
         }
         match (cargo, environment, up_m, target, uncertainty) {

@@ -66,9 +66,9 @@ fn essence(headers: &HeaderMap) -> Option<String> {
 }
 
 /// Parses a JSON body: 400 when it is not JSON, 422 (with the field's pointer) when it is JSON of
-/// the wrong shape. One plain pass on the way to success; only a failed parse checks the syntax
-/// alone, to tell the two apart (so a truncated body is always a 400), and pays for a second pass
-/// that tracks the path to the offending field.
+/// the wrong shape or holds a `null`. On the way to success one plain parse and a scan for
+/// nulls; only a failed parse checks the syntax alone, to tell the two apart (so a truncated body
+/// is always a 400), and pays for a second pass that tracks the path to the offending field.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
     let plain = match serde_json::from_slice(bytes) {
         Ok(value) => return refuse_null(bytes).map(|()| value),

@@ -48,6 +48,7 @@ use tracing::Span;
 use super::access;
 use super::metrics::{self as http_metrics, Metrics, UNMATCHED_ROUTE};
 use super::problem::Problem;
+use super::work::RETRY_AFTER_S;
 use crate::config::{AllowedOrigins, Config};
 
 /// The request id header.
@@ -58,9 +59,6 @@ const MAX_REQUEST_ID_LEN: usize = 128;
 
 /// Responses smaller than this are sent uncompressed.
 const COMPRESS_ABOVE_BYTES: u64 = 1024;
-
-/// Seconds a shed client is told to wait.
-const RETRY_AFTER_S: u64 = 1;
 
 /// The route whose bodies may be as large as the batch limit.
 const BATCH_ROUTE: &str = "/v1/batch";
@@ -299,9 +297,7 @@ fn too_large(limit: usize) -> Response {
 
 /// 503 with `retry-after`.
 fn busy(detail: String) -> Response {
-    let mut response = Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).into_response();
-    response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_S));
-    response
+    Problem::new(StatusCode::SERVICE_UNAVAILABLE, detail).with_retry_after(RETRY_AFTER_S).into_response()
 }
 
 #[cfg(test)]

@@ -89,17 +89,8 @@ impl utoipa::Modify for BearerScheme {
     }
 }
 
-/// The router and the OpenAPI document it serves; heavy work is counted in `metrics`.
-fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenApi) {
-    let settings = AdmissionSettings {
-        workers: config.workers,
-        queue: config.work_queue,
-        budgets: Budgets { evaluations: config.work_budget_evaluations, output_points: config.output_budget_points },
-        request_timeout: config.request_timeout,
-    };
-    // Threads that cannot start leave nothing to serve with: a failure of the start, like the runtime's.
-    let admission = Admission::new(settings, metrics.work.clone()).expect("cannot start the heavy work pool");
-    let state = AppState { max_trajectory_points: config.max_trajectory_points, admission: Arc::new(admission) };
+/// The documented routes, before their state.
+fn routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(handlers::impact::impact))
         .routes(routes!(handlers::time_to_target::time_to_target))
@@ -111,14 +102,11 @@ fn routes(config: &Config, metrics: &Metrics) -> (Router, utoipa::openapi::OpenA
         .routes(routes!(handlers::health::healthz))
         .routes(routes!(handlers::health::readyz))
         .routes(routes!(handlers::metrics::metrics))
-        .with_state(state)
-        .split_for_parts()
 }
 
 /// The OpenAPI document of the service, made exact by [`contract`].
 pub fn openapi() -> serde_json::Value {
-    let config = Config { workers: 1, ..Config::default() };
-    contract::exact(routes(&config, &Metrics::new()).1, config.max_trajectory_points)
+    contract::exact(routes().split_for_parts().1, Config::default().max_trajectory_points)
 }
 
 /// The service's router: the API, `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
@@ -126,7 +114,17 @@ pub fn openapi() -> serde_json::Value {
 /// middleware of [`layers`] (request ids, logs, metrics, limits, compression, CORS).
 pub fn router(config: &Config) -> Router {
     let metrics = Arc::new(Metrics::new());
-    let (api, document) = routes(config, &metrics);
+    let settings = AdmissionSettings {
+        workers: config.workers,
+        queue: config.work_queue,
+        budgets: Budgets { evaluations: config.work_budget_evaluations, output_points: config.output_budget_points },
+        request_timeout: config.request_timeout,
+    };
+    // Threads that cannot start leave nothing to serve with: a failure of the start, like the runtime's.
+    let admission = Admission::new(settings, metrics.work.clone()).expect("cannot start the heavy work pool");
+    let state = AppState { max_trajectory_points: config.max_trajectory_points, admission: Arc::new(admission) };
+    let (api, document) = routes().split_for_parts();
+    let api = api.with_state(state);
     let document = Bytes::from(contract::exact(document, config.max_trajectory_points).to_string());
     let served = move || {
         let document = document.clone();

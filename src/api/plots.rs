@@ -170,6 +170,18 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, marks: &[(f64, f64)]) -> Result
 /// A chart in metres on both axes.
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// A plan view of `area` (east and north in metres, one scale) that holds `extent`, and the
+/// longer of its two spans.
+fn plan_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    extent: &[(f64, f64)],
+) -> Result<(Chart<'a, 'b>, f64), Problem> {
+    let (width, height) = area.dim_in_pixel();
+    let (east, north) = plan_ranges(extent, width, height);
+    let span = (east.1 - east.0).max(north.1 - north.0);
+    Ok((chart(area, east, north, "east (m)", "north (m)")?, span))
+}
+
 /// One labelled point marker: a filled circle of `color`.
 fn point(chart: &mut Chart<'_, '_>, at: (f64, f64), color: RGBColor, label: &str) -> Result<(), Problem> {
     chart
@@ -180,7 +192,26 @@ fn point(chart: &mut Chart<'_, '_>, at: (f64, f64), color: RGBColor, label: &str
     Ok(())
 }
 
-/// One labelled line through `points` in `color`.
+/// The release and impact markers at the two ends of `path`.
+fn ends(chart: &mut Chart<'_, '_>, path: &[(f64, f64)]) -> Result<(), Problem> {
+    if let (Some(first), Some(last)) = (path.first(), path.last()) {
+        point(chart, *first, RELEASE, "release")?;
+        point(chart, *last, IMPACT, "impact")?;
+    }
+    Ok(())
+}
+
+/// The target's marker: a cross.
+fn target(chart: &mut Chart<'_, '_>, at: (f64, f64)) -> Result<(), Problem> {
+    chart
+        .draw_series(std::iter::once(Cross::new(at, 8, TARGET.stroke_width(2))))
+        .map_err(fault)?
+        .label("target")
+        .legend(|(x, y)| Cross::new((x + 10, y), 6, TARGET.stroke_width(2)));
+    Ok(())
+}
+
+/// One labelled line through `points` in `style`.
 fn line(chart: &mut Chart<'_, '_>, points: Vec<(f64, f64)>, style: ShapeStyle, label: &str) -> Result<(), Problem> {
     chart
         .draw_series(std::iter::once(PathElement::new(points, style)))
@@ -202,8 +233,8 @@ fn arrow(from: (f64, f64), delta: (f64, f64), style: ShapeStyle) -> Vec<PathElem
     ]
 }
 
-/// The wind arrows of a plan view, drawn at `anchors` (east, north) with one length scale, the
-/// longest a tenth of `span` m; each labelled with its height and speed.
+/// The wind arrows of a plan view, one per band drawn from its (east, north), with one length
+/// scale, the longest a tenth of `span` m; each labelled with its height, speed and direction.
 fn wind_arrows(
     chart: &mut Chart<'_, '_>,
     bands: &[(f64, f64, &WindBand)],
@@ -274,19 +305,10 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<Str
         // Side view.
         let upper = upper.titled("Side view", (FONT, 17)).map_err(fault)?;
         let (x, y) = (padded(0.0, total, 10.0), (0.0, top * 1.12 + 1.0));
-        let mut side = chart(
-            &upper,
-            (x.0.min(0.0), x.1),
-            y,
-            "distance along the ground track (m)",
-            "height above the ground (m)",
-        )?;
+        let mut side = chart(&upper, x, y, "distance along the ground track (m)", "height above the ground (m)")?;
         let path: Vec<(f64, f64)> = along.iter().zip(samples).map(|(d, s)| (*d, s.up_m)).collect();
         line(&mut side, path.clone(), TRACK.stroke_width(2), "trajectory")?;
-        if let (Some(first), Some(last)) = (path.first(), path.last()) {
-            point(&mut side, *first, RELEASE, "release")?;
-            point(&mut side, *last, IMPACT, "impact")?;
-        }
+        ends(&mut side, &path)?;
         for stage in &answer.impact.stages {
             if let Some(at) = stage.deploy_time_s.and_then(at_time) {
                 side.draw_series(std::iter::once(TriangleMarker::new(at, 7, STAGE.filled())))
@@ -304,15 +326,10 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<Str
         legend(&mut side, &path)?;
         // Plan view.
         let lower = lower.titled("Plan view (north up)", (FONT, 17)).map_err(fault)?;
-        let (width, height) = lower.dim_in_pixel();
         let track: Vec<(f64, f64)> = samples.iter().map(|s| (s.east_m, s.north_m)).collect();
-        let (east, north) = plan_ranges(&track, width, height);
-        let mut plan = chart(&lower, east, north, "east (m)", "north (m)")?;
+        let (mut plan, span) = plan_chart(&lower, &track)?;
         line(&mut plan, track.clone(), TRACK.stroke_width(2), "ground track")?;
-        if let (Some(first), Some(last)) = (track.first(), track.last()) {
-            point(&mut plan, *first, RELEASE, "release")?;
-            point(&mut plan, *last, IMPACT, "impact")?;
-        }
+        ends(&mut plan, &track)?;
         // Each band's arrow where the cargo passes its height.
         let anchored: Vec<(f64, f64, &WindBand)> = bands
             .iter()
@@ -322,7 +339,7 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<Str
                 Some((s.east_m, s.north_m, band))
             })
             .collect();
-        wind_arrows(&mut plan, &anchored, (east.1 - east.0).max(north.1 - north.0), "wind (where the air goes)")?;
+        wind_arrows(&mut plan, &anchored, span, "wind (where the air goes)")?;
         legend(&mut plan, &track)
     })
 }
@@ -359,19 +376,17 @@ fn xy(p: &PositionOutput) -> (f64, f64) {
 pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
     let d = &answer.dispersion;
     let mean = xy(&d.mean_impact);
-    let target = xy(&d.target);
+    let aim = xy(&d.target);
     let one = outline(mean, &d.ellipse_1sigma);
     let two = outline(mean, &d.ellipse_2sigma);
     let cep50 = circle(mean, d.cep_around_mean.cep50_m);
     let cep90 = circle(mean, d.cep_around_mean.cep90_m);
     let points: Vec<(f64, f64)> = d.points.iter().map(|p| (p.east_m, p.north_m)).collect();
     let mut extent: Vec<(f64, f64)> = two.iter().chain(&cep90).chain(&points).copied().collect();
-    extent.push(target);
+    extent.push(aim);
     svg(|root| {
         let area = root.titled("Landing dispersion (north up)", (FONT, 18)).map_err(fault)?;
-        let (width, height) = area.dim_in_pixel();
-        let (east, north) = plan_ranges(&extent, width, height);
-        let mut plan = chart(&area, east, north, "east (m)", "north (m)")?;
+        let (mut plan, _) = plan_chart(&area, &extent)?;
         if !points.is_empty() {
             plan.draw_series(points.iter().map(|p| Circle::new(*p, 2, TRACK.mix(0.45).filled())))
                 .map_err(fault)?
@@ -383,10 +398,7 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
         line(&mut plan, cep50, STAGE.stroke_width(1), &format!("CEP50 {:.1} m", d.cep_around_mean.cep50_m))?;
         line(&mut plan, cep90, STAGE.mix(0.6).stroke_width(1), &format!("CEP90 {:.1} m", d.cep_around_mean.cep90_m))?;
         point(&mut plan, mean, IMPACT, "mean impact")?;
-        plan.draw_series(std::iter::once(Cross::new(target, 8, TARGET.stroke_width(2))))
-            .map_err(fault)?
-            .label("target")
-            .legend(|(x, y)| Cross::new((x + 10, y), 6, TARGET.stroke_width(2)));
+        target(&mut plan, aim)?;
         legend(&mut plan, &extent)
     })
 }
@@ -394,7 +406,7 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
 /// The release plan in plan view: the target, the release point, the predicted impact, the
 /// run-in line from the current position, the release window, the wind at release.
 pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
-    let target = xy(&answer.target);
+    let aim = xy(&answer.target);
     let release = xy(&answer.release_point);
     let impact = xy(&answer.predicted_impact);
     let along = (answer.track_deg.to_radians().sin(), answer.track_deg.to_radians().cos());
@@ -404,15 +416,12 @@ pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
         let at = |offset: f64| (release.0 + along.0 * offset, release.1 + along.1 * offset);
         vec![at(w.start_m), at(w.end_m)]
     });
-    let mut extent = vec![target, release, impact];
+    let mut extent = vec![aim, release, impact];
     extent.extend(current);
     extent.extend(segment.iter().flatten());
     svg(|root| {
         let area = root.titled("Release plan (north up)", (FONT, 18)).map_err(fault)?;
-        let (width, height) = area.dim_in_pixel();
-        let (east, north) = plan_ranges(&extent, width, height);
-        let span = (east.1 - east.0).max(north.1 - north.0);
-        let mut plan = chart(&area, east, north, "east (m)", "north (m)")?;
+        let (mut plan, span) = plan_chart(&area, &extent)?;
         // The run-in: from the current position (or a stretch before the release) through it.
         let from = current.unwrap_or((release.0 - along.0 * 0.3 * span, release.1 - along.1 * 0.3 * span));
         line(&mut plan, vec![from, release], TRACK.stroke_width(2), "run-in")?;
@@ -425,10 +434,7 @@ pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
         point(&mut plan, release, RELEASE, "release point")?;
         line(&mut plan, vec![release, impact], IMPACT.mix(0.5).stroke_width(1), "fall (release to impact)")?;
         point(&mut plan, impact, IMPACT, "predicted impact")?;
-        plan.draw_series(std::iter::once(Cross::new(target, 8, TARGET.stroke_width(2))))
-            .map_err(fault)?
-            .label("target")
-            .legend(|(x, y)| Cross::new((x + 10, y), 6, TARGET.stroke_width(2)));
+        target(&mut plan, aim)?;
         let band = WindBand { up_m: answer.release_point.up_m, wind: answer.wind_at_release };
         wind_arrows(&mut plan, &[(release.0, release.1, &band)], span, "wind at release (where the air goes)")?;
         legend(&mut plan, &extent)

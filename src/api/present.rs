@@ -39,12 +39,7 @@ pub fn linearized_dispersion(
         return Ok(None);
     };
     let dispersion = linearized(&checked.scenario, uncertainty, None, work)?;
-    Ok(Some(checked.placement.dispersion(&dispersion, &stage_names(&checked.scenario))))
-}
-
-/// The names of the parachute stages of `scenario`, in order.
-pub fn stage_names(scenario: &Scenario) -> Vec<String> {
-    scenario.cargo().stages().iter().map(|stage| stage.name().to_owned()).collect()
+    Ok(Some(checked.placement.dispersion(&dispersion, &checked.scenario)))
 }
 
 /// The evaluations of one numerical fall of `scenario`, from `impact` when that was numerical
@@ -192,9 +187,10 @@ impl Placement {
         })
     }
 
-    /// A landing dispersion of a drop whose parachute stages are named `stage_names`, its
+    /// A landing dispersion of `scenario` (its budget's stage inputs named by their stages), its
     /// points placed like every other position.
-    pub fn dispersion(&self, d: &Dispersion, stage_names: &[String]) -> DispersionOutput {
+    pub fn dispersion(&self, d: &Dispersion, scenario: &Scenario) -> DispersionOutput {
+        let stages = scenario.cargo().stages();
         let (method, samples, seed) = match d.method {
             Method::MonteCarlo { samples, seed } => (DispersionMethodName::MonteCarlo, Some(samples), Some(seed)),
             Method::Linearized => (DispersionMethodName::Linearized, None, None),
@@ -204,7 +200,7 @@ impl Placement {
             .iter()
             .map(|c| ContributionOutput {
                 input: c.input.name().to_owned(),
-                stage: c.input.stage().and_then(|i| stage_names.get(i)).cloned(),
+                stage: c.input.stage().and_then(|i| stages.get(i)).map(|stage| stage.name().to_owned()),
                 unit: c.input.unit().to_owned(),
                 sigma: c.sigma,
                 sensitivity_east_m_per_unit: c.sensitivity.x,
@@ -364,7 +360,7 @@ fn weather_notes(scenario: &Scenario) -> Vec<String> {
 }
 
 /// What each parachute stage of `scenario` did in `impact`, with where the cargo lands if it
-/// fails (`failures`, one impact per stage, from [`failures`]).
+/// fails (`failures`, one impact per stage, from [`alternatives`]).
 pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failures: &[Impact]) -> Vec<StageOutput> {
     let release_up = scenario.height_m();
     let weight = scenario.cargo().mass_kg() * STANDARD_GRAVITY;

@@ -1,7 +1,7 @@
 //! The CPU work of requests: what a request will cost before it runs, the budgets it must fit,
 //! and the bounded pool that runs heavy work off the async runtime.
 //!
-//! Every answer is a job, `Fn(&Work) -> Result<T, Problem>`. A job checks its request, probes
+//! Every answer is a job, `Fn(&Work, &Budgets) -> Result<T, Problem>`. A job checks its request, probes
 //! the nominal fall where its cost depends on it, states its [`Cost`] and asks
 //! [`Budgets::admit`] whether it may go on; then it does its solves through the [`Work`], which
 //! counts them and stops them once the request is cancelled, late or over its limit.
@@ -32,7 +32,7 @@ use crate::ballistics::{SolveError, Stop, Work};
 /// on the machines we measured. A request expected to cost more runs on the heavy pool.
 pub const LIGHT_EVALUATIONS: u64 = 50_000;
 
-/// Evaluations of a typical fall (the seed drop takes 231): what a request's shape suggests it
+/// Evaluations of a typical fall (the seed drop takes 195): what a request's shape suggests it
 /// costs before its falls are probed.
 pub const TYPICAL_FALL_EVALUATIONS: u64 = 200;
 
@@ -40,7 +40,7 @@ pub const TYPICAL_FALL_EVALUATIONS: u64 = 200;
 /// estimate takes every fall to cost what the nominal one did, and perturbed falls vary.
 const ESTIMATE_MARGIN: f64 = 1.5;
 
-/// Seconds a client refused for a full queue is told to wait.
+/// Seconds a client refused for a full queue, or shed by the intake, is told to wait.
 pub const RETRY_AFTER_S: u64 = 1;
 
 /// The share of its deadline a heavy job may expect to spend waiting for and doing its work: one

@@ -224,7 +224,7 @@ def test_an_error_in_a_parachute_row_is_shown_by_that_row(page):
 
 
 def test_release_point_and_dispersion_answer_as_the_api_does(page):
-    for button, path, field in (("btn-release", "/v1/release-point", "time_of_fall_s"), ("btn-dispersion", "/v1/dispersion", "time_of_fall_s")):
+    for button, path in (("btn-release", "/v1/release-point"), ("btn-dispersion", "/v1/dispersion")):
         press(page, button)
         sent_path, body = sent_request(page)
         assert sent_path == path
@@ -232,7 +232,7 @@ def test_release_point_and_dispersion_answer_as_the_api_does(page):
         assert status == 200
         answer = json.loads(answer)
         fall = answer.get("nominal", answer)
-        assert abs(shown_number(page, field) - fall["time_of_fall_s"]) < 6e-4
+        assert abs(shown_number(page, "time_of_fall_s") - fall["time_of_fall_s"]) < 6e-4
         status, content_type, _ = api(path + "?format=svg", body)
         assert status == 200 and content_type.startswith("image/svg+xml")
         assert plot_images(page)

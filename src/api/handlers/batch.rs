@@ -250,7 +250,6 @@ pub async fn batch(
 }
 
 /// The formats this operation answers in, the default first.
-/// The formats this operation answers in, the default first.
 pub const FORMATS: [Format; 2] = [Format::Json, Format::Ndjson];
 
 /// Answers the batch under `work`: every item checked and probed first, the whole batch admitted

@@ -156,7 +156,7 @@ impl Prepared {
         let alternatives = present::alternatives(&checked.scenario, Model::Numerical, work)?;
         Ok(DispersionResponse {
             nominal: present::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &alternatives),
-            dispersion: checked.placement.dispersion(&dispersion, &present::stage_names(&checked.scenario)),
+            dispersion: checked.placement.dispersion(&dispersion, &checked.scenario),
         })
     }
 }

@@ -4,8 +4,8 @@
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 
-/// Only this origin: the page's own script, style and API calls, and the plots it shows as images
-/// of `blob:` URLs.
+/// Only this origin: the page's own script, style and API calls, the plots it shows as images
+/// of `blob:` URLs, and its empty `data:` icon.
 const POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; \
                       connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'; \
                       form-action 'self'";

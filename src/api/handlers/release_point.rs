@@ -27,7 +27,6 @@ use crate::ballistics::{
 const DEFAULT_PROBABILITY: f64 = 0.9;
 
 /// The formats this operation answers in, the default first.
-/// The formats this operation answers in, the default first.
 pub const FORMATS: [Format; 3] = [Format::Json, Format::Geojson, Format::Svg];
 
 /// The computed air release point for a target, verified by a forward simulation, and, from
@@ -181,8 +180,7 @@ impl Prepared {
         };
         let alternatives = present::alternatives(&plan.scenario, plan.impact.model, work)?;
         let mut response = present::release_point(&plan, &checked.request, &checked.placement, &alternatives)?;
-        let names = present::stage_names(&plan.scenario);
-        response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d, &names));
+        response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d, &plan.scenario));
         response.optimization = optimization;
         response.release_window = match window {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),

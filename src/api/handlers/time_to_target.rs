@@ -90,7 +90,7 @@ impl Prepared {
         };
         // Under parachutes, the paper's figures are those of the last stage's full drag area.
         let cargo = scenario.cargo();
-        let drag = 0.5 * scenario.release_density_kg_m3() * cargo.final_drag_area_m2() / cargo.mass_kg();
+        let drag = cargo.final_drag_per_mass(scenario.release_density_kg_m3());
         let mut notes = present::notes(scenario, checked.model);
         if let Some(last) = cargo.stages().last() {
             notes.push(format!(

@@ -187,10 +187,8 @@
   const state = {
     runId: 0, // the latest run; answers of older runs are dropped
     rowSerial: 0, // makes the ids of list rows unique
-    last: null, // {action, path, body} of the request just sent
     pendingAction: null, // what to send again once an access key is given
     sounding: null, // {text, levels} of the sounding last read
-    noSvg: new Map(), // plot path -> why this server draws no plot there
     plotUrls: [], // blob: URLs to revoke on the next run
     downloadUrls: [],
     errors: new Map(), // input -> its error message element
@@ -424,7 +422,7 @@
 
   /**
    * POSTs JSON (or text/plain) with the access key when one is kept. Never throws: the answer is
-   * {ok, status, type, response} or {ok: false, status, problem}.
+   * {ok, status, response} or {ok: false, status, problem}.
    */
   async function post(path, payload, { text = false } = {}) {
     const headers = { "content-type": text ? "text/plain" : "application/json" };
@@ -437,7 +435,7 @@
       return { ok: false, status: 0, problem: { title: "No answer", detail: `the server could not be reached (${error.message})` } };
     }
     const type = response.headers.get("content-type") || "";
-    if (response.ok) return { ok: true, status: response.status, type, response };
+    if (response.ok) return { ok: true, status: response.status, response };
     let problem = { status: response.status, title: response.statusText, detail: "" };
     try {
       problem = type.includes("json") ? await response.json() : { ...problem, detail: (await response.text()).slice(0, 300) };
@@ -744,7 +742,7 @@
 
   /** The plots of an answer: [{path, body, caption, alt}]. */
   function plotsOf(action, body, trajectory, answer) {
-    const fall = action === "release-point" ? answer : action === "dispersion" ? answer.nominal : answer;
+    const fall = action === "dispersion" ? answer.nominal : answer;
     const impact = fall.impact || fall.predicted_impact;
     const trajectoryPlot = {
       path: "/v1/trajectory?format=svg",
@@ -786,15 +784,9 @@
       slot.className = "plot-missing";
       slot.textContent = `No plot: ${why}`;
     };
-    if (state.noSvg.has(plot.path)) return fail(state.noSvg.get(plot.path));
     const reply = await post(plot.path, plot.body);
     if (runId !== state.runId) return undefined;
-    if (!reply.ok || !reply.type.startsWith("image/svg+xml")) {
-      const why = reply.ok ? `the server answered ${reply.type || "no content type"}, not SVG` : problemText(reply);
-      // A 400 (format not offered) or a JSON answer will not change while the page is open.
-      if (reply.status === 400 || reply.ok) state.noSvg.set(plot.path, `this server does not draw it yet (${why})`);
-      return fail(reply.status === 400 || reply.ok ? state.noSvg.get(plot.path) : why);
-    }
+    if (!reply.ok) return fail(problemText(reply));
     const url = URL.createObjectURL(await reply.response.blob());
     if (runId !== state.runId) return URL.revokeObjectURL(url);
     state.plotUrls.push(url);
@@ -832,6 +824,10 @@
       return problemText(reply);
     }
     const url = URL.createObjectURL(await reply.response.blob());
+    if (runId !== state.runId) {
+      URL.revokeObjectURL(url);
+      return "";
+    }
     state.downloadUrls.push(url);
     setLink(link, url, filename);
     return "";
@@ -872,8 +868,8 @@
     return parts.join(" ");
   }
 
-  function showCurl() {
-    $("#curl").textContent = curlOf(state.last.path, state.last.body);
+  function showCurl(path, body) {
+    $("#curl").textContent = curlOf(path, body);
     $("#copy-curl").disabled = false;
     $("#copy-status").textContent = "";
   }
@@ -947,8 +943,7 @@
         announce(`${spec.label}: not sent, ${state.inputProblems.length} field(s) hold no number.`);
         return;
       }
-      state.last = { action, path: spec.path, body };
-      showCurl();
+      showCurl(spec.path, body);
       const reply = await post(spec.path, body);
       if (runId !== state.runId) return;
       if (reply.status === 401) {

@@ -47,12 +47,12 @@ impl Cargo {
     pub fn without_stage(&self, index: usize) -> Self {
         let mut stages = self.stages.clone();
         stages.remove(index);
-        Self { stages, ..self.clone() }
+        self.with_stages_unchecked(stages)
     }
 
     /// The same cargo with its stages replaced (an uncertainty's draw of them).
     pub(crate) fn with_stages_unchecked(&self, stages: Vec<Stage>) -> Self {
-        Self { stages, ..self.clone() }
+        Self { mass_kg: self.mass_kg, drag_area_m2: self.drag_area_m2, stages }
     }
 
     /// The drag area of the last stage once fully open, or the cargo's own without stages, m^2.
@@ -74,6 +74,12 @@ impl Cargo {
     #[inline]
     pub fn drag_per_mass(&self, density_kg_m3: f64) -> f64 {
         0.5 * density_kg_m3 * self.drag_area_m2 / self.mass_kg
+    }
+
+    /// The drag factor of the last stage once fully open (the cargo's own without stages) in air
+    /// of `density_kg_m3`, 1/m.
+    pub fn final_drag_per_mass(&self, density_kg_m3: f64) -> f64 {
+        0.5 * density_kg_m3 * self.final_drag_area_m2() / self.mass_kg
     }
 
     /// Terminal speed sqrt(m g / k) in air of `density_kg_m3`, m/s (infinite without drag).

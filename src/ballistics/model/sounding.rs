@@ -451,18 +451,8 @@ fn step(from: &Level, spec: &LevelSpec) -> Level {
             next
         }
         (Some(altitude), _) => {
-            // The vapour's share of the virtual temperature needs the pressure: two passes.
-            let h = air::geopotential_m(altitude);
             let mut next = level(spec, Some(altitude), Some(from.pressure_pa));
-            for _ in 0..3 {
-                next.pressure_pa = air::hydrostatic_pressure_pa(
-                    from.pressure_pa,
-                    from.geopotential_m,
-                    tv_from,
-                    h,
-                    next.virtual_temperature_k(),
-                );
-            }
+            settle_pressure(from, &mut next);
             next.pressure_derived = true;
             next
         }
@@ -486,12 +476,23 @@ fn extend(end: &Level, altitude_msl_m: f64) -> Level {
         height_derived: false,
         pressure_derived: true,
     };
-    let tv_end = end.virtual_temperature_k();
-    for _ in 0..3 {
-        next.pressure_pa =
-            air::hydrostatic_pressure_pa(end.pressure_pa, end.geopotential_m, tv_end, h, next.virtual_temperature_k());
-    }
+    settle_pressure(end, &mut next);
     next
+}
+
+/// The hydrostatic pressure of `next` from `from` below or above it. The vapour's share of the
+/// virtual temperature needs the pressure, so three passes, each from the last one's pressure.
+fn settle_pressure(from: &Level, next: &mut Level) {
+    let tv_from = from.virtual_temperature_k();
+    for _ in 0..3 {
+        next.pressure_pa = air::hydrostatic_pressure_pa(
+            from.pressure_pa,
+            from.geopotential_m,
+            tv_from,
+            next.geopotential_m,
+            next.virtual_temperature_k(),
+        );
+    }
 }
 
 #[cfg(test)]

@@ -23,8 +23,7 @@ pub struct PaperAnalysis {
 pub fn paper_analysis(scenario: &Scenario, time_of_fall_s: f64) -> PaperAnalysis {
     let h = scenario.height_m();
     let t0_s = (2.0 * h / scenario.environment().gravity_mps2()).sqrt();
-    let cargo = scenario.cargo();
-    let b0 = 0.5 * scenario.release_density_kg_m3() * cargo.final_drag_area_m2() / cargo.mass_kg() * h;
+    let b0 = scenario.cargo().final_drag_per_mass(scenario.release_density_kg_m3()) * h;
     PaperAnalysis {
         t0_s,
         b0,

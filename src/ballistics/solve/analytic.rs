@@ -12,7 +12,9 @@
 //! With parachutes the fall is a chain of such phases, stage by stage: each stage opens in full
 //! at the end of its line stretch (no inflation), and its phase starts from the state where the
 //! previous one ended (a downward speed above the new terminal speed decelerates, the coth
-//! branch). Triggers, line stretch and the ordering rule are the numerical model's.
+//! branch). Triggers, line stretch and the ordering rule are the numerical model's, for planned
+//! stages: an uncertainty's deployment delay is left to the numerical model, which every
+//! dispersion uses.
 
 use nalgebra::{Vector2, Vector3};
 

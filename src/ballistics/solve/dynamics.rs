@@ -72,8 +72,7 @@ impl<'a> Dynamics<'a> {
         let environment = scenario.environment();
         // The heights the fall covers, with a margin for the integrator's overshoot of the
         // ground and of the apex; outside it the density is still exact, only slower.
-        let (height, climb) = (scenario.height_m(), scenario.velocity().z.max(0.0));
-        let apex = height + climb * climb / (2.0 * environment.gravity_mps2());
+        let apex = scenario.apex_up_m();
         let margin = (0.2 * apex).max(50.0);
         Self {
             scenario,

@@ -89,10 +89,10 @@ pub fn trajectory(
 ) -> Result<Trajectory, SolveError> {
     let (impact, mut samples) = match model {
         Model::Numerical => {
-            let tolerances = work.tolerances().map_err(SolveError::Stopped)?;
-            let solved = numerical::impact_with_steps(scenario, &tolerances);
-            let evaluations = solved.as_ref().map_or(0, |(impact, _)| impact.stats.evaluations);
-            let (impact, steps) = work.charge(&tolerances, solved, evaluations)?;
+            let (impact, steps) = work.solve(
+                |tolerances| numerical::impact_with_steps(scenario, tolerances),
+                |(impact, _)| impact.stats.evaluations,
+            )?;
             let times = times(&impact, sampling, limit)?;
             (impact, numerical::sample_at(&steps, &times))
         }

@@ -1,8 +1,8 @@
 //! The work one request may do: a budget of evaluations of the equations of motion, a deadline,
 //! and a flag that cancels it.
 //!
-//! Every solve of a request goes through [`Work::simulate`] (or takes its step limit from
-//! [`Work::tolerances`] and reports back with [`Work::charge`]). Before a solve starts, the
+//! Every solve of a request goes through [`Work::solve`] (most through [`Work::simulate`]).
+//! Before a solve starts, the
 //! flag, the deadline and the budget are checked; its integration may take no more steps than
 //! the budget has left; afterwards its evaluations are counted. A loop of solves (Monte Carlo
 //! samples, sensitivities, headings, window edges) therefore stops at its next solve once the
@@ -88,7 +88,7 @@ impl Work {
 
     /// The default tolerances, with no more steps than the budget has left (each step takes at
     /// least [`MIN_EVALUATIONS_PER_STEP`] evaluations); an error when no more work may be done.
-    pub fn tolerances(&self) -> Result<Tolerances, Stop> {
+    fn tolerances(&self) -> Result<Tolerances, Stop> {
         self.check()?;
         let tolerances = Tolerances::default();
         let left = (self.limit - self.spent()) / MIN_EVALUATIONS_PER_STEP + 1;
@@ -100,7 +100,7 @@ impl Work {
 
     /// Counts the `evaluations` of a solve done with `tolerances` (from [`Work::tolerances`]),
     /// and turns a step limit that was the budget's, not the model's, into [`Stop::OverBudget`].
-    pub fn charge<T>(
+    fn charge<T>(
         &self,
         tolerances: &Tolerances,
         result: Result<T, SolveError>,
@@ -123,10 +123,20 @@ impl Work {
 
     /// Where `scenario` lands under `model`, counted against this work.
     pub fn simulate(&self, scenario: &Scenario, model: Model) -> Result<Impact, SolveError> {
+        self.solve(|tolerances| simulate_with(scenario, model, tolerances), |impact| impact.stats.evaluations)
+    }
+
+    /// Runs `solve` with the default tolerances limited to what the budget has left, once the
+    /// flag, the deadline and the budget allow it, and counts the `evaluations` of its answer.
+    pub fn solve<T>(
+        &self,
+        solve: impl FnOnce(&Tolerances) -> Result<T, SolveError>,
+        evaluations: impl FnOnce(&T) -> usize,
+    ) -> Result<T, SolveError> {
         let tolerances = self.tolerances().map_err(SolveError::Stopped)?;
-        let result = simulate_with(scenario, model, &tolerances);
-        let evaluations = result.as_ref().map_or(0, |impact| impact.stats.evaluations);
-        self.charge(&tolerances, result, evaluations)
+        let result = solve(&tolerances);
+        let spent = result.as_ref().map_or(0, evaluations);
+        self.charge(&tolerances, result, spent)
     }
 }
 

@@ -12,8 +12,10 @@
 //! - [`linearized`] differentiates the impact point with respect to each input by central
 //!   differences of the numerical model ([`step`] gives the step of each input) and propagates
 //!   the standard deviations to a covariance, `C = sum_i sigma_i^2 J_i J_i^T`. The mean is the
-//!   nominal impact, and the CEPs are those of the normal distribution with that covariance. The
-//!   per-input terms are the error budget. It costs 2 simulations per input (24 in all).
+//!   nominal impact (with a forecast ensemble, the members' weighted mean impact, and their
+//!   spread adds to the covariance), and the CEPs are those of the normal distribution with that
+//!   covariance. The per-input terms are the error budget. It costs 2 simulations per input, per
+//!   member of an ensemble, and one per member ([`linearized_solves`]).
 //!
 //! The `target` of a dispersion is the point the drop aims at; `None` means the nominal impact
 //! point (the impact with exact inputs), which is the target when the scenario is a planned
@@ -196,7 +198,8 @@ pub struct Dispersion {
     pub cep_around_mean: Cep,
     /// CEP around the target.
     pub cep_around_target: Cep,
-    /// Error budget (linearized only): one entry per input, in the order of [`Input::all`].
+    /// Error budget (linearized only): one entry per input, in the order of [`Input::all`], and
+    /// with a forecast ensemble a last one for its members' spread ([`Input::EnsembleSpread`]).
     pub budget: Vec<Contribution>,
     /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
     pub points: Vec<Vector2<f64>>,

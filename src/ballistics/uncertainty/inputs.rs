@@ -110,7 +110,6 @@ pub struct Sigmas {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Uncertainty {
     sigmas: Sigmas,
-    by_input: [f64; Input::COUNT],
 }
 
 impl Default for Uncertainty {
@@ -134,27 +133,12 @@ impl Uncertainty {
             (DEPLOYMENT_DELAY_S, sigmas.deployment_delay_s),
             (DRAG_AREA_RELATIVE, sigmas.drag_area_relative),
         ])?;
-        let s = sigmas;
-        let by_input = [
-            s.wind_mps,
-            s.wind_mps,
-            s.wind_direction_deg,
-            s.release_timing_s,
-            s.release_horizontal_m,
-            s.release_horizontal_m,
-            s.release_vertical_m,
-            s.release_velocity_mps,
-            s.release_velocity_mps,
-            s.release_velocity_mps,
-            s.drag_coefficient_relative,
-            s.mass_relative,
-        ];
-        Ok(Self { sigmas, by_input })
+        Ok(Self { sigmas })
     }
 
     /// Every input exact.
     pub fn exact() -> Self {
-        Self { sigmas: Sigmas::default(), by_input: [0.0; Input::COUNT] }
+        Self { sigmas: Sigmas::default() }
     }
 
     /// The standard deviations.
@@ -164,11 +148,19 @@ impl Uncertainty {
 
     /// The standard deviation of one input's error, in the input's unit.
     pub fn sigma(&self, input: Input) -> f64 {
+        let s = &self.sigmas;
         match input {
-            Input::DeploymentDelay(_) => self.sigmas.deployment_delay_s,
-            Input::StageDragArea(_) => self.sigmas.drag_area_relative,
+            Input::WindEast | Input::WindNorth => s.wind_mps,
+            Input::WindDirection => s.wind_direction_deg,
+            Input::ReleaseTiming => s.release_timing_s,
+            Input::ReleaseEast | Input::ReleaseNorth => s.release_horizontal_m,
+            Input::ReleaseUp => s.release_vertical_m,
+            Input::VelocityEast | Input::VelocityNorth | Input::VelocityUp => s.release_velocity_mps,
+            Input::DragCoefficient => s.drag_coefficient_relative,
+            Input::Mass => s.mass_relative,
+            Input::DeploymentDelay(_) => s.deployment_delay_s,
+            Input::StageDragArea(_) => s.drag_area_relative,
             Input::EnsembleSpread => 0.0,
-            base => self.by_input[base.index()],
         }
     }
 
@@ -284,13 +276,25 @@ impl Input {
         Input::ALL.into_iter().chain(stages)
     }
 
-    /// The place of this input's error in [`Errors`].
+    /// The place of this input's error in [`Errors`]: its place in [`Input::ALL`], then the
+    /// stages' inputs in the order of [`Input::all`], the ensemble's spread last.
     fn index(self) -> usize {
         match self {
+            Self::WindEast => 0,
+            Self::WindNorth => 1,
+            Self::WindDirection => 2,
+            Self::ReleaseTiming => 3,
+            Self::ReleaseEast => 4,
+            Self::ReleaseNorth => 5,
+            Self::ReleaseUp => 6,
+            Self::VelocityEast => 7,
+            Self::VelocityNorth => 8,
+            Self::VelocityUp => 9,
+            Self::DragCoefficient => 10,
+            Self::Mass => 11,
             Self::DeploymentDelay(i) => Self::COUNT + 2 * usize::from(i),
             Self::StageDragArea(i) => Self::COUNT + 2 * usize::from(i) + 1,
             Self::EnsembleSpread => Self::MAX - 1,
-            base => Input::ALL.iter().position(|&input| input == base).unwrap_or(0),
         }
     }
 
@@ -421,14 +425,14 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
     let wind = perturb_wind(drawn, e(Input::WindDirection), Vector2::new(e(Input::WindEast), e(Input::WindNorth)));
     let environment = Environment::new(Some(environment.gravity_mps2()), environment.atmosphere().clone(), wind)
         .map_err(|e| vec![e])?;
-    let cargo = perturb_cargo(scenario.cargo(), e(Input::Mass), e(Input::DragCoefficient))?;
+    let cargo = scenario.cargo();
     let stages: Vec<Stage> = cargo
         .stages()
         .iter()
         .zip(0u8..)
         .map(|(stage, i)| stage.perturbed(e(Input::DeploymentDelay(i)), 1.0 + e(Input::StageDragArea(i))))
         .collect();
-    let cargo = if stages.is_empty() { cargo } else { cargo.with_stages_unchecked(stages) };
+    let cargo = perturb_cargo(cargo, e(Input::Mass), e(Input::DragCoefficient))?.with_stages_unchecked(stages);
     Scenario::new(cargo, position, ReleaseVelocity::Vector(velocity), environment)
 }
 
@@ -456,11 +460,12 @@ fn perturb_wind(wind: &Wind, rotation_deg: f64, offset: Vector2<f64>) -> Wind {
     }
 }
 
-/// The cargo with its mass and drag area scaled by one plus the relative errors, clamped into
-/// the model's range; a factor that is not positive is refused.
+/// The cargo without its stages (the caller draws them), its mass and drag area scaled by one
+/// plus the relative errors, clamped into the model's range; a factor that is not positive is
+/// refused.
 fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Cargo, Vec<ParamError>> {
     if mass_error == 0.0 && drag_error == 0.0 {
-        return Ok(cargo.clone());
+        return Ok(cargo.with_stages_unchecked(Vec::new()));
     }
     let errors: Vec<ParamError> = [(MASS_RELATIVE.param, mass_error), (DRAG_COEFFICIENT_RELATIVE.param, drag_error)]
         .into_iter()
@@ -473,7 +478,7 @@ fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Carg
     let (mass, ballistic) = (limits::MASS_KG, limits::BALLISTIC_COEFFICIENT_KG_M2);
     let mass_kg = (cargo.mass_kg() * (1.0 + mass_error)).clamp(mass.min, mass.max);
     let ballistic_kg_m2 = (mass_kg / (cargo.drag_area_m2() * (1.0 + drag_error))).clamp(ballistic.min, ballistic.max);
-    Ok(Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)?.with_stages_unchecked(cargo.stages().to_vec()))
+    Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)
 }
 
 #[cfg(test)]
@@ -483,6 +488,18 @@ mod tests {
 
     use super::*;
     use crate::ballistics::{Atmosphere, ShearLaw};
+
+    #[test]
+    fn each_input_has_its_own_place_in_the_errors() {
+        for (place, input) in Input::ALL.into_iter().enumerate() {
+            assert_eq!(input.index(), place, "{input:?}");
+        }
+        let mut places: Vec<usize> = Input::all(MAX_STAGES).chain([Input::EnsembleSpread]).map(Input::index).collect();
+        assert!(places.iter().all(|&place| place < Input::MAX));
+        places.sort_unstable();
+        places.dedup();
+        assert_eq!(places.len(), Input::MAX);
+    }
 
     fn scenario(wind: Wind, velocity: Vector3<f64>) -> Scenario {
         let environment = Environment::new(None, Atmosphere::constant(1.225).unwrap(), wind).unwrap();
