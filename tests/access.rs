@@ -152,6 +152,22 @@ fn past_its_burst_a_client_is_429_until_its_bucket_refills() {
 }
 
 #[test]
+fn a_batch_weighs_its_items_once_in_either_format() {
+    let batch = |items: usize| {
+        let item = format!(r#"{{"kind":"impact","request":{IMPACT_BODY}}}"#);
+        format!(r#"{{"items":[{}]}}"#, vec![item; items].join(","))
+    };
+    for path in ["/v1/batch", "/v1/batch?format=ndjson"] {
+        // Ten tokens, one more a second: a batch of six takes six, leaving four.
+        let server = Server::start(&["--rate-limit", "1/10"]);
+        let mut connection = Connection::open(&server.address).unwrap();
+        assert_eq!(connection.request(&post(path, &batch(6), false)).unwrap().status, 200, "{path}");
+        assert_eq!(connection.request(&post(path, &batch(5), false)).unwrap().status, 429, "{path}");
+        assert_eq!(connection.request(&impact(None)).unwrap().status, 200, "{path}");
+    }
+}
+
+#[test]
 fn failed_authentications_are_limited_per_address_before_the_body_is_read() {
     let dir = scratch("failures");
     let file = dir.join("keys");

@@ -30,11 +30,11 @@ use crate::ballistics::{SolveError, Stop, Work};
 
 /// The work limit of the inline attempt, evaluations of the equations of motion: about 1 to 3 ms
 /// on the machines we measured. A request expected to cost more runs on the heavy pool.
-pub const LIGHT_EVALUATIONS: u64 = 50_000;
+const LIGHT_EVALUATIONS: u64 = 50_000;
 
 /// Evaluations of a typical fall (the seed drop takes 195): what a request's shape suggests it
 /// costs before its falls are probed.
-pub const TYPICAL_FALL_EVALUATIONS: u64 = 200;
+const TYPICAL_FALL_EVALUATIONS: u64 = 200;
 
 /// How far the counted work may run past an admitted estimate before it is stopped: the
 /// estimate takes every fall to cost what the nominal one did, and perturbed falls vary.
@@ -246,6 +246,14 @@ impl Backlog {
     }
 }
 
+/// What the inline attempt of a request came to.
+pub enum Attempt<T> {
+    /// The job's answer, within the light limit.
+    Answered(T),
+    /// The job needs the heavy pool, with its estimate in evaluations when one is known.
+    Heavy(Option<u64>),
+}
+
 /// The settings of an [`Admission`].
 #[derive(Debug, Clone, Copy)]
 pub struct AdmissionSettings {
@@ -288,33 +296,40 @@ impl Admission {
         })
     }
 
-    /// The budgets requests must fit.
-    pub fn budgets(&self) -> &Budgets {
-        &self.budgets
-    }
-
-    /// Runs `job` inline under the light limit, and again on the heavy pool if it needs more.
-    /// `falls` is how many falls the request asks for, as far as its shape tells (Monte Carlo
-    /// samples, batch items): when those at [`TYPICAL_FALL_EVALUATIONS`] each are over the light
-    /// limit, the job goes to the heavy pool at once rather than being tried inline first.
+    /// Runs `job` inline under the light limit, and again on the heavy pool if it needs more
+    /// (see [`Admission::attempt`]).
     pub async fn run<T, F>(&self, falls: u64, job: F) -> Result<T, Problem>
     where
         T: Send + 'static,
         F: Fn(&Work, &Budgets) -> Result<T, Problem> + Send + 'static,
     {
-        // A request costs its rate limit a token per fall it is expected to take.
+        match self.attempt(falls, &job)? {
+            Attempt::Answered(answer) => Ok(answer),
+            Attempt::Heavy(estimate) => self.run_heavy(estimate, job).await,
+        }
+    }
+
+    /// The inline attempt of a request that asks for `falls` falls, as far as its shape tells
+    /// (Monte Carlo samples, batch items): its rate limit is charged a token per fall, then `job`
+    /// runs under the light limit, unless those falls at [`TYPICAL_FALL_EVALUATIONS`] each are
+    /// over it. A job that needs more is [`Attempt::Heavy`], its estimate charged too.
+    pub fn attempt<T>(
+        &self,
+        falls: u64,
+        job: impl FnOnce(&Work, &Budgets) -> Result<T, Problem>,
+    ) -> Result<Attempt<T>, Problem> {
         access::charge(falls)?;
         let expected = falls.saturating_mul(TYPICAL_FALL_EVALUATIONS);
         if expected > LIGHT_EVALUATIONS {
-            return self.run_heavy(Some(expected), job).await;
+            return Ok(Attempt::Heavy(Some(expected)));
         }
         let light = Work::new(LIGHT_EVALUATIONS, None, None);
         let estimate = match job(&light, &self.budgets) {
             Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => problem.estimate(),
-            answered => return answered,
+            answered => return answered.map(Attempt::Answered),
         };
         access::charge(estimate.unwrap_or(self.budgets.evaluations) / TYPICAL_FALL_EVALUATIONS)?;
-        self.run_heavy(estimate, job).await
+        Ok(Attempt::Heavy(estimate))
     }
 
     /// Runs `job` on the heavy pool (see [`Admission::spawn`]), stopped when the returned future

@@ -322,6 +322,30 @@ fn a_heading_range_bounds_the_search() {
     ));
 }
 
+#[test]
+fn with_an_ensemble_the_heading_search_weighs_the_cep90_it_reports() {
+    let members = vec![
+        Wind::constant_from(4.0, 240.0).unwrap(),
+        Wind::constant_from(9.0, 260.0).unwrap(),
+        Wind::constant_from(6.0, 200.0).unwrap(),
+    ];
+    let request = heading_request(30.0, Wind::ensemble(members, None).unwrap());
+    let uncertainty = Uncertainty::new(Sigmas { release_timing_s: 0.5, ..Sigmas::default() }).unwrap();
+    let best = optimal_heading(&request, &uncertainty, None, &Work::unlimited()).unwrap();
+    // The objective at the heading into the wind, against the dispersion answered for it.
+    let into_wind = best.into_wind.unwrap();
+    let mut heading = request.clone();
+    heading.aircraft.approach = Approach::Heading { airspeed_mps: 30.0, heading_deg: Some(into_wind.heading_deg) };
+    let release = planned(&heading);
+    let reported = linearized(&release.scenario, &uncertainty, Some(request.target), &Work::unlimited()).unwrap();
+    assert!(
+        relative(into_wind.cep90_m, reported.cep_around_target.cep90_m) < 1e-9,
+        "{} searched, {} reported",
+        into_wind.cep90_m,
+        reported.cep_around_target.cep90_m
+    );
+}
+
 fn planned(request: &PlanRequest) -> ReleasePlan {
     plan(request, &Work::unlimited()).unwrap()
 }

@@ -15,13 +15,12 @@ use tokio::sync::{mpsc, oneshot};
 use utoipa::ToSchema;
 
 use crate::api::AppState;
-use crate::api::access;
 use crate::api::extract::{Format, FormatQuery, JsonBody, from_value};
 use crate::api::handlers::{impact, release_point, time_to_target, trajectory};
 use crate::api::problem::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::requests::{ReleasePointRequest, ScenarioRequest, TrajectoryRequest};
 use crate::api::responses::{ImpactResponse, ReleasePointResponse, TimeToTargetResponse, TrajectoryResponse};
-use crate::api::work::{Budgets, CancelOnDrop, Cost, LIGHT_EVALUATIONS, TYPICAL_FALL_EVALUATIONS};
+use crate::api::work::{Attempt, Budgets, CancelOnDrop, Cost};
 use crate::ballistics::{SolveError, Stop, Work};
 
 /// Most items one batch may hold.
@@ -169,8 +168,6 @@ pub async fn batch(
             format!("must hold 1 to {MAX_ITEMS} items, got {count}"),
         )]));
     }
-    // A batch costs its rate limit a token per item.
-    access::charge(count as u64)?;
     let limit = state.max_trajectory_points;
     let items = Arc::new(request.items);
     if !streamed {
@@ -185,18 +182,14 @@ pub async fn batch(
         return Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response());
     }
     // Small batches are answered inline, their lines buffered; larger ones stream from the pool.
-    let expected = count as u64 * TYPICAL_FALL_EVALUATIONS;
-    let estimate = if expected > LIGHT_EVALUATIONS {
-        Some(expected)
-    } else {
+    let inline = |work: &Work, budgets: &Budgets| {
         let mut lines = Vec::new();
-        let mut emit = |result: &BatchResult| ndjson_line(&mut lines, result);
-        let light = Work::new(LIGHT_EVALUATIONS, None, None);
-        match run(&items, limit, &light, state.admission.budgets(), &mut || {}, &mut emit) {
-            Ok(()) => return Ok(ndjson_response(Body::from(lines))),
-            Err(problem) if problem.stop() == Some(Stop::OverBudget { limit: LIGHT_EVALUATIONS }) => problem.estimate(),
-            Err(problem) => return Err(problem),
-        }
+        run(&items, limit, work, budgets, &mut || {}, &mut |result| ndjson_line(&mut lines, result))?;
+        Ok(lines)
+    };
+    let estimate = match state.admission.attempt(count as u64, inline)? {
+        Attempt::Answered(lines) => return Ok(ndjson_response(Body::from(lines))),
+        Attempt::Heavy(estimate) => estimate,
     };
     let (lines, receiver) = mpsc::channel::<Vec<u8>>(STREAM_BUFFER_LINES);
     let (admitted, outcome) = oneshot::channel::<Result<(), Problem>>();

@@ -486,7 +486,8 @@ fn linearize(
 }
 
 /// CEP90 around `target` of the linearized dispersion, differentiating only the uncertain
-/// inputs: the objective of the heading search.
+/// inputs, centred where [`linearized`] centres it (the nominal impact, or with a forecast
+/// ensemble its members' weighted mean): the objective of the heading search.
 pub(crate) fn linearized_cep90(
     scenario: &Scenario,
     nominal: &Impact,
@@ -494,8 +495,11 @@ pub(crate) fn linearized_cep90(
     target: Vector2<f64>,
     work: &Work,
 ) -> Result<f64, DispersionError> {
-    let covariance = linearized_covariance(scenario, uncertainty, work)?;
-    Ok(normal2d::circular_error_probable(nominal.at.position.xy(), &covariance, target, 0.9))
+    uncertainty.check_against(scenario)?;
+    let linearization = linearize(scenario, uncertainty, false, work)?;
+    let mean = linearization.mean.unwrap_or_else(|| nominal.at.position.xy());
+    let covariance = linearization.within + linearization.between;
+    Ok(normal2d::circular_error_probable(mean, &covariance, target, 0.9))
 }
 
 /// The linearized covariance of the impact point, from the uncertain inputs only.
