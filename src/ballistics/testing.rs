@@ -41,6 +41,9 @@ pub fn stage(name: &str, drag_area_m2: f64, trigger: Trigger) -> StageSpec {
     StageSpec {
         name: name.into(),
         drag_area_m2,
+        count: None,
+        cluster_efficiency: None,
+        provenance: None,
         trigger,
         line_stretch_s: None,
         filling: None,

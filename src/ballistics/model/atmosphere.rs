@@ -29,6 +29,12 @@ pub const QNH_HPA: Limit = Limit { param: Param::QnhHpa, min: 800.0, min_inclusi
 pub const SURFACE_TEMPERATURE_C: Limit =
     Limit { param: Param::SurfaceTemperatureC, min: -80.0, min_inclusive: true, max: 60.0 };
 
+/// The density of the ISA (dry air, 288.15 K and 101,325 Pa at sea level) at a geometric
+/// altitude above mean sea level, kg/m^3.
+pub fn isa_density_kg_m3(altitude_msl_m: f64) -> f64 {
+    Isa::anchored(0.0, 0.0, SEA_LEVEL_TEMPERATURE_K, SEA_LEVEL_PRESSURE_PA, 0.0).density(altitude_msl_m)
+}
+
 /// The air the cargo falls through.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Atmosphere {

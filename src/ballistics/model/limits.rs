@@ -33,6 +33,16 @@ pub enum Param {
     NominalDiameterM,
     /// A stage's steady rate of descent at sea level.
     RateOfDescentMps,
+    /// The mass a stage's rate of descent is rated at.
+    RatedMassKg,
+    /// The air density a stage's rate of descent is rated at.
+    RatedDensityKgM3,
+    /// The ISA altitude a stage's rate of descent is rated at.
+    RatedAltitudeMslM,
+    /// How many canopies a stage's cluster has.
+    CanopyCount,
+    /// The drag efficiency of a stage's cluster.
+    ClusterEfficiency,
     /// A stage's time trigger.
     DeployAfterS,
     /// A stage's height trigger.
@@ -81,6 +91,8 @@ pub enum Param {
     GroundSpeedMps,
     /// An airspeed.
     AirspeedMps,
+    /// An indicated (equivalent) airspeed.
+    IndicatedAirspeedMps,
     /// A vertical speed.
     VerticalSpeedMps,
     /// A track.

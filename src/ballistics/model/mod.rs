@@ -6,6 +6,7 @@ pub mod atmosphere;
 pub mod cargo;
 pub mod constants;
 pub mod limits;
+pub mod opening;
 pub mod parachute;
 pub mod scenario;
 pub mod sounding;

@@ -9,11 +9,18 @@
 //! Knacke's `t_f = n D0 / V` with the fill constant n (4 to 8 for solid round canopies), the
 //! nominal diameter D0 and the speed V through the air at the start of inflation.
 //!
+//! A stage may be a cluster of `count` equal canopies: its full drag area is then
+//! `count x cluster_efficiency` times one canopy's, the efficiency being the fraction of the sum
+//! of their drag areas that the cluster achieves.
+//!
 //! Ordering: the stages open in their list order. A stage deploys at the first instant its
 //! trigger is met and the stage before it is fully open; a trigger met earlier fires at that
 //! instant. A stage left out (the failure case of an answer's `if_fails`) is simply not in the
 //! list, so the next one follows the last one that opened.
 
+use std::sync::Arc;
+
+use super::atmosphere;
 use super::constants::{SEA_LEVEL_DENSITY, STANDARD_GRAVITY};
 use super::limits::{self, Limit, Param, ParamError};
 
@@ -30,6 +37,19 @@ pub const NOMINAL_DIAMETER_M: Limit =
 /// A steady rate of descent at sea level.
 pub const RATE_OF_DESCENT_MPS: Limit =
     Limit { param: Param::RateOfDescentMps, min: 0.1, min_inclusive: true, max: 100.0 };
+/// The mass a rate of descent is rated at (the cargo's limits).
+pub const RATED_MASS_KG: Limit = limits::MASS_KG.named(Param::RatedMassKg);
+/// The air density a rate of descent is rated at.
+pub const RATED_DENSITY_KG_M3: Limit =
+    Limit { param: Param::RatedDensityKgM3, min: 0.0, min_inclusive: false, max: 2.0 };
+/// The ISA altitude a rate of descent is rated at, above mean sea level.
+pub const RATED_ALTITUDE_MSL_M: Limit =
+    Limit { param: Param::RatedAltitudeMslM, min: -1_000.0, min_inclusive: true, max: limits::ISA_MAX_ALTITUDE_M };
+/// Most canopies a cluster may have.
+pub const MAX_CLUSTER: u32 = 8;
+/// The fraction of the sum of its canopies' drag areas that a cluster achieves.
+pub const CLUSTER_EFFICIENCY: Limit =
+    Limit { param: Param::ClusterEfficiency, min: 0.0, min_inclusive: false, max: 1.0 };
 /// A time trigger, seconds after release.
 pub const DEPLOY_AFTER_S: Limit = Limit { param: Param::DeployAfterS, min: 0.0, min_inclusive: true, max: 3_600.0 };
 /// A height trigger above the ground plane (also below the release height, checked with it).
@@ -72,10 +92,23 @@ pub enum Filling {
     },
 }
 
+/// Where a stage's figures come from, echoed in answers: a catalogue entry and the figures
+/// taken from it, each with its source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Provenance {
+    /// The entry's id.
+    pub id: String,
+    /// The entry's name.
+    pub name: String,
+    /// The figures taken from it: (field, value as published, source).
+    pub figures: Vec<(String, String, String)>,
+}
+
 /// One parachute stage, checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stage {
     name: String,
+    provenance: Option<Arc<Provenance>>,
     drag_area_m2: f64,
     trigger: Trigger,
     delay_s: f64,
@@ -90,8 +123,14 @@ pub struct Stage {
 pub struct StageSpec {
     /// Its name, echoed in answers.
     pub name: String,
-    /// The system's full drag area once this stage is open, m^2.
+    /// The system's full drag area once this stage is open, m^2; of one canopy of a cluster.
     pub drag_area_m2: f64,
+    /// How many equal canopies open together, 1 to [`MAX_CLUSTER`] (default 1).
+    pub count: Option<u32>,
+    /// The fraction of the sum of their drag areas the cluster achieves, (0, 1] (default 1).
+    pub cluster_efficiency: Option<f64>,
+    /// Where its figures come from (a catalogue entry), echoed in answers.
+    pub provenance: Option<Arc<Provenance>>,
     /// Its trigger.
     pub trigger: Trigger,
     /// From the trigger to the start of inflation, s (default 0).
@@ -116,6 +155,15 @@ impl Stage {
             ));
         }
         errors.extend(DRAG_AREA_M2.check(spec.drag_area_m2).err());
+        let count = spec.count.unwrap_or(1);
+        if count == 0 || count > MAX_CLUSTER {
+            errors.push(ParamError::new(
+                Param::CanopyCount,
+                format!("must be a whole number of canopies from 1 to {MAX_CLUSTER}, got {count}"),
+            ));
+        }
+        let efficiency = spec.cluster_efficiency.unwrap_or(1.0);
+        errors.extend(CLUSTER_EFFICIENCY.check(efficiency).err());
         errors.extend(
             match spec.trigger {
                 Trigger::AfterRelease(s) => DEPLOY_AFTER_S.check(s),
@@ -145,7 +193,8 @@ impl Stage {
         }
         Ok(Self {
             name: spec.name,
-            drag_area_m2: spec.drag_area_m2,
+            provenance: spec.provenance,
+            drag_area_m2: spec.drag_area_m2 * f64::from(count) * efficiency,
             trigger: spec.trigger,
             delay_s: 0.0,
             line_stretch_s,
@@ -160,7 +209,12 @@ impl Stage {
         &self.name
     }
 
-    /// The system's full drag area once this stage is open, m^2.
+    /// Where its figures come from, when a catalogue entry gave them.
+    pub fn provenance(&self) -> Option<&Provenance> {
+        self.provenance.as_deref()
+    }
+
+    /// The system's full drag area once this stage is open (every canopy of a cluster), m^2.
     pub fn drag_area_m2(&self) -> f64 {
         self.drag_area_m2
     }
@@ -227,6 +281,18 @@ pub fn drag_area_for_rate_of_descent_m2(mass_kg: f64, rate_mps: f64) -> f64 {
     2.0 * mass_kg * STANDARD_GRAVITY / (SEA_LEVEL_DENSITY * rate_mps * rate_mps)
 }
 
+/// The full drag area of a canopy that descends steadily at `rate_mps` carrying `rated_mass_kg`
+/// in still air of `rated_density_kg_m3` at standard gravity: `2 m_r g0 / (rho_r v^2)`.
+pub fn drag_area_for_rated_descent_m2(rate_mps: f64, rated_mass_kg: f64, rated_density_kg_m3: f64) -> f64 {
+    2.0 * rated_mass_kg * STANDARD_GRAVITY / (rated_density_kg_m3 * rate_mps * rate_mps)
+}
+
+/// The density of the ISA (dry, 15 C and 1013.25 hPa at sea level) at the rating altitude
+/// `altitude_msl_m`, checked against [`RATED_ALTITUDE_MSL_M`], kg/m^3.
+pub fn rated_density_at_altitude(altitude_msl_m: f64) -> Result<f64, ParamError> {
+    RATED_ALTITUDE_MSL_M.check(altitude_msl_m).map(atmosphere::isa_density_kg_m3)
+}
+
 /// Checks the number of stages.
 pub fn check_count(count: usize) -> Result<(), ParamError> {
     if count == 0 || count > MAX_STAGES {
@@ -249,6 +315,9 @@ mod tests {
         StageSpec {
             name: "main".into(),
             drag_area_m2: 30.0,
+            count: None,
+            cluster_efficiency: None,
+            provenance: None,
             trigger: Trigger::AfterRelease(1.0),
             line_stretch_s: None,
             filling: None,
@@ -272,6 +341,9 @@ mod tests {
         let bad = StageSpec {
             name: String::new(),
             drag_area_m2: 0.0,
+            count: Some(9),
+            cluster_efficiency: Some(1.5),
+            provenance: None,
             trigger: Trigger::AtHeight(-5.0),
             line_stretch_s: Some(-1.0),
             filling: Some(Filling::FillConstant { n: 0.0, nominal_diameter_m: f64::NAN }),
@@ -286,6 +358,8 @@ mod tests {
             [
                 Param::StageName,
                 Param::DragAreaM2,
+                Param::CanopyCount,
+                Param::ClusterEfficiency,
                 Param::DeployAtUpM,
                 Param::LineStretchS,
                 Param::InflationExponent,
@@ -315,5 +389,30 @@ mod tests {
         .unwrap();
         assert!((stage.filling_time_s(30.0) - 2.0).abs() < 1e-15);
         assert_eq!(stage.filling_time_s(0.0), INFLATION_TIME_S.max);
+    }
+
+    #[test]
+    fn a_cluster_of_two_at_efficiency_one_is_one_canopy_of_twice_the_drag_area() {
+        let two = Stage::new(StageSpec { count: Some(2), ..spec() }).unwrap();
+        let one = Stage::new(StageSpec { drag_area_m2: 60.0, ..spec() }).unwrap();
+        assert_eq!(two.drag_area_m2(), one.drag_area_m2());
+        let lossy = Stage::new(StageSpec { count: Some(3), cluster_efficiency: Some(0.9), ..spec() }).unwrap();
+        assert!((lossy.drag_area_m2() - 3.0 * 0.9 * 30.0).abs() < 1e-12);
+        assert!(Stage::new(StageSpec { count: Some(0), ..spec() }).is_err());
+        assert!(Stage::new(StageSpec { count: Some(8), ..spec() }).is_ok());
+    }
+
+    #[test]
+    fn a_rated_descent_gives_the_rate_at_its_weight_and_density() {
+        // 174.6 kg at 5.79 m/s in air of 1.0 kg/m^3: the weight balances the drag there.
+        let area = drag_area_for_rated_descent_m2(5.79, 174.6, 1.0);
+        assert!((0.5 * 1.0 * area * 5.79 * 5.79 - 174.6 * STANDARD_GRAVITY).abs() < 1e-9);
+        // At sea level it is the rate-of-descent form.
+        let sea_level = drag_area_for_rated_descent_m2(7.0, 100.0, SEA_LEVEL_DENSITY);
+        assert!((sea_level - drag_area_for_rate_of_descent_m2(100.0, 7.0)).abs() < 1e-12);
+        // The ISA: 1.225 kg/m^3 at sea level, 0.9093 at 3,000 m (USSA 1976 table).
+        assert!((rated_density_at_altitude(0.0).unwrap() - 1.225).abs() < 1e-4);
+        assert!((rated_density_at_altitude(3000.0).unwrap() - 0.9093).abs() < 1e-4);
+        assert_eq!(rated_density_at_altitude(12_000.0).unwrap_err().param, Param::RatedAltitudeMslM);
     }
 }

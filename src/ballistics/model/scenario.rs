@@ -4,7 +4,7 @@ use nalgebra::{Vector2, Vector3};
 
 use super::atmosphere::Atmosphere;
 use super::cargo::Cargo;
-use super::constants::STANDARD_GRAVITY;
+use super::constants::{SEA_LEVEL_DENSITY, STANDARD_GRAVITY};
 use super::limits::{self, Param, ParamError, Part};
 use super::wind::{self, Wind};
 
@@ -21,6 +21,12 @@ impl Environment {
     pub fn new(gravity_mps2: Option<f64>, atmosphere: Atmosphere, wind: Wind) -> Result<Self, ParamError> {
         let gravity_mps2 = limits::GRAVITY_MPS2.check(gravity_mps2.unwrap_or(STANDARD_GRAVITY))?;
         Ok(Self { gravity_mps2, atmosphere, wind })
+    }
+
+    /// An environment without gravity, for tests of the drag alone (requests cannot ask for one).
+    #[cfg(test)]
+    pub(crate) fn weightless(atmosphere: Atmosphere, wind: Wind) -> Self {
+        Self { gravity_mps2: 0.0, atmosphere, wind }
     }
 
     /// Gravitational acceleration, m/s^2.
@@ -87,6 +93,28 @@ impl ReleaseVelocity {
         };
         let errors: Vec<ParamError> = checks.into_iter().filter_map(Result::err).collect();
         if errors.is_empty() { Ok(Vector3::new(horizontal.x, horizontal.y, vertical)) } else { Err(errors) }
+    }
+}
+
+/// The true airspeed of an indicated one, taken as equivalent airspeed (EAS): the speed at
+/// sea-level density with the same dynamic pressure, so `TAS = EAS sqrt(1.225 / rho)` in air of
+/// `density_kg_m3`. Both must be within the model's release speeds; errors name
+/// [`Param::IndicatedAirspeedMps`].
+pub fn true_airspeed_mps(indicated_airspeed_mps: f64, density_kg_m3: f64) -> Result<f64, ParamError> {
+    let limit = limits::RELEASE_SPEED_MPS.named(Param::IndicatedAirspeedMps);
+    let indicated = limit.check(indicated_airspeed_mps)?;
+    let true_airspeed = indicated * (SEA_LEVEL_DENSITY / density_kg_m3).sqrt();
+    if indicated == 0.0 || true_airspeed <= limit.max {
+        Ok(if indicated == 0.0 { 0.0 } else { true_airspeed })
+    } else {
+        Err(ParamError::new(
+            Param::IndicatedAirspeedMps,
+            format!(
+                "gives a true airspeed of {true_airspeed} m/s in the air of {density_kg_m3} kg/m^3 at release, above the \
+                 model's {} m/s",
+                limit.max
+            ),
+        ))
     }
 }
 
@@ -180,7 +208,7 @@ impl Scenario {
 
 /// The highest a release at `up_m` climbing at `vertical_speed_mps` coasts to without drag, m.
 pub fn apex_up_m(up_m: f64, vertical_speed_mps: f64, gravity_mps2: f64) -> f64 {
-    up_m + vertical_speed_mps.max(0.0).powi(2) / (2.0 * gravity_mps2)
+    if vertical_speed_mps > 0.0 { up_m + vertical_speed_mps * vertical_speed_mps / (2.0 * gravity_mps2) } else { up_m }
 }
 
 /// The release must be above the ground and, with the ISA, below its ceiling.
@@ -236,6 +264,17 @@ mod tests {
         let velocity = ReleaseVelocity::Heading { airspeed_mps: 30.0, heading_deg: 90.0, vertical_speed_mps: -1.0 };
         let v = velocity.ground_velocity(&wind, 100.0).unwrap();
         assert!((v - Vector3::new(20.0, 0.0, -1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn an_indicated_airspeed_is_the_true_one_at_sea_level_and_faster_in_thin_air() {
+        assert_eq!(true_airspeed_mps(40.0, SEA_LEVEL_DENSITY), Ok(40.0));
+        // At 3,000 m of the ISA (0.9093 kg/m^3) 40 m/s EAS is 46.43 m/s TAS.
+        assert!((true_airspeed_mps(40.0, 0.9093).unwrap() - 40.0 * (1.225f64 / 0.9093).sqrt()).abs() < 1e-12);
+        assert_eq!(true_airspeed_mps(0.0, 0.0), Ok(0.0));
+        assert_eq!(true_airspeed_mps(90.0, 0.5).unwrap_err().param, Param::IndicatedAirspeedMps);
+        assert_eq!(true_airspeed_mps(40.0, 0.0).unwrap_err().param, Param::IndicatedAirspeedMps);
+        assert_eq!(true_airspeed_mps(-1.0, 1.0).unwrap_err().param, Param::IndicatedAirspeedMps);
     }
 
     #[test]

@@ -195,6 +195,8 @@ impl Fall {
                 opening.inflation = Some(Inflation {
                     start: open,
                     dynamic_pressure_pa,
+                    airspeed_mps: relative.norm(),
+                    density_kg_m3: density,
                     peak_drag_force_n: dynamic_pressure_pa * stage.drag_area_m2(),
                     full_open: Some(open),
                     drift_at_full_open: wind * open_s,

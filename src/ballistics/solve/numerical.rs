@@ -203,6 +203,8 @@ impl Descent<'_, '_> {
         let inflation = Inflation {
             start: sample(t, y),
             dynamic_pressure_pa: 0.5 * density * relative.norm_squared(),
+            airspeed_mps: relative.norm(),
+            density_kg_m3: density,
             peak_drag_force_n: self.system.drag_force_n(t, y),
             full_open: None,
             drift_at_full_open: Vector2::zeros(),

@@ -177,6 +177,10 @@ pub struct Inflation {
     pub start: Sample,
     /// Dynamic pressure of the air-relative velocity at the start of inflation, 0.5 rho V^2, Pa.
     pub dynamic_pressure_pa: f64,
+    /// Speed through the air at the start of inflation, V, m/s.
+    pub airspeed_mps: f64,
+    /// Air density at the start of inflation, kg/m^3.
+    pub density_kg_m3: f64,
     /// The largest drag force over the inflation, 0.5 rho D(t) |v - w|^2, N.
     pub peak_drag_force_n: f64,
     /// Time, position and velocity when fully open; `None` when the impact came first.
@@ -197,6 +201,8 @@ impl StageOutcome {
             && opening.inflation.as_ref().is_none_or(|inflation| {
                 inflation.start.is_finite()
                     && inflation.dynamic_pressure_pa.is_finite()
+                    && inflation.airspeed_mps.is_finite()
+                    && inflation.density_kg_m3.is_finite()
                     && inflation.peak_drag_force_n.is_finite()
                     && inflation.full_open.as_ref().is_none_or(Sample::is_finite)
                     && inflation.drift_at_full_open.iter().all(|v| v.is_finite())
