@@ -225,7 +225,10 @@
     for (const select of $$("select[data-key-for]")) {
       const input = document.getElementById(select.dataset.keyFor);
       const unit = input && input.labels.length ? $(".unit", input.labels[0]) : null;
-      if (unit) unit.textContent = `(${select.selectedOptions[0].dataset.unit})`;
+      if (unit) {
+        unit.textContent = `(${select.selectedOptions[0].dataset.unit})`;
+        unit.dataset.si = unit.textContent;
+      }
       if (input) input.disabled = select.value === "";
     }
     for (const input of $$("[data-key], [data-key-select]")) {
@@ -233,7 +236,56 @@
       const key = keyOf(input);
       if (container && key) input.dataset.pointer = `${container.dataset.path}/${key}`;
       else delete input.dataset.pointer;
+      if (input.type === "number") unitChoice(input);
     }
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // Units a crew types besides SI: knots, feet and pounds, converted here (the API takes SI only)
+  // -------------------------------------------------------------------------------------------
+
+  /** The units of each quantity and their size in SI; the first is SI. */
+  const UNITS = {
+    speed: [["m/s", 1], ["kt", 1852 / 3600], ["ft/s", 0.3048]],
+    length: [["m", 1], ["ft", 0.3048]],
+    mass: [["kg", 1], ["lb", 0.45359237]],
+  };
+
+  /** The quantity of a JSON field, by the unit its name ends with (null: SI only). */
+  function quantityOf(key) {
+    if (key.endsWith("_mps")) return "speed";
+    if (key.endsWith("_m")) return "length";
+    if (key.endsWith("_kg")) return "mass";
+    return null;
+  }
+
+  /** The unit <select> beside a number input, if it has one. */
+  function unitSelectOf(input) {
+    const next = input.nextElementSibling;
+    return next && next.matches("select.unit-choice") ? next : null;
+  }
+
+  /** Gives a number input the unit <select> of its field's quantity and names the chosen unit in
+   * its label; a field of another quantity (its key <select> changed) gets the other units. */
+  function unitChoice(input) {
+    const quantity = quantityOf(keyOf(input));
+    let select = unitSelectOf(input);
+    if (select && select.dataset.quantity !== quantity) {
+      select.remove();
+      select = null;
+    }
+    const label = input.labels.length ? input.labels[0] : null;
+    if (quantity && !select) {
+      const name = label ? label.firstChild.textContent.trim() : keyOf(input);
+      const options = UNITS[quantity].map(([unit, factor]) => el("option", { value: String(factor) }, unit));
+      select = el("select", { class: "unit-choice", "data-quantity": quantity, "aria-label": `unit of ${name}` }, ...options);
+      input.after(select);
+    }
+    const unit = label ? $(".unit", label) : null;
+    if (!unit) return;
+    if (unit.dataset.si === undefined) unit.dataset.si = unit.textContent;
+    const chosen = select && select.selectedIndex > 0 ? select.selectedOptions[0].textContent : null;
+    unit.textContent = chosen ? unit.dataset.si.replace(/^\((m\/s|m|kg)(?=[ ,)])/, `(${chosen}`) : unit.dataset.si;
   }
 
   /** The JSON field an input fills: its own `data-key`, or the value of its key <select>. */
@@ -305,7 +357,8 @@
         state.inputProblems.push({ input, detail: "not a number" });
         return undefined;
       }
-      return text === "" ? undefined : Number(text);
+      const select = unitSelectOf(input);
+      return text === "" ? undefined : Number(text) * (select ? Number(select.value) : 1);
     }
     const text = input.value.trim();
     return text === "" ? undefined : text;

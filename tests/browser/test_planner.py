@@ -177,6 +177,29 @@ def test_a_new_mass_gives_the_time_of_fall_the_api_answers(page):
     assert severe_entries(page) == []
 
 
+def test_knots_feet_and_pounds_are_sent_in_si(page):
+    def unit(element_id, name):
+        Select(page.find_element(By.CSS_SELECTOR, f"#{element_id} + select.unit-choice")).select_by_visible_text(name)
+
+    unit("cargo-mass", "lb")
+    set_number(page, "cargo-mass", 22)
+    unit("rel-height", "ft")
+    set_number(page, "rel-height", 500)
+    unit("vel-east", "kt")
+    set_number(page, "vel-east", 60)
+    press(page, "btn-impact")
+    path, body = sent_request(page)
+    assert abs(body["cargo"]["mass_kg"] - 22 * 0.45359237) < 1e-9, body["cargo"]
+    assert abs(body["release"]["position"]["up_m"] - 500 * 0.3048) < 1e-9, body["release"]
+    assert abs(body["release"]["velocity"]["east_mps"] - 60 * 1852 / 3600) < 1e-9, body["release"]
+    label = page.find_element(By.CSS_SELECTOR, 'label[for="cargo-mass"]').text
+    assert "(lb)" in label, label
+    status, _, answer = api(path, body)
+    assert status == 200
+    assert abs(shown_number(page, "time_of_fall_s") - json.loads(answer)["time_of_fall_s"]) < 6e-4
+    assert severe_entries(page) == []
+
+
 def test_a_negative_mass_is_shown_by_the_mass_input(page):
     set_number(page, "cargo-mass", -1)
     press(page, "btn-impact")
