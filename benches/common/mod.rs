@@ -2,9 +2,8 @@
 
 #![allow(dead_code)]
 
-use airdrop_planner::ballistics::parachute::{
-    Filling, Stage, StageSpec, Trigger, drag_area_for_rate_of_descent_m2,
-};
+use airdrop_planner::ballistics::constants::SEA_LEVEL_DENSITY;
+use airdrop_planner::ballistics::parachute::{Filling, Stage, StageSpec, Trigger, drag_area_for_rated_descent_m2};
 use std::sync::Arc;
 
 use airdrop_planner::ballistics::air::geometric_m;
@@ -85,7 +84,10 @@ pub fn reference() -> Scenario {
 pub fn static_line() -> Scenario {
     let stage = Stage::new(StageSpec {
         name: "cargo canopy".into(),
-        drag_area_m2: drag_area_for_rate_of_descent_m2(100.0, 7.0),
+        drag_area_m2: drag_area_for_rated_descent_m2(7.0, 100.0, SEA_LEVEL_DENSITY),
+        count: None,
+        cluster_efficiency: None,
+        provenance: None,
         trigger: Trigger::AfterRelease(1.0),
         line_stretch_s: Some(0.5),
         filling: Some(Filling::Time(1.5)),

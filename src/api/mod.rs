@@ -10,11 +10,13 @@
 //!   response bodies; both on [`wire`], the serde + utoipa types, and [`geodesy`], the local
 //!   frame on WGS84;
 //! - [`formats`]: every answer that is not JSON, and the negotiation;
-//! - [`openapi`]: the document, its exact rules and examples; [`error`]: the one error type.
+//! - [`openapi`]: the document, its exact rules and examples; [`error`]: the one error type;
+//! - [`catalogue`]: the named canopies, a data file embedded in the binary.
 //!
 //! Imports run one way: http -> ops -> {check, view} -> wire; ops -> jobs; formats -> wire;
-//! everything may use error; api -> ballistics, never back.
+//! everything may use error; check and http -> catalogue -> wire; api -> ballistics, never back.
 
+pub mod catalogue;
 pub mod check;
 pub mod error;
 pub mod formats;

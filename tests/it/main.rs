@@ -23,6 +23,7 @@ mod plots;
 mod readme;
 mod reference;
 mod release_point;
+mod rigging;
 mod shutdown;
 mod trajectory;
 mod weather;

@@ -30,10 +30,11 @@ async fn an_impact_reports_each_stage_its_opening_load_and_its_failure_case() {
     assert_eq!(stage["full_open_time_s"], 3.0);
     let lost = num(stage, "/height_lost_m");
     assert!((lost - (150.0 - num(stage, "/full_open_position/up_m"))).abs() < 1e-9);
-    // Knacke's estimate is Cx (1.5) q D; the simulated peak of a monotone growth stays below q D,
-    // here far below: the 100 kg load slows while its canopy fills (a finite-mass opening).
+    // Knacke's estimate is Cx (1.5) X1 q D; the simulated peak of a monotone growth stays below
+    // q D, here far below: the 100 kg load slows while its canopy fills (a finite-mass opening).
     let (peak, estimate) = (num(stage, "/peak_drag_force_n"), num(stage, "/opening_force_estimate_n"));
-    assert!(peak < estimate / 1.5 && peak > 2.0 * 100.0 * 9.80665, "{peak} vs {estimate}");
+    let x1 = num(stage, "/force_reduction_factor");
+    assert!(peak < estimate / (1.5 * x1) && peak > 2.0 * 100.0 * 9.80665, "{peak} vs {estimate}");
     assert!((num(stage, "/peak_deceleration_g") - peak / (100.0 * 9.80665)).abs() < 1e-9);
     // Under the canopy the bundle lands at about its rate; without it, far faster and later east.
     assert!((num(&answer, "/impact_velocity/up_mps") + 7.0).abs() < 0.2);

@@ -1,6 +1,7 @@
 //! The cargo and its parachute stages: one drag form, one trigger and at most one filling per
 //! stage, the height triggers below the release.
 
+use super::canopy::{rated_drag_area_m2, resolve, unrated};
 use super::fields::{FieldProblems, at, collect};
 
 use crate::api::error::FieldProblem;
@@ -44,13 +45,18 @@ pub fn cargo(input: &CargoInput) -> Result<Cargo, FieldProblems> {
 /// filling; every problem found at once, pointed into `/cargo/parachutes/{index}`.
 fn stage(index: usize, input: &ParachuteInput, mass_kg: f64) -> Result<Stage, FieldProblems> {
     let pointer = format!("/cargo/parachutes/{index}");
+    let (input, provenance) = resolve(&pointer, input, mass_kg)?;
+    let input = &input;
     let mut problems = Vec::new();
+    if input.rate_of_descent_mps.is_none() {
+        problems.extend(unrated(&pointer, input));
+    }
     let forms = [input.drag_area_m2.is_some(), input.drag_coefficient.is_some(), input.rate_of_descent_mps.is_some()];
     let drag_area_m2 = match (forms.iter().filter(|&&given| given).count(), input) {
         (0, _) => Err(vec![FieldProblem::new(
             pointer.clone(),
             "needs its full drag area in one form: drag_area_m2, drag_coefficient with nominal_diameter_m, or \
-             rate_of_descent_mps",
+             rate_of_descent_mps (or a canopy of the catalogue that has one)",
         )]),
         (1, ParachuteInput { drag_area_m2: Some(area), .. }) => Ok(*area),
         (1, ParachuteInput { drag_coefficient: Some(cd), nominal_diameter_m, .. }) => {
@@ -67,10 +73,9 @@ fn stage(index: usize, input: &ParachuteInput, mass_kg: f64) -> Result<Stage, Fi
                 (cd, d0) => Err([cd.err(), d0.err()].into_iter().flatten().flatten().collect()),
             }
         }
-        (1, ParachuteInput { rate_of_descent_mps: Some(rate), .. }) => parachute::RATE_OF_DESCENT_MPS
-            .check(*rate)
-            .map(|rate| parachute::drag_area_for_rate_of_descent_m2(mass_kg, rate))
-            .map_err(|e| vec![at(&pointer)(e)]),
+        (1, ParachuteInput { rate_of_descent_mps: Some(rate), .. }) => {
+            rated_drag_area_m2(&pointer, input, *rate, mass_kg)
+        }
         _ => Err(vec![FieldProblem::new(
             pointer.clone(),
             "gives its drag area in more than one form (drag_area_m2, drag_coefficient, rate_of_descent_mps): give one",
@@ -117,6 +122,9 @@ fn stage(index: usize, input: &ParachuteInput, mass_kg: f64) -> Result<Stage, Fi
     let spec = StageSpec {
         name: input.name.clone(),
         drag_area_m2,
+        count: input.count.map(|count| u32::try_from(count).unwrap_or(u32::MAX)),
+        cluster_efficiency: input.cluster_efficiency,
+        provenance,
         trigger,
         line_stretch_s: input.line_stretch_s,
         filling,

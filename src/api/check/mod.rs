@@ -3,6 +3,7 @@
 //! several fields.
 
 pub mod batch;
+pub mod canopy;
 pub mod cargo;
 pub mod dispersion;
 pub mod fields;

@@ -8,10 +8,11 @@ use super::fields::{FieldProblems, at, collect};
 use super::position::release_position;
 use super::weather::{check_sounding_reach, environment};
 
+use crate::api::error::FieldProblem;
 use crate::api::geodesy::Placement;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{AircraftInput, AircraftVelocityInput, ModelName, UncertaintyInput, VelocityInput};
-use crate::ballistics::{Aircraft, Approach, Model, ReleaseVelocity, Scenario, Sigmas, Uncertainty};
+use crate::ballistics::{Aircraft, Approach, Model, ReleaseVelocity, Scenario, Sigmas, Uncertainty, true_airspeed_mps};
 
 impl From<ModelName> for Model {
     fn from(name: ModelName) -> Self {
@@ -23,20 +24,43 @@ impl From<ModelName> for Model {
     }
 }
 
-fn release_velocity(input: &VelocityInput) -> ReleaseVelocity {
-    match input {
+/// The release velocity of `input`, an indicated airspeed made true in air of `density_kg_m3`
+/// (the density at the release height).
+fn release_velocity(input: &VelocityInput, density_kg_m3: f64) -> Result<ReleaseVelocity, FieldProblems> {
+    const POINTER: &str = "/release/velocity";
+    Ok(match input {
         VelocityInput::Vector(v) => ReleaseVelocity::Vector(Vector3::new(v.east_mps, v.north_mps, v.up_mps)),
         VelocityInput::Track(v) => ReleaseVelocity::Track {
             ground_speed_mps: v.ground_speed_mps,
             track_deg: v.track_deg,
             vertical_speed_mps: v.vertical_speed_mps,
         },
-        VelocityInput::Heading(v) => ReleaseVelocity::Heading {
-            airspeed_mps: v.airspeed_mps,
-            heading_deg: v.heading_deg,
-            vertical_speed_mps: v.vertical_speed_mps,
-        },
-    }
+        VelocityInput::Heading(v) => {
+            let airspeed_mps = match (v.airspeed_mps, v.indicated_airspeed_mps) {
+                (Some(true_airspeed), None) => true_airspeed,
+                (None, Some(indicated)) => {
+                    true_airspeed_mps(indicated, density_kg_m3).map_err(|error| vec![at(POINTER)(error)])?
+                }
+                (Some(_), Some(_)) => {
+                    return Err(vec![FieldProblem::new(
+                        POINTER,
+                        "gives two airspeeds, airspeed_mps (true) and indicated_airspeed_mps: give one",
+                    )]);
+                }
+                (None, None) => {
+                    return Err(vec![FieldProblem::new(
+                        POINTER,
+                        "needs an airspeed: airspeed_mps (true) or indicated_airspeed_mps",
+                    )]);
+                }
+            };
+            ReleaseVelocity::Heading {
+                airspeed_mps,
+                heading_deg: v.heading_deg,
+                vertical_speed_mps: v.vertical_speed_mps,
+            }
+        }
+    })
 }
 
 /// A checked scenario, its model, its uncertainty and where its frame lies on the earth.
@@ -98,7 +122,9 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         };
         check_height_triggers(&cargo, position.z)?;
 
-        let scenario = Scenario::new(cargo, position, release_velocity(&fields.release.velocity), environment)
+        let density_kg_m3 = environment.atmosphere().density(position.z);
+        let velocity = release_velocity(&fields.release.velocity, density_kg_m3)?;
+        let scenario = Scenario::new(cargo, position, velocity, environment)
             .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
         check_sounding_reach(scenario.environment(), scenario.apex_up_m())?;
         Ok(Self {

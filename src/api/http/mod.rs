@@ -8,6 +8,7 @@ pub mod health;
 pub mod impact;
 pub mod metrics;
 pub mod page;
+pub mod parachutes;
 pub mod release_point;
 pub mod soundings;
 pub mod time_to_target;
@@ -37,6 +38,7 @@ pub fn routes(base: utoipa::openapi::OpenApi) -> OpenApiRouter<AppState> {
         .routes(routes!(dispersion::dispersion))
         .routes(routes!(batch::batch))
         .routes(routes!(soundings::soundings))
+        .routes(routes!(parachutes::parachutes))
         .routes(routes!(health::healthz))
         .routes(routes!(health::readyz))
         .routes(routes!(metrics::metrics))

@@ -14,17 +14,18 @@
 
 use serde_json::{Map, Value, json};
 
+use crate::api::catalogue;
 use crate::api::check::fields;
 use crate::api::formats::Format;
 use crate::api::http::{batch, dispersion, release_point, trajectory};
 use crate::api::openapi::examples;
 use crate::api::wire::MAX_ITEMS;
-use crate::ballistics::limits::{self, Limit};
-use crate::ballistics::{atmosphere, parachute, sounding, wind};
-use crate::ballistics::TARGET_RADIUS_M;
 use crate::ballistics::MIN_INTERVAL_S;
-use crate::ballistics::{MAX_KEPT_POINTS, MAX_SAMPLES, MIN_SAMPLES};
 use crate::ballistics::SIGMA_LIMITS;
+use crate::ballistics::TARGET_RADIUS_M;
+use crate::ballistics::limits::{self, Limit};
+use crate::ballistics::{MAX_KEPT_POINTS, MAX_SAMPLES, MIN_SAMPLES};
+use crate::ballistics::{atmosphere, parachute, sounding, wind};
 
 /// The document of `api`, made exact for a server whose trajectories hold at most
 /// `max_trajectory_points` samples.
@@ -131,6 +132,13 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("ParachuteInput", "fill_constant", within(parachute::FILL_CONSTANT)),
         ("ParachuteInput", "inflation_exponent", within(parachute::INFLATION_EXPONENT)),
         ("ParachuteInput", "opening_force_coefficient", within(parachute::OPENING_FORCE_COEFFICIENT)),
+        ("ParachuteInput", "canopy", json!({"enum": catalogue::ids()})),
+        ("ParachuteInput", "rated_mass_kg", within(parachute::RATED_MASS_KG)),
+        ("ParachuteInput", "rated_density_kg_m3", within(parachute::RATED_DENSITY_KG_M3)),
+        ("ParachuteInput", "rated_altitude_msl_m", within(parachute::RATED_ALTITUDE_MSL_M)),
+        ("ParachuteInput", "count", json!({"minimum": 1, "maximum": parachute::MAX_CLUSTER})),
+        ("ParachuteInput", "cluster_efficiency", within(parachute::CLUSTER_EFFICIENCY)),
+        ("VelocityHeading", "indicated_airspeed_mps", within(speed)),
         ("WindVector", "east_mps", signed(wind_speed)),
         ("WindVector", "north_mps", signed(wind_speed)),
         ("WindFrom", "speed_mps", within(wind_speed)),
@@ -223,6 +231,13 @@ fn needs(when: &str, then: &[&str]) -> Value {
     json!({ "anyOf": [{ "not": given(&[when]) }, given(&both)] })
 }
 
+/// One of `then` present whenever `when` is.
+fn needs_one_of(when: &str, then: &[&str]) -> Value {
+    let mut cases = vec![json!({ "not": given(&[when]) })];
+    cases.extend(then.iter().map(|key| given(&[key])));
+    json!({ "anyOf": cases })
+}
+
 /// `a` and `b` both present or both absent.
 fn together(a: &str, b: &str) -> Value {
     json!({ "allOf": [needs(a, &[b]), needs(b, &[a])] })
@@ -276,13 +291,22 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
         (
             "ParachuteInput",
             vec![
-                exactly_one(&["drag_area_m2", "drag_coefficient", "rate_of_descent_mps"]),
-                needs("drag_coefficient", &["nominal_diameter_m"]),
+                // One drag form, or a catalogue entry's (which may lack one: the server says so).
+                at_least_one(&["drag_area_m2", "drag_coefficient", "rate_of_descent_mps", "canopy"]),
+                at_most_one("drag_area_m2", "drag_coefficient"),
+                at_most_one("drag_area_m2", "rate_of_descent_mps"),
+                at_most_one("drag_coefficient", "rate_of_descent_mps"),
+                needs_one_of("drag_coefficient", &["nominal_diameter_m", "canopy"]),
                 exactly_one(&["deploy_after_s", "deploy_at_up_m"]),
                 at_most_one("inflation_time_s", "fill_constant"),
-                needs("fill_constant", &["nominal_diameter_m"]),
+                needs_one_of("fill_constant", &["nominal_diameter_m", "canopy"]),
+                needs_one_of("rated_mass_kg", &["rate_of_descent_mps", "canopy"]),
+                needs_one_of("rated_density_kg_m3", &["rate_of_descent_mps", "canopy"]),
+                needs_one_of("rated_altitude_msl_m", &["rate_of_descent_mps", "canopy"]),
+                at_most_one("rated_density_kg_m3", "rated_altitude_msl_m"),
             ],
         ),
+        ("VelocityHeading", vec![exactly_one(&["airspeed_mps", "indicated_airspeed_mps"])]),
     ]
 }
 

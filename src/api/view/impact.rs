@@ -6,9 +6,12 @@ use super::notes::{notes, stage_notes};
 use super::values::{ballistic_wind, displacement, velocity};
 use crate::api::geodesy::Placement;
 use crate::api::wire::{
-    AirOutput, AirStateOutput, EnsembleImpactOutput, FailureOutput, ImpactResponse, SolverOutput, StageOutput,
+    AirOutput, AirStateOutput, CanopyUsed, EnsembleImpactOutput, FailureOutput, FigureSource, ImpactResponse,
+    SolverOutput, StageOutput,
 };
 use crate::ballistics::constants::ZERO_CELSIUS_K;
+use crate::ballistics::opening::OpeningLoad;
+use crate::ballistics::parachute::Provenance;
 use crate::ballistics::{Impact, STANDARD_GRAVITY, Scenario};
 
 /// The falls an answer reports beside its own: with each parachute stage left out in turn, and
@@ -61,7 +64,8 @@ pub(super) fn air(scenario: &Scenario) -> AirOutput {
 /// fails (`failures`, one impact per stage, from [`alternatives`]).
 pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failures: &[Impact]) -> Vec<StageOutput> {
     let release_up = scenario.height_m();
-    let weight = scenario.cargo().mass_kg() * STANDARD_GRAVITY;
+    let mass_kg = scenario.cargo().mass_kg();
+    let weight = mass_kg * STANDARD_GRAVITY;
     scenario
         .cargo()
         .stages()
@@ -72,8 +76,12 @@ pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failu
             let opening = outcome.opening.as_ref();
             let inflation = opening.and_then(|o| o.inflation.as_ref());
             let full_open = inflation.and_then(|i| i.full_open);
+            let load = inflation
+                .map(|i| OpeningLoad::of(stage, mass_kg, i.density_kg_m3, i.airspeed_mps, i.peak_drag_force_n));
             StageOutput {
                 name: stage.name().to_owned(),
+                canopy: stage.provenance().map(canopy_used),
+                drag_area_m2: stage.drag_area_m2(),
                 deployed: opening.is_some(),
                 deploy_time_s: opening.map(|o| o.deploy.t),
                 deploy_position: opening.map(|o| placement.position(o.deploy.position)),
@@ -84,8 +92,10 @@ pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failu
                 height_lost_m: full_open.map(|s| release_up - s.position.z),
                 peak_drag_force_n: inflation.map(|i| i.peak_drag_force_n),
                 peak_deceleration_g: inflation.map(|i| i.peak_drag_force_n / weight),
-                opening_force_estimate_n: inflation
-                    .map(|i| stage.opening_force_coefficient() * i.dynamic_pressure_pa * stage.drag_area_m2()),
+                ballistic_parameter: load.map(|l| l.ballistic_parameter).filter(|a| a.is_finite()),
+                force_reduction_factor: load.map(|l| l.force_reduction_factor),
+                simulated_force_reduction_factor: load.and_then(|l| l.simulated_force_reduction_factor),
+                opening_force_estimate_n: load.map(|l| l.estimate_n),
                 if_fails: FailureOutput {
                     impact: placement.position(failure.at.position),
                     time_of_fall_s: failure.time_of_fall_s(),
@@ -95,6 +105,18 @@ pub fn stages(impact: &Impact, scenario: &Scenario, placement: &Placement, failu
             }
         })
         .collect()
+}
+
+/// The catalogue entry a stage took figures from, and their sources.
+fn canopy_used(provenance: &Provenance) -> CanopyUsed {
+    let sources = provenance
+        .figures
+        .iter()
+        .map(|(field, as_published, source)| {
+            (field.clone(), FigureSource { as_published: as_published.clone(), source: source.clone() })
+        })
+        .collect();
+    CanopyUsed { id: provenance.id.clone(), name: provenance.name.clone(), sources }
 }
 
 /// The impact response of `impact`, released as in `scenario`, with its parachute stages and the
@@ -122,6 +144,7 @@ pub fn impact(
         forward_throw: displacement(impact.forward_throw),
         ballistic_wind: ballistic_wind(impact),
         air: air(scenario),
+        release_true_airspeed_mps: (scenario.velocity().xy() - scenario.release_wind()).norm(),
         ensemble_impacts: ensemble_impacts(&alternatives.members, scenario, placement, impact.at.position.xy()),
         solver: SolverOutput {
             steps: impact.stats.steps,

@@ -67,6 +67,9 @@ pub(super) fn stage_notes(impact: &Impact, scenario: &Scenario) -> Vec<String> {
     let mut notes = Vec::new();
     for (stage, outcome) in scenario.cargo().stages().iter().zip(&impact.stages) {
         let name = stage.name();
+        if let Some(provenance) = stage.provenance() {
+            notes.extend(provenance.notes.iter().map(|note| format!("stage \"{name}\": {note}")));
+        }
         match outcome.opening.as_ref().map(|o| (o, o.inflation.as_ref().and_then(|i| i.full_open.as_ref()))) {
             None => notes.push(format!(
                 "stage \"{name}\" did not deploy: its trigger, or the stage before it opening fully, came after the \

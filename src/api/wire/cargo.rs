@@ -3,15 +3,19 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::keyed_forms::deserialize_forms;
+use super::canopies::CanopyUsed;
+use super::keyed_forms::{deserialize_forms, whole_option};
 use super::position::PositionOutput;
 use super::velocity::VelocityOutput;
 
 /// One parachute stage. Its full drag area (the whole system's, canopy and load, once this stage
-/// is fully open) in exactly one form: `drag_area_m2`; or `drag_coefficient` with
-/// `nominal_diameter_m` (Cd pi D0^2 / 4, the load's own drag neglected as ballistic tables do);
-/// or `rate_of_descent_mps` (the steady still-air descent speed of this load at 1.225 kg/m^3 and
-/// standard gravity: 2 m g0 / (1.225 v^2)). Its trigger, exactly one of `deploy_after_s` and
+/// is fully open; of one canopy of a cluster) in exactly one form: `drag_area_m2`; or
+/// `drag_coefficient` with `nominal_diameter_m` (Cd pi D0^2 / 4, the load's own drag neglected as
+/// ballistic tables do); or `rate_of_descent_mps` (a steady still-air descent speed at
+/// `rated_mass_kg`, default this cargo's, and `rated_density_kg_m3` or the ISA's at
+/// `rated_altitude_msl_m`, default 1.225 kg/m^3: 2 m_r g0 / (rho_r v^2)); or none, with a
+/// `canopy` of the catalogue (`GET /v1/parachutes`) whose entry has a rate of descent. A `canopy`
+/// gives its figures to every field the stage leaves out. Its trigger, exactly one of `deploy_after_s` and
 /// `deploy_at_up_m`. Its filling, at most one of `inflation_time_s` and `fill_constant`
 /// (neither: instant). Stages open in their list order, each never before the one before it is
 /// fully open (a trigger met earlier fires at that instant).
@@ -21,6 +25,11 @@ pub struct ParachuteInput {
     /// A name of yours, echoed in the answer (1 to 64 characters).
     #[schema(example = "main")]
     pub name: String,
+    /// A catalogue entry's id (`GET /v1/parachutes`): its figures fill the fields this stage
+    /// leaves out, and the answer names it and the sources of the figures it took.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "T-11")]
+    pub canopy: Option<String>,
     /// Full drag area of the system once this stage is open, Cd S, m^2, (0, 10000].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 40.0)]
@@ -40,6 +49,31 @@ pub struct ParachuteInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 7.0)]
     pub rate_of_descent_mps: Option<f64>,
+    /// The suspended mass `rate_of_descent_mps` is rated at, kg, [0.001, 100000] (default: the
+    /// cargo's mass).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 174.6)]
+    pub rated_mass_kg: Option<f64>,
+    /// The air density `rate_of_descent_mps` is rated in, kg/m^3, (0, 2] (default 1.225); not with
+    /// `rated_altitude_msl_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.112)]
+    pub rated_density_kg_m3: Option<f64>,
+    /// The altitude above mean sea level of the ISA (dry, 15 C and 1013.25 hPa at sea level)
+    /// whose density `rate_of_descent_mps` is rated in, m, [-1000, 11000]; not with
+    /// `rated_density_kg_m3`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1000.0)]
+    pub rated_altitude_msl_m: Option<f64>,
+    /// How many equal canopies open together, 1 to 8 (default 1): the drag form is then one
+    /// canopy's, and the stage's drag area `count x cluster_efficiency` times it.
+    #[serde(default, deserialize_with = "whole_option", skip_serializing_if = "Option::is_none")]
+    #[schema(example = 3)]
+    pub count: Option<u64>,
+    /// The fraction of the sum of a cluster's drag areas that it achieves, (0, 1] (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.0)]
+    pub cluster_efficiency: Option<f64>,
     /// Trigger: seconds after release, [0, 3600] (static line, timer; 0 = at release).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 1.0)]
@@ -149,6 +183,12 @@ pub struct StageOutput {
     /// The stage's name, as the request gave it.
     #[schema(example = "main")]
     pub name: String,
+    /// The catalogue entry the stage named, with the source of each figure it took from it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub canopy: Option<CanopyUsed>,
+    /// The stage's full drag area as used (every canopy of a cluster), m^2.
+    #[schema(example = 32.7)]
+    pub drag_area_m2: f64,
     /// Whether its trigger fired before the impact.
     #[schema(example = true)]
     pub deployed: bool,
@@ -190,11 +230,28 @@ pub struct StageOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 21.4)]
     pub peak_deceleration_g: Option<f64>,
-    /// Knacke's opening force, Cx q D: the opening-force coefficient times the dynamic pressure
-    /// at the start of filling times the full drag area, N. It allows for the overshoot of a
-    /// real canopy, which the simulated peak cannot show: rig for the larger of the two.
+    /// Knacke's ballistic parameter A = 2 m / (rho D V t_f) at the start of filling (V the speed
+    /// through the air then, t_f the filling time); absent when infinite (an instant filling, a
+    /// canopy at rest in the air).
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(example = 48000.0)]
+    #[schema(example = 0.073)]
+    pub ballistic_parameter: Option<f64>,
+    /// Pflanz's force reduction factor X1 for A and the inflation exponent j: the largest
+    /// tau^j / (1 + tau^(j+1) / (A (j+1)))^2 over the filling, what the load's slowing while its
+    /// canopy fills takes off q D (a horizontal path without gravity), (0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.102)]
+    pub force_reduction_factor: Option<f64>,
+    /// The simulated factor, `peak_drag_force_n` over q D, to compare with X1; absent when q D is
+    /// zero.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.105)]
+    pub simulated_force_reduction_factor: Option<f64>,
+    /// Knacke's opening force, Cx X1 q D: the opening-force coefficient (for a real canopy's
+    /// overshoot) times X1 times the dynamic pressure at the start of filling times the full
+    /// drag area, N. Rig for the larger of this and `peak_drag_force_n`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 6400.0)]
     pub opening_force_estimate_n: Option<f64>,
     /// Where and how hard the cargo lands if this stage does not open.
     pub if_fails: FailureOutput,

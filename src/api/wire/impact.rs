@@ -87,6 +87,11 @@ pub struct ImpactResponse {
     pub ballistic_wind: WindOutput,
     /// The atmosphere used, at release and at the ground.
     pub air: AirOutput,
+    /// The horizontal speed through the air at release, m/s: the true airspeed used (an
+    /// `indicated_airspeed_mps` made true at the release's density; for a ground velocity, its
+    /// difference from the wind at release).
+    #[schema(example = 46.4)]
+    pub release_true_airspeed_mps: f64,
     /// With a forecast ensemble, each member's impact from the same release (the answer is that
     /// of the members' mean wind).
     #[serde(skip_serializing_if = "Vec::is_empty")]

@@ -4,6 +4,7 @@
 //! type re-exported here.
 
 mod batch;
+mod canopies;
 mod cargo;
 mod dispersion;
 mod impact;
@@ -18,6 +19,7 @@ mod velocity;
 mod weather;
 
 pub use batch::*;
+pub use canopies::*;
 pub use cargo::*;
 pub use dispersion::*;
 pub use impact::*;

@@ -39,13 +39,20 @@ pub struct VelocityTrack {
     pub vertical_speed_mps: f64,
 }
 
-/// Airspeed along a heading; the ground velocity adds the wind at release height.
+/// Airspeed along a heading, true or indicated (exactly one); the ground velocity adds the wind
+/// at release height.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VelocityHeading {
-    /// True airspeed, m/s.
+    /// True airspeed, m/s, [0, 100].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 40.0)]
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Option<f64>,
+    /// Indicated airspeed, taken as equivalent airspeed (EAS), m/s, [0, 100]: the true airspeed
+    /// is EAS sqrt(1.225 / rho), rho the density at the release height (also at most 100 m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 38.0)]
+    pub indicated_airspeed_mps: Option<f64>,
     /// Heading, degrees true clockwise from north, [0, 360).
     #[schema(example = 90.0)]
     pub heading_deg: f64,
@@ -73,7 +80,7 @@ deserialize_forms!(
     [
         ("the vector form", ["east_mps", "north_mps", "up_mps"], VelocityInput::Vector),
         ("the track form", ["ground_speed_mps", "track_deg"], VelocityInput::Track),
-        ("the heading form", ["airspeed_mps", "heading_deg"], VelocityInput::Heading),
+        ("the heading form", ["airspeed_mps", "indicated_airspeed_mps", "heading_deg"], VelocityInput::Heading),
     ]
 );
 

@@ -21,7 +21,7 @@
 use std::sync::Arc;
 
 use super::atmosphere;
-use super::constants::{SEA_LEVEL_DENSITY, STANDARD_GRAVITY};
+use super::constants::STANDARD_GRAVITY;
 use super::limits::{self, Limit, Param, ParamError};
 
 /// Most stages a cargo may have.
@@ -102,6 +102,9 @@ pub struct Provenance {
     pub name: String,
     /// The figures taken from it: (field, value as published, source).
     pub figures: Vec<(String, String, String)>,
+    /// What an answer should say about the entry's use, in words: what was assumed where the
+    /// entry is silent, a published limit the cargo exceeds.
+    pub notes: Vec<String>,
 }
 
 /// One parachute stage, checked.
@@ -275,12 +278,6 @@ pub fn canopy_drag_area_m2(drag_coefficient: f64, nominal_diameter_m: f64) -> f6
     drag_coefficient * std::f64::consts::PI * nominal_diameter_m * nominal_diameter_m / 4.0
 }
 
-/// The full drag area of a system of `mass_kg` that descends steadily at `rate_mps` in still air
-/// at sea level and standard gravity: `2 m g0 / (1.225 v^2)`.
-pub fn drag_area_for_rate_of_descent_m2(mass_kg: f64, rate_mps: f64) -> f64 {
-    2.0 * mass_kg * STANDARD_GRAVITY / (SEA_LEVEL_DENSITY * rate_mps * rate_mps)
-}
-
 /// The full drag area of a canopy that descends steadily at `rate_mps` carrying `rated_mass_kg`
 /// in still air of `rated_density_kg_m3` at standard gravity: `2 m_r g0 / (rho_r v^2)`.
 pub fn drag_area_for_rated_descent_m2(rate_mps: f64, rated_mass_kg: f64, rated_density_kg_m3: f64) -> f64 {
@@ -310,6 +307,7 @@ pub fn check_canopy_drag_coefficient(drag_coefficient: f64) -> Result<f64, Param
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ballistics::model::constants::SEA_LEVEL_DENSITY;
 
     fn spec() -> StageSpec {
         StageSpec {
@@ -376,7 +374,7 @@ mod tests {
         let d0 = 35.0 * 0.3048;
         assert!((canopy_drag_area_m2(0.8, d0) - 0.8 * std::f64::consts::PI * d0 * d0 / 4.0).abs() < 1e-12);
         // 100 kg at 7 m/s: the weight balances the drag at sea level.
-        let area = drag_area_for_rate_of_descent_m2(100.0, 7.0);
+        let area = drag_area_for_rated_descent_m2(7.0, 100.0, SEA_LEVEL_DENSITY);
         assert!((0.5 * 1.225 * area * 49.0 - 100.0 * 9.80665).abs() < 1e-9);
     }
 
@@ -407,9 +405,10 @@ mod tests {
         // 174.6 kg at 5.79 m/s in air of 1.0 kg/m^3: the weight balances the drag there.
         let area = drag_area_for_rated_descent_m2(5.79, 174.6, 1.0);
         assert!((0.5 * 1.0 * area * 5.79 * 5.79 - 174.6 * STANDARD_GRAVITY).abs() < 1e-9);
-        // At sea level it is the rate-of-descent form.
-        let sea_level = drag_area_for_rated_descent_m2(7.0, 100.0, SEA_LEVEL_DENSITY);
-        assert!((sea_level - drag_area_for_rate_of_descent_m2(100.0, 7.0)).abs() < 1e-12);
+        // Twice the rated mass in the same air needs twice the drag area for the same rate.
+        let (one, two) =
+            (drag_area_for_rated_descent_m2(7.0, 100.0, 1.2), drag_area_for_rated_descent_m2(7.0, 200.0, 1.2));
+        assert!((two - 2.0 * one).abs() < 1e-12);
         // The ISA: 1.225 kg/m^3 at sea level, 0.9093 at 3,000 m (USSA 1976 table).
         assert!((rated_density_at_altitude(0.0).unwrap() - 1.225).abs() < 1e-4);
         assert!((rated_density_at_altitude(3000.0).unwrap() - 0.9093).abs() < 1e-4);

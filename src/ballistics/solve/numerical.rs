@@ -337,7 +337,8 @@ mod tests {
     use nalgebra::Vector3;
 
     use super::*;
-    use crate::ballistics::model::parachute::{Filling, StageSpec, drag_area_for_rate_of_descent_m2};
+    use crate::ballistics::model::constants::SEA_LEVEL_DENSITY;
+    use crate::ballistics::model::parachute::{Filling, StageSpec, drag_area_for_rated_descent_m2};
     use crate::ballistics::testing::*;
     use crate::ballistics::*;
 
@@ -460,7 +461,7 @@ mod tests {
     #[test]
     fn a_canopy_quoted_at_sea_level_descends_faster_in_thin_air() {
         // 4.36 m/s at 1.225 kg/m^3; at 2,500 m of the ISA (0.9569 kg/m^3) v sqrt(rho0 / rho) = 4.93 m/s.
-        let area = drag_area_for_rate_of_descent_m2(2.0, 4.36);
+        let area = drag_area_for_rated_descent_m2(4.36, 2.0, SEA_LEVEL_DENSITY);
         let s = drop(
             cargo(2.0, vec![stage("canopy", area, Trigger::AfterRelease(0.0))]),
             3500.0,
@@ -507,7 +508,7 @@ mod tests {
     fn events_land_where_they_are_due_and_a_static_line_drop_slows_to_its_canopy_rate() {
         // The humanitarian bundle: 100 kg, static line 1 s after release at 60 m/s from 150 m, a 7 m/s
         // cargo canopy, 0.5 s line stretch, 1.5 s filling.
-        let area = drag_area_for_rate_of_descent_m2(100.0, 7.0);
+        let area = drag_area_for_rated_descent_m2(7.0, 100.0, SEA_LEVEL_DENSITY);
         let spec = StageSpec {
             line_stretch_s: Some(0.5),
             filling: Some(Filling::Time(1.5)),
