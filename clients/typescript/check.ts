@@ -39,6 +39,7 @@ export type CoveredEndpoints = Assert<
         | "POST /v1/dispersion"
         | "POST /v1/batch"
         | "POST /v1/soundings"
+        | "GET /v1/parachutes"
     >
 >;
 export type CoveredOperations = Assert<
@@ -54,6 +55,7 @@ export type CoveredOperations = Assert<
         | "dispersion"
         | "batch"
         | "soundings"
+        | "parachutes"
     >
 >;
 
@@ -88,6 +90,7 @@ export type BatchOk = Ok<"/v1/batch", "post">["application/json"];
 export type BatchNdjsonLine = Ok<"/v1/batch", "post">["application/x-ndjson"];
 export type SoundingsOk = Ok<"/v1/soundings", "post">["application/json"];
 export type HealthzOk = Ok<"/healthz", "get">["application/json"];
+export type ParachutesOk = Ok<"/v1/parachutes", "get">["application/json"];
 export type ReadyzOk = Ok<"/readyz", "get">["application/json"];
 export type MetricsOk = Ok<"/metrics", "get">["text/plain"];
 export type Problem = operations["impact"]["responses"][422]["content"]["application/problem+json"];
@@ -103,7 +106,7 @@ export type NoneNever = Assert<
                 ImpactRequest, TimeToTargetRequest, ReleasePointRequest, TrajectoryRequest, DispersionRequest, BatchRequest,
                 SoundingsRequest, ImpactOk, TimeToTargetOk, ReleasePointOk, ReleasePointGeoJson, TrajectoryOk, TrajectoryGeoJson,
                 TrajectoryCsv, DispersionOk, BatchOk, BatchNdjsonLine, SoundingsOk, HealthzOk, ReadyzOk, MetricsOk, Problem,
-                ShuttingDown,
+                ShuttingDown, ParachutesOk,
             ]
         >,
         false
@@ -484,6 +487,13 @@ export function readBatchResult(item: BatchNdjsonLine): string {
 export function readSoundingTable(r: SoundingsOk): string {
     const first = r.levels[0];
     return `${r.title ?? "sounding"}: ${r.levels.length} levels (${r.skipped_rows} rows skipped), lowest ${first.temperature_c} °C at ${first.altitude_msl_m ?? first.pressure_hpa}`;
+}
+
+export function readCatalogue(c: ParachutesOk): string[] {
+    return c.canopies.map((canopy) => {
+        const diameter = canopy.nominal_diameter_m === undefined ? "" : ` D0 ${canopy.nominal_diameter_m} m (${canopy.sources["nominal_diameter_m"]?.as_published})`;
+        return `${canopy.id}: ${canopy.name}${diameter}`;
+    });
 }
 
 export function readHealth(healthz: HealthzOk, readyz: ReadyzOk, down: ShuttingDown): string {
