@@ -22,7 +22,8 @@ use super::velocity::VelocityOutput;
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParachuteInput {
-    /// A name of yours, echoed in the answer (1 to 64 characters).
+    /// A name of yours, echoed in the answer (1 to 64 characters, without control or format
+    /// characters: Unicode Cc and Cf, such as a bidirectional override or a zero-width space).
     #[schema(example = "main")]
     pub name: String,
     /// A catalogue entry's id (`GET /v1/parachutes`): its figures fill the fields this stage
