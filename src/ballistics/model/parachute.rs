@@ -267,7 +267,8 @@ impl Stage {
     /// The same stage deploying `delay_s` later and with its full drag area scaled by `scale`
     /// (an uncertainty's draw).
     pub fn perturbed(&self, delay_s: f64, scale: f64) -> Self {
-        let area = (self.drag_area_m2 * scale).clamp(f64::MIN_POSITIVE, DRAG_AREA_M2.max);
+        // Up to the largest cluster of the largest canopies.
+        let area = (self.drag_area_m2 * scale).clamp(f64::MIN_POSITIVE, DRAG_AREA_M2.max * f64::from(MAX_CLUSTER));
         Self { delay_s: self.delay_s + delay_s, drag_area_m2: area, ..self.clone() }
     }
 }
