@@ -6,19 +6,6 @@ use axum::body::Body;
 use axum::http::{Request, header};
 use serde_json::{Value, json};
 
-/// The humanitarian bundle: 100 kg, a static line 1 s after release at 60 m/s from 150 m, a
-/// cargo canopy quoted at 7 m/s.
-fn bundle() -> Value {
-    json!({
-        "release": {"position": {"up_m": 150}, "velocity": {"ground_speed_mps": 60, "track_deg": 90}},
-        "cargo": {"mass_kg": 100, "drag_coefficient": 1.0, "reference_area_m2": 0.5, "parachutes": [
-            {"name": "cargo canopy", "rate_of_descent_mps": 7, "deploy_after_s": 1, "line_stretch_s": 0.5,
-             "inflation_time_s": 1.5, "inflation_exponent": 2}
-        ]},
-        "wind": {"speed_mps": 5, "from_deg": 270}
-    })
-}
-
 #[tokio::test]
 async fn an_impact_reports_each_stage_its_opening_load_and_its_failure_case() {
     let answer = ok("/v1/impact", &bundle()).await;

@@ -9,19 +9,6 @@ use serde_json::{Value, json};
 
 const G: f64 = 9.80665;
 
-/// The humanitarian bundle of README: 100 kg, a static line 1 s after release at 60 m/s from
-/// 150 m, a cargo canopy quoted at 7 m/s, j = 2, 1.5 s filling.
-fn bundle() -> Value {
-    json!({
-        "release": {"position": {"up_m": 150}, "velocity": {"ground_speed_mps": 60, "track_deg": 90}},
-        "cargo": {"mass_kg": 100, "drag_coefficient": 1.0, "reference_area_m2": 0.5, "parachutes": [
-            {"name": "cargo canopy", "rate_of_descent_mps": 7, "deploy_after_s": 1, "line_stretch_s": 0.5,
-             "inflation_time_s": 1.5, "inflation_exponent": 2}
-        ]},
-        "wind": {"speed_mps": 5, "from_deg": 270}
-    })
-}
-
 /// A load of `mass_kg` under `stage` (opened at release) from 1,000 m through the ISA, calm.
 fn under(mass_kg: f64, stage: Value) -> Value {
     json!({

@@ -43,6 +43,12 @@ pub fn reference() -> Value {
     examples::scenario_local()
 }
 
+/// README's humanitarian bundle, the document's parachute example: 100 kg, a static line 1 s
+/// after release at 60 m/s from 150 m, a cargo canopy quoted at 7 m/s, j = 2, 1.5 s filling.
+pub fn bundle() -> Value {
+    examples::scenario_parachute()
+}
+
 /// `value` with `pointer` replaced by `new`.
 pub fn with(mut value: Value, pointer: &str, new: Value) -> Value {
     *value.pointer_mut(pointer).unwrap_or_else(|| panic!("no {pointer}")) = new;
