@@ -54,6 +54,8 @@ POSITIVE_EXCLUSIONS = [
      r"^/uncertainty|^/release|^/cargo", r"draw|4 sigma|leaves the model's range|nothing to scale"),
     ("the vacuum model has no parachutes, the analytic model no climbing release (model against cargo and velocity)",
      PLANNING, r"^/model$", r""),
+    ("an indicated airspeed made true at the release's density within the release speeds (the airspeed against "
+     "the height and the air)", PLANNING, r"/indicated_airspeed_mps$|/velocity$", r"gives a true airspeed"),
     ("a trajectory's samples fit the server's limit (interval against the time of fall)", ("POST /v1/trajectory",),
      r"^/sampling", r"points|samples"),
     ("a geodetic point within 1000 km of the frame's origin (its coordinates against the origin's)", PLANNING,

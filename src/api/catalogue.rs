@@ -25,9 +25,14 @@ pub fn find(id: &str) -> Option<&'static CanopyEntry> {
     CATALOGUE.canopies.iter().find(|entry| entry.id == id)
 }
 
+/// The ids of the entries `keep` holds for, in the catalogue's order.
+pub fn ids_with(keep: impl Fn(&CanopyEntry) -> bool) -> Vec<&'static str> {
+    CATALOGUE.canopies.iter().filter(|entry| keep(entry)).map(|entry| entry.id.as_str()).collect()
+}
+
 /// The ids of every entry, in the catalogue's order.
 pub fn ids() -> Vec<&'static str> {
-    CATALOGUE.canopies.iter().map(|entry| entry.id.as_str()).collect()
+    ids_with(|_| true)
 }
 
 #[cfg(test)]

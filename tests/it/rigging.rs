@@ -225,3 +225,38 @@ async fn an_indicated_airspeed_is_the_true_one_at_sea_level_and_faster_up_high()
         assert_eq!(pointers(&heading(velocity.clone(), isa.clone(), 3000.0)).await, [pointer], "{velocity}");
     }
 }
+
+#[tokio::test]
+async fn a_release_point_flown_at_an_indicated_airspeed_plans_with_its_true_one() {
+    let plan = |velocity: Value, atmosphere: Value| {
+        json!({
+            "target": {"east_m": 1000, "north_m": 500},
+            "aircraft": {"up_m": 2000, "velocity": velocity},
+            "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+            "wind": {"speed_mps": 6, "from_deg": 300},
+            "atmosphere": atmosphere
+        })
+    };
+    let sea = json!({"density_kg_m3": 1.225});
+    let indicated = ok("/v1/release-point", &plan(json!({"indicated_airspeed_mps": 30}), sea.clone())).await;
+    let true_airspeed = ok("/v1/release-point", &plan(json!({"airspeed_mps": 30}), sea)).await;
+    assert_eq!(indicated["release_point"], true_airspeed["release_point"]);
+    assert!((num(&indicated, "/airspeed_mps") - 30.0).abs() < 1e-12);
+    // 2,000 m up in the ISA: the answer's airspeed is the true one, EAS sqrt(1.225 / rho).
+    let isa = json!({"model": "isa"});
+    let high = ok("/v1/release-point", &plan(json!({"indicated_airspeed_mps": 30}), isa.clone())).await;
+    let rho = num(&high, "/air/release/density_kg_m3");
+    assert!((num(&high, "/airspeed_mps") - 30.0 * (1.225 / rho).sqrt()).abs() < 1e-9);
+    let same = ok("/v1/release-point", &plan(json!({"airspeed_mps": num(&high, "/airspeed_mps")}), isa.clone())).await;
+    assert_eq!(high["release_point"], same["release_point"]);
+    for (velocity, pointer) in [
+        (json!({"airspeed_mps": 30, "indicated_airspeed_mps": 30}), "/aircraft/velocity"),
+        (json!({"indicated_airspeed_mps": 99}), "/aircraft/velocity/indicated_airspeed_mps"),
+        (json!({"indicated_airspeed_mps": -1}), "/aircraft/velocity/indicated_airspeed_mps"),
+        (json!({"heading_deg": 90}), "/aircraft/velocity"),
+    ] {
+        let reply = post("/v1/release-point", &plan(velocity.clone(), isa.clone())).await;
+        assert_eq!(reply.status.as_u16(), 422, "{velocity}: {}", reply.text);
+        assert_eq!(reply.pointers(), [pointer], "{velocity}");
+    }
+}

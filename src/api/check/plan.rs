@@ -56,17 +56,24 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
         if let (Some(cargo), Some(up_m)) = (&cargo, up_m) {
             collect(&mut problems, check_height_triggers(cargo, up_m));
         }
-        if let (Some(environment), Some(up_m)) = (&environment, up_m) {
-            let top_up_m =
-                apex_up_m(up_m, self::aircraft(aircraft, up_m).vertical_speed_mps, environment.gravity_mps2());
-            collect(&mut problems, check_sounding_reach(environment, top_up_m));
-        }
-        match (cargo, environment, up_m, target, uncertainty) {
-            (Some(cargo), Some(environment), Some(up_m), Some(target), Some(uncertainty)) if problems.is_empty() => {
+        let plane = match (&environment, up_m) {
+            (Some(environment), Some(up_m)) => {
+                let density_kg_m3 = environment.atmosphere().density(up_m);
+                collect(&mut problems, self::aircraft(aircraft, up_m, density_kg_m3)).inspect(|plane| {
+                    let top_up_m = apex_up_m(up_m, plane.vertical_speed_mps, environment.gravity_mps2());
+                    collect(&mut problems, check_sounding_reach(environment, top_up_m));
+                })
+            }
+            _ => None,
+        };
+        match (cargo, environment, plane, target, uncertainty) {
+            (Some(cargo), Some(environment), Some(aircraft), Some(target), Some(uncertainty))
+                if problems.is_empty() =>
+            {
                 Ok(Self {
                     request: PlanRequest {
                         target,
-                        aircraft: self::aircraft(aircraft, up_m),
+                        aircraft,
                         cargo,
                         environment,
                         model: request.model.unwrap_or_default().into(),

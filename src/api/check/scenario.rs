@@ -36,24 +36,7 @@ fn release_velocity(input: &VelocityInput, density_kg_m3: f64) -> Result<Release
             vertical_speed_mps: v.vertical_speed_mps,
         },
         VelocityInput::Heading(v) => {
-            let airspeed_mps = match (v.airspeed_mps, v.indicated_airspeed_mps) {
-                (Some(true_airspeed), None) => true_airspeed,
-                (None, Some(indicated)) => {
-                    true_airspeed_mps(indicated, density_kg_m3).map_err(|error| vec![at(POINTER)(error)])?
-                }
-                (Some(_), Some(_)) => {
-                    return Err(vec![FieldProblem::new(
-                        POINTER,
-                        "gives two airspeeds, airspeed_mps (true) and indicated_airspeed_mps: give one",
-                    )]);
-                }
-                (None, None) => {
-                    return Err(vec![FieldProblem::new(
-                        POINTER,
-                        "needs an airspeed: airspeed_mps (true) or indicated_airspeed_mps",
-                    )]);
-                }
-            };
+            let airspeed_mps = airspeed(POINTER, v.airspeed_mps, v.indicated_airspeed_mps, density_kg_m3)?;
             ReleaseVelocity::Heading {
                 airspeed_mps,
                 heading_deg: v.heading_deg,
@@ -136,14 +119,40 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
     }
 }
 
-pub(super) fn aircraft(input: &AircraftInput, up_m: f64) -> Aircraft {
+/// The true airspeed of a heading form at `pointer`: `airspeed_mps` (true), or
+/// `indicated_airspeed_mps` made true in air of `density_kg_m3`; exactly one of the two.
+fn airspeed(
+    pointer: &str,
+    true_airspeed: Option<f64>,
+    indicated: Option<f64>,
+    density_kg_m3: f64,
+) -> Result<f64, FieldProblems> {
+    match (true_airspeed, indicated) {
+        (Some(true_airspeed), None) => Ok(true_airspeed),
+        (None, Some(indicated)) => {
+            true_airspeed_mps(indicated, density_kg_m3).map_err(|error| vec![at(pointer)(error)])
+        }
+        (Some(_), Some(_)) => Err(vec![FieldProblem::new(
+            pointer,
+            "gives two airspeeds, airspeed_mps (true) and indicated_airspeed_mps: give one",
+        )]),
+        (None, None) => {
+            Err(vec![FieldProblem::new(pointer, "needs an airspeed: airspeed_mps (true) or indicated_airspeed_mps")])
+        }
+    }
+}
+
+/// The aircraft of a release-point request at `up_m`, an indicated airspeed made true in air of
+/// `density_kg_m3` (the density at that height).
+pub(super) fn aircraft(input: &AircraftInput, up_m: f64, density_kg_m3: f64) -> Result<Aircraft, FieldProblems> {
     let (approach, vertical_speed_mps) = match &input.velocity {
         AircraftVelocityInput::Track(v) => {
             (Approach::Track { ground_speed_mps: v.ground_speed_mps, track_deg: v.track_deg }, v.vertical_speed_mps)
         }
         AircraftVelocityInput::Heading(v) => {
-            (Approach::Heading { airspeed_mps: v.airspeed_mps, heading_deg: v.heading_deg }, v.vertical_speed_mps)
+            let airspeed_mps = airspeed("/aircraft/velocity", v.airspeed_mps, v.indicated_airspeed_mps, density_kg_m3)?;
+            (Approach::Heading { airspeed_mps, heading_deg: v.heading_deg }, v.vertical_speed_mps)
         }
     };
-    Aircraft { up_m, approach, vertical_speed_mps }
+    Ok(Aircraft { up_m, approach, vertical_speed_mps })
 }

@@ -164,6 +164,7 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("ParachuteInput", "count", json!({"minimum": 1, "maximum": parachute::MAX_CLUSTER})),
         ("ParachuteInput", "cluster_efficiency", within(parachute::CLUSTER_EFFICIENCY)),
         ("VelocityHeading", "indicated_airspeed_mps", within(speed)),
+        ("AircraftHeading", "indicated_airspeed_mps", within(speed)),
         ("WindVector", "east_mps", signed(wind_speed)),
         ("WindVector", "north_mps", signed(wind_speed)),
         ("WindFrom", "speed_mps", within(wind_speed)),
@@ -276,6 +277,29 @@ fn only_in_mode(key: &str, mode: &str, value: &str) -> Value {
     ]})
 }
 
+/// A stage's rules that depend on the catalogue entry it names: without a drag form of its own
+/// the entry must publish a rate of descent (and the weight it is rated at, or the stage gives
+/// `rated_mass_kg`); a rating field rates the stage's own `rate_of_descent_mps` or, without any
+/// drag form of the stage's own, the entry's.
+fn canopy_rules() -> Vec<Value> {
+    let own_form = at_least_one(&["drag_area_m2", "drag_coefficient", "rate_of_descent_mps"]);
+    let rated = catalogue::ids_with(|entry| entry.rate_of_descent_mps.is_some());
+    let weightless = catalogue::ids_with(|entry| entry.rate_of_descent_mps.is_some() && entry.rated_mass_kg.is_none());
+    let named = |ids: &[&str]| json!({ "required": ["canopy"], "properties": { "canopy": { "enum": ids } } });
+    let entry_rate = json!({ "allOf": [
+        named(&rated),
+        { "not": at_least_one(&["drag_area_m2", "drag_coefficient"]) }
+    ]});
+    let mut list = vec![
+        json!({ "anyOf": [{ "not": given(&["canopy"]) }, own_form.clone(), named(&rated)] }),
+        json!({ "anyOf": [{ "not": named(&weightless) }, own_form, given(&["rated_mass_kg"])] }),
+    ];
+    list.extend(["rated_mass_kg", "rated_density_kg_m3", "rated_altitude_msl_m"].map(
+        |field| json!({ "anyOf": [{ "not": given(&[field]) }, given(&["rate_of_descent_mps"]), entry_rate.clone()] }),
+    ));
+    list
+}
+
 /// The rules across the fields of a schema: `(schema, rules that all hold)`.
 fn rules() -> Vec<(&'static str, Vec<Value>)> {
     let monte_carlo = |key| only_in_mode(key, "method", "monte_carlo");
@@ -325,13 +349,14 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
                 exactly_one(&["deploy_after_s", "deploy_at_up_m"]),
                 at_most_one("inflation_time_s", "fill_constant"),
                 needs_one_of("fill_constant", &["nominal_diameter_m", "canopy"]),
-                needs_one_of("rated_mass_kg", &["rate_of_descent_mps", "canopy"]),
-                needs_one_of("rated_density_kg_m3", &["rate_of_descent_mps", "canopy"]),
-                needs_one_of("rated_altitude_msl_m", &["rate_of_descent_mps", "canopy"]),
                 at_most_one("rated_density_kg_m3", "rated_altitude_msl_m"),
-            ],
+            ]
+            .into_iter()
+            .chain(canopy_rules())
+            .collect(),
         ),
         ("VelocityHeading", vec![exactly_one(&["airspeed_mps", "indicated_airspeed_mps"])]),
+        ("AircraftHeading", vec![exactly_one(&["airspeed_mps", "indicated_airspeed_mps"])]),
     ]
 }
 

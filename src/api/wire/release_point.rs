@@ -40,13 +40,20 @@ pub struct AircraftTrack {
     pub vertical_speed_mps: f64,
 }
 
-/// Airspeed along a heading.
+/// Airspeed along a heading, true or indicated (exactly one).
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftHeading {
     /// True airspeed, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 30.0)]
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Option<f64>,
+    /// Indicated airspeed, taken as equivalent airspeed (EAS), m/s: the true airspeed is
+    /// EAS sqrt(1.225 / rho), rho the density at the release height; the answer's
+    /// `airspeed_mps` is the true one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 28.0)]
+    pub indicated_airspeed_mps: Option<f64>,
     /// Heading, degrees true, [0, 360); omitted: into the wind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 250.0)]
@@ -62,7 +69,7 @@ deserialize_forms!(
     "the aircraft velocity",
     [
         ("the track form", ["ground_speed_mps", "track_deg"], AircraftVelocityInput::Track),
-        ("the heading form", ["airspeed_mps", "heading_deg"], AircraftVelocityInput::Heading),
+        ("the heading form", ["airspeed_mps", "indicated_airspeed_mps", "heading_deg"], AircraftVelocityInput::Heading),
     ]
 );
 
