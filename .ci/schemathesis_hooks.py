@@ -60,7 +60,8 @@ POSITIVE_EXCLUSIONS = [
      r"^/sampling", r"points|samples"),
     ("a geodetic point within 1000 km of the frame's origin (its coordinates against the origin's)", PLANNING,
      r"/(target|current_position|release/position)/(east|north)_m$", r"\[-1000000, 1000000\]"),
-    ("the work and output budgets (the request's cost)", PLANNING + ("POST /v1/batch",), r"", r"budget"),
+    ("the work and output budgets (the request's cost; a batch's costliest parts as shares of the request)",
+     PLANNING + ("POST /v1/batch",), r"", r"budget|% of the request$"),
     ("the integrator's step limit (a fall too long to integrate)", PLANNING, r"^$", r"steps"),
     ("a heading search needs a heading left free; the window needs a release that reaches the target", (
         "POST /v1/release-point",), r"^/(aircraft|heading_range|target_radius_m|probability)", r""),

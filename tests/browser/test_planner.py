@@ -246,6 +246,18 @@ def test_an_error_in_a_parachute_row_is_shown_by_that_row(page):
     assert "got -7" in message
 
 
+def test_a_release_point_flown_at_an_indicated_airspeed_sends_it_as_such(page):
+    Select(page.find_element(By.ID, "ac-as-kind")).select_by_value("indicated_airspeed_mps")
+    press(page, "btn-release")
+    path, body = sent_request(page)
+    velocity = body["aircraft"]["velocity"]
+    assert "indicated_airspeed_mps" in velocity and "airspeed_mps" not in velocity, velocity
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    assert abs(shown_number(page, "time_of_fall_s") - json.loads(answer)["time_of_fall_s"]) < 6e-4
+    assert severe_entries(page) == []
+
+
 def test_release_point_and_dispersion_answer_as_the_api_does(page):
     for button, path in (("btn-release", "/v1/release-point"), ("btn-dispersion", "/v1/dispersion")):
         press(page, button)

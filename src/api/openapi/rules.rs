@@ -279,7 +279,8 @@ fn only_in_mode(key: &str, mode: &str, value: &str) -> Value {
 
 /// A stage's rules that depend on the catalogue entry it names: without a drag form of its own
 /// the entry must publish a rate of descent (and the weight it is rated at, or the stage gives
-/// `rated_mass_kg`); a rating field rates the stage's own `rate_of_descent_mps` or, without any
+/// `rated_mass_kg`); a drag coefficient or fill constant needs a nominal diameter, the stage's
+/// or the entry's; a rating field rates the stage's own `rate_of_descent_mps` or, without any
 /// drag form of the stage's own, the entry's.
 fn canopy_rules() -> Vec<Value> {
     let own_form = at_least_one(&["drag_area_m2", "drag_coefficient", "rate_of_descent_mps"]);
@@ -290,10 +291,15 @@ fn canopy_rules() -> Vec<Value> {
         named(&rated),
         { "not": at_least_one(&["drag_area_m2", "drag_coefficient"]) }
     ]});
+    let measured = catalogue::ids_with(|entry| entry.nominal_diameter_m.is_some());
     let mut list = vec![
         json!({ "anyOf": [{ "not": given(&["canopy"]) }, own_form.clone(), named(&rated)] }),
         json!({ "anyOf": [{ "not": named(&weightless) }, own_form, given(&["rated_mass_kg"])] }),
     ];
+    // A drag coefficient or a fill constant is on a nominal diameter: the stage's or its entry's.
+    list.extend(["drag_coefficient", "fill_constant"].map(
+        |field| json!({ "anyOf": [{ "not": given(&[field]) }, given(&["nominal_diameter_m"]), named(&measured)] }),
+    ));
     list.extend(["rated_mass_kg", "rated_density_kg_m3", "rated_altitude_msl_m"].map(
         |field| json!({ "anyOf": [{ "not": given(&[field]) }, given(&["rate_of_descent_mps"]), entry_rate.clone()] }),
     ));
@@ -345,10 +351,8 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
                 at_most_one("drag_area_m2", "drag_coefficient"),
                 at_most_one("drag_area_m2", "rate_of_descent_mps"),
                 at_most_one("drag_coefficient", "rate_of_descent_mps"),
-                needs_one_of("drag_coefficient", &["nominal_diameter_m", "canopy"]),
                 exactly_one(&["deploy_after_s", "deploy_at_up_m"]),
                 at_most_one("inflation_time_s", "fill_constant"),
-                needs_one_of("fill_constant", &["nominal_diameter_m", "canopy"]),
                 at_most_one("rated_density_kg_m3", "rated_altitude_msl_m"),
             ]
             .into_iter()

@@ -158,6 +158,7 @@ impl Sounding {
                 .collect()
         };
         let mut levels: Vec<Level> = beyond(&measured[0], bottom).into_iter().rev().collect();
+        check_extension_below(&levels, &measured[0], ground_elevation_m)?;
         levels.extend_from_slice(&measured);
         levels.extend(beyond(&measured[measured.len() - 1], top));
         let mut sounding = Self { ground_elevation_m, measured, table_levels: levels, pieces: Vec::new() };
@@ -482,6 +483,39 @@ fn extend(end: &Level, altitude_msl_m: f64) -> Level {
     next
 }
 
+/// The levels that extend the sounding below its `lowest` measured one, checked where a fall
+/// passes: down to the ground the air must stay within the model's temperatures, and everywhere
+/// (down to the margin below the ground) its pressure and virtual temperature finite and
+/// positive. A lowest level far above the ground grows hot at the standard lapse rate, and with
+/// its dewpoint depression held, its vapour would outweigh the air. The error is at level 0.
+fn check_extension_below(extension: &[Level], lowest: &Level, ground_elevation_m: f64) -> Result<(), Vec<ParamError>> {
+    let kelvin = |celsius: f64| celsius + ZERO_CELSIUS_K;
+    let model = kelvin(TEMPERATURE_C.min)..=kelvin(TEMPERATURE_C.max);
+    let unfit = |level: &&Level| {
+        let tv = level.virtual_temperature_k();
+        let passed = level.altitude_msl_m >= ground_elevation_m;
+        (passed && !model.contains(&level.temperature_k))
+            || !(level.pressure_pa.is_finite() && level.pressure_pa > 0.0 && tv.is_finite() && tv > 0.0)
+    };
+    let Some(level) = extension.iter().rev().find(unfit) else {
+        return Ok(());
+    };
+    Err(vec![ParamError::new(
+        Param::Whole,
+        format!(
+            "below this lowest level ({:.0} m) the air is extended down to the ground at {ground_elevation_m:.0} m by \
+             the standard lapse rate, with its dewpoint depression held: at {:.0} m that is {:.1} C, outside the \
+             model's [{}, {}] C or with more vapour than air; give a level nearer the ground",
+            lowest.altitude_msl_m,
+            level.altitude_msl_m,
+            level.temperature_k - ZERO_CELSIUS_K,
+            TEMPERATURE_C.min,
+            TEMPERATURE_C.max,
+        ),
+    )
+    .within(Part::Level(0))])
+}
+
 /// The hydrostatic pressure of `next` from `from` below or above it. The vapour's share of the
 /// virtual temperature needs the pressure, so three passes, each from the last one's pressure.
 fn settle_pressure(from: &Level, next: &mut Level) {
@@ -510,6 +544,21 @@ mod tests {
             humidity: td_c.map_or(Humidity::Dry, |td| Humidity::Dewpoint(td + ZERO_CELSIUS_K)),
             wind: None,
         }
+    }
+
+    /// A lowest level 27.6 km above the ground, hot and humid: extended down at the standard lapse
+    /// rate it leaves the model's temperatures (and its held dewpoint depression would give more
+    /// vapour than air): refused at level 0, where a density would otherwise be NaN.
+    #[test]
+    fn a_sounding_that_would_grow_too_hot_down_to_the_ground_is_refused() {
+        let specs = [spec(Some(27_628.0), Some(84.26), 54.9, Some(0.0)), spec(Some(33_070.0), None, 0.0, None)];
+        let errors = Sounding::new(&specs, 0.0, 11_000.0).err().expect("refused");
+        assert_eq!(errors.len(), 1);
+        assert_eq!(errors[0].parts, [Part::Level(0)], "{errors:?}");
+        assert!(errors[0].message.contains("outside the model's [-120, 60] C"), "{errors:?}");
+        // The same levels over a ground 27.5 km up are inside the model.
+        let high = Sounding::new(&specs, 27_500.0, 11_000.0).expect("accepted");
+        assert!(high.density(27_500.0).is_finite() && high.density(27_500.0) > 0.0);
     }
 
     /// The ISA's levels: a sounding of them is the ISA.
