@@ -257,13 +257,6 @@ fn needs(when: &str, then: &[&str]) -> Value {
     json!({ "anyOf": [{ "not": given(&[when]) }, given(&both)] })
 }
 
-/// One of `then` present whenever `when` is.
-fn needs_one_of(when: &str, then: &[&str]) -> Value {
-    let mut cases = vec![json!({ "not": given(&[when]) })];
-    cases.extend(then.iter().map(|key| given(&[key])));
-    json!({ "anyOf": cases })
-}
-
 /// `a` and `b` both present or both absent.
 fn together(a: &str, b: &str) -> Value {
     json!({ "allOf": [needs(a, &[b]), needs(b, &[a])] })
