@@ -382,3 +382,21 @@ async fn a_table_value_the_sounding_input_refuses_is_a_422_naming_its_line_and_c
     let problem = table(&TABLE.replace(direction, &radius), "text/plain").await.problem(422);
     assert!(problem["errors"][0]["detail"].as_str().unwrap().starts_with("line 8: HGHT column"), "{problem}");
 }
+
+#[tokio::test]
+async fn a_sounding_that_grows_too_hot_extended_down_to_the_ground_is_refused_at_its_lowest_level() {
+    // Found by schemathesis: a lowest level 27.6 km up at 54.9 C with a dewpoint of 0 C, over a
+    // ground at sea level, extended down at 6.5 K/km, gave NaN air and "the step size vanished".
+    let body = json!({
+        "release": {"position": {"up_m": 1000}, "velocity": {"east_mps": 50}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "sounding": {"levels": [
+            {"altitude_msl_m": 27628.43, "pressure_hpa": 84.26, "temperature_c": 54.9, "dewpoint_c": 0.0},
+            {"altitude_msl_m": 33070.19, "temperature_c": 0.0}
+        ]}
+    });
+    let reply = post("/v1/impact", &body).await;
+    assert_eq!(reply.status.as_u16(), 422, "{}", reply.text);
+    assert_eq!(reply.pointers(), ["/sounding/levels/0"], "{}", reply.text);
+    assert!(reply.text.contains("give a level nearer the ground"), "{}", reply.text);
+}

@@ -552,7 +552,7 @@ mod tests {
     #[test]
     fn a_sounding_that_would_grow_too_hot_down_to_the_ground_is_refused() {
         let specs = [spec(Some(27_628.0), Some(84.26), 54.9, Some(0.0)), spec(Some(33_070.0), None, 0.0, None)];
-        let errors = Sounding::new(&specs, 0.0, 11_000.0).err().expect("refused");
+        let errors = Sounding::new(&specs, 0.0, 11_000.0).map(|_| ()).expect_err("refused");
         assert_eq!(errors.len(), 1);
         assert_eq!(errors[0].parts, [Part::Level(0)], "{errors:?}");
         assert!(errors[0].message.contains("outside the model's [-120, 60] C"), "{errors:?}");
