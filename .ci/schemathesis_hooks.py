@@ -54,11 +54,14 @@ POSITIVE_EXCLUSIONS = [
      r"^/uncertainty|^/release|^/cargo", r"draw|4 sigma|leaves the model's range|nothing to scale"),
     ("the vacuum model has no parachutes, the analytic model no climbing release (model against cargo and velocity)",
      PLANNING, r"^/model$", r""),
+    ("an indicated airspeed made true at the release's density within the release speeds (the airspeed against "
+     "the height and the air)", PLANNING, r"/indicated_airspeed_mps$|/velocity$", r"gives a true airspeed"),
     ("a trajectory's samples fit the server's limit (interval against the time of fall)", ("POST /v1/trajectory",),
      r"^/sampling", r"points|samples"),
     ("a geodetic point within 1000 km of the frame's origin (its coordinates against the origin's)", PLANNING,
      r"/(target|current_position|release/position)/(east|north)_m$", r"\[-1000000, 1000000\]"),
-    ("the work and output budgets (the request's cost)", PLANNING + ("POST /v1/batch",), r"", r"budget"),
+    ("the work and output budgets (the request's cost; a batch's costliest parts as shares of the request)",
+     PLANNING + ("POST /v1/batch",), r"", r"budget|% of the request$"),
     ("the integrator's step limit (a fall too long to integrate)", PLANNING, r"^$", r"steps"),
     ("a heading search needs a heading left free; the window needs a release that reaches the target", (
         "POST /v1/release-point",), r"^/(aircraft|heading_range|target_radius_m|probability)", r""),

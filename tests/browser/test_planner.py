@@ -177,6 +177,29 @@ def test_a_new_mass_gives_the_time_of_fall_the_api_answers(page):
     assert severe_entries(page) == []
 
 
+def test_knots_feet_and_pounds_are_sent_in_si(page):
+    def unit(element_id, name):
+        Select(page.find_element(By.CSS_SELECTOR, f"#{element_id} + select.unit-choice")).select_by_visible_text(name)
+
+    unit("cargo-mass", "lb")
+    set_number(page, "cargo-mass", 22)
+    unit("rel-height", "ft")
+    set_number(page, "rel-height", 500)
+    unit("vel-east", "kt")
+    set_number(page, "vel-east", 60)
+    press(page, "btn-impact")
+    path, body = sent_request(page)
+    assert abs(body["cargo"]["mass_kg"] - 22 * 0.45359237) < 1e-9, body["cargo"]
+    assert abs(body["release"]["position"]["up_m"] - 500 * 0.3048) < 1e-9, body["release"]
+    assert abs(body["release"]["velocity"]["east_mps"] - 60 * 1852 / 3600) < 1e-9, body["release"]
+    label = page.find_element(By.CSS_SELECTOR, 'label[for="cargo-mass"]').text
+    assert "(lb)" in label, label
+    status, _, answer = api(path, body)
+    assert status == 200
+    assert abs(shown_number(page, "time_of_fall_s") - json.loads(answer)["time_of_fall_s"]) < 6e-4
+    assert severe_entries(page) == []
+
+
 def test_a_negative_mass_is_shown_by_the_mass_input(page):
     set_number(page, "cargo-mass", -1)
     press(page, "btn-impact")
@@ -221,6 +244,18 @@ def test_an_error_in_a_parachute_row_is_shown_by_that_row(page):
     assert drag.get_attribute("aria-invalid") == "true"
     message = page.find_element(By.ID, drag.get_attribute("aria-describedby").split()[0]).text
     assert "got -7" in message
+
+
+def test_a_release_point_flown_at_an_indicated_airspeed_sends_it_as_such(page):
+    Select(page.find_element(By.ID, "ac-as-kind")).select_by_value("indicated_airspeed_mps")
+    press(page, "btn-release")
+    path, body = sent_request(page)
+    velocity = body["aircraft"]["velocity"]
+    assert "indicated_airspeed_mps" in velocity and "airspeed_mps" not in velocity, velocity
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    assert abs(shown_number(page, "time_of_fall_s") - json.loads(answer)["time_of_fall_s"]) < 6e-4
+    assert severe_entries(page) == []
 
 
 def test_release_point_and_dispersion_answer_as_the_api_does(page):

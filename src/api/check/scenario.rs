@@ -8,10 +8,11 @@ use super::fields::{FieldProblems, at, collect};
 use super::position::release_position;
 use super::weather::{check_sounding_reach, environment};
 
+use crate::api::error::FieldProblem;
 use crate::api::geodesy::Placement;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{AircraftInput, AircraftVelocityInput, ModelName, UncertaintyInput, VelocityInput};
-use crate::ballistics::{Aircraft, Approach, Model, ReleaseVelocity, Scenario, Sigmas, Uncertainty};
+use crate::ballistics::{Aircraft, Approach, Model, ReleaseVelocity, Scenario, Sigmas, Uncertainty, true_airspeed_mps};
 
 impl From<ModelName> for Model {
     fn from(name: ModelName) -> Self {
@@ -23,20 +24,26 @@ impl From<ModelName> for Model {
     }
 }
 
-fn release_velocity(input: &VelocityInput) -> ReleaseVelocity {
-    match input {
+/// The release velocity of `input`, an indicated airspeed made true in air of `density_kg_m3`
+/// (the density at the release height).
+fn release_velocity(input: &VelocityInput, density_kg_m3: f64) -> Result<ReleaseVelocity, FieldProblems> {
+    const POINTER: &str = "/release/velocity";
+    Ok(match input {
         VelocityInput::Vector(v) => ReleaseVelocity::Vector(Vector3::new(v.east_mps, v.north_mps, v.up_mps)),
         VelocityInput::Track(v) => ReleaseVelocity::Track {
             ground_speed_mps: v.ground_speed_mps,
             track_deg: v.track_deg,
             vertical_speed_mps: v.vertical_speed_mps,
         },
-        VelocityInput::Heading(v) => ReleaseVelocity::Heading {
-            airspeed_mps: v.airspeed_mps,
-            heading_deg: v.heading_deg,
-            vertical_speed_mps: v.vertical_speed_mps,
-        },
-    }
+        VelocityInput::Heading(v) => {
+            let airspeed_mps = airspeed(POINTER, v.airspeed_mps, v.indicated_airspeed_mps, density_kg_m3)?;
+            ReleaseVelocity::Heading {
+                airspeed_mps,
+                heading_deg: v.heading_deg,
+                vertical_speed_mps: v.vertical_speed_mps,
+            }
+        }
+    })
 }
 
 /// A checked scenario, its model, its uncertainty and where its frame lies on the earth.
@@ -98,7 +105,9 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         };
         check_height_triggers(&cargo, position.z)?;
 
-        let scenario = Scenario::new(cargo, position, release_velocity(&fields.release.velocity), environment)
+        let density_kg_m3 = environment.atmosphere().density(position.z);
+        let velocity = release_velocity(&fields.release.velocity, density_kg_m3)?;
+        let scenario = Scenario::new(cargo, position, velocity, environment)
             .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
         check_sounding_reach(scenario.environment(), scenario.apex_up_m())?;
         Ok(Self {
@@ -110,14 +119,40 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
     }
 }
 
-pub(super) fn aircraft(input: &AircraftInput, up_m: f64) -> Aircraft {
+/// The true airspeed of a heading form at `pointer`: `airspeed_mps` (true), or
+/// `indicated_airspeed_mps` made true in air of `density_kg_m3`; exactly one of the two.
+fn airspeed(
+    pointer: &str,
+    true_airspeed: Option<f64>,
+    indicated: Option<f64>,
+    density_kg_m3: f64,
+) -> Result<f64, FieldProblems> {
+    match (true_airspeed, indicated) {
+        (Some(true_airspeed), None) => Ok(true_airspeed),
+        (None, Some(indicated)) => {
+            true_airspeed_mps(indicated, density_kg_m3).map_err(|error| vec![at(pointer)(error)])
+        }
+        (Some(_), Some(_)) => Err(vec![FieldProblem::new(
+            pointer,
+            "gives two airspeeds, airspeed_mps (true) and indicated_airspeed_mps: give one",
+        )]),
+        (None, None) => {
+            Err(vec![FieldProblem::new(pointer, "needs an airspeed: airspeed_mps (true) or indicated_airspeed_mps")])
+        }
+    }
+}
+
+/// The aircraft of a release-point request at `up_m`, an indicated airspeed made true in air of
+/// `density_kg_m3` (the density at that height).
+pub(super) fn aircraft(input: &AircraftInput, up_m: f64, density_kg_m3: f64) -> Result<Aircraft, FieldProblems> {
     let (approach, vertical_speed_mps) = match &input.velocity {
         AircraftVelocityInput::Track(v) => {
             (Approach::Track { ground_speed_mps: v.ground_speed_mps, track_deg: v.track_deg }, v.vertical_speed_mps)
         }
         AircraftVelocityInput::Heading(v) => {
-            (Approach::Heading { airspeed_mps: v.airspeed_mps, heading_deg: v.heading_deg }, v.vertical_speed_mps)
+            let airspeed_mps = airspeed("/aircraft/velocity", v.airspeed_mps, v.indicated_airspeed_mps, density_kg_m3)?;
+            (Approach::Heading { airspeed_mps, heading_deg: v.heading_deg }, v.vertical_speed_mps)
         }
     };
-    Aircraft { up_m, approach, vertical_speed_mps }
+    Ok(Aircraft { up_m, approach, vertical_speed_mps })
 }
