@@ -1,12 +1,14 @@
 //! airdrop-planner: mission planning for cargo drops from low-speed aircraft and UAVs.
 //!
-//! Dependencies point one way: the binary uses [`api`], which uses [`ballistics`].
+//! Dependencies point one way: the binary uses [`server`] and [`api`], the API uses
+//! [`ballistics`]; both the server and the API use [`shares`] (what clients hold).
 
 pub mod api;
 pub mod ballistics;
 pub mod config;
 pub mod keys;
 pub mod server;
+pub mod shares;
 pub mod telemetry;
 pub mod tls;
 

@@ -29,8 +29,7 @@ use tokio_rustls::TlsAcceptor;
 use tokio_rustls::rustls::ServerConfig;
 use tower::ServiceExt;
 
-use crate::api::middleware::access::{Client, Seat};
-use crate::api::middleware::budget::Budget;
+use crate::shares::{Budget, Client, Seat};
 use write_deadline::WriteDeadline;
 
 /// How connections are handled.

@@ -91,7 +91,7 @@ impl Budgets {
     /// Whether a request of `cost` may go on under `work`: refused with a 422 naming the fields
     /// to change when it is over a budget; [`Halt::Heavy`] with its estimate when it is only over
     /// what `work` allows (the inline attempt's limit), or when `work` is the inline attempt's
-    /// (the only work without a deadline) and the answer has more than [`INLINE_OUTPUT_POINTS`].
+    /// (the only work without a deadline) and the answer has more than `INLINE_OUTPUT_POINTS`.
     pub fn admit(&self, cost: &Cost, work: &Work) -> Result<(), Halt> {
         let (points, evaluations) = (cost.output_points(), cost.evaluations());
         if points > self.output_points {

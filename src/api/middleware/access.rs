@@ -35,11 +35,11 @@ use axum::response::{IntoResponse, Response};
 use governor::clock::{Clock, DefaultClock};
 use governor::{DefaultKeyedRateLimiter, Quota, RateLimiter};
 
-use super::budget::Hold;
 use crate::api::error::Problem;
 use crate::api::jobs::{Meter, RETRY_AFTER_S};
 use crate::config::Rate;
 use crate::keys::KeyFile;
+use crate::shares::{Client, Seat};
 
 /// Failed authentications an address may make per minute (and at once).
 const AUTH_FAILURES_PER_MINUTE: u32 = 30;
@@ -47,32 +47,6 @@ const AUTH_FAILURES_PER_MINUTE: u32 = 30;
 /// The detail of a 429 to an address locked out after its failed authentications.
 const LOCKED_OUT: &str =
     "too many failed authentications from your address; no key from it is checked until its next try";
-
-/// Who a request is, for its rate limit, its share of the uploads and its log line; in the
-/// request's extensions once [`guard`] has passed it.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum Client {
-    /// The name of the key it gave.
-    Key(String),
-    /// Its address, when the server has no keys.
-    Address(IpAddr),
-}
-
-impl fmt::Display for Client {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Key(name) => write!(f, "key:{name}"),
-            Self::Address(address) => write!(f, "address:{address}"),
-        }
-    }
-}
-
-/// The connection a request came on, held in its client's share of the connections: the server
-/// puts it in the extensions of every request on the connection, under the connection's address;
-/// [`guard`] moves it to the key a request gives (503 and the connection closed when that key
-/// holds its share).
-#[derive(Debug, Clone)]
-pub struct Seat(pub Arc<Mutex<Hold<Client>>>);
 
 /// Buckets kept for at least this many clients before full ones are dropped.
 const PRUNE_FLOOR: usize = 1024;

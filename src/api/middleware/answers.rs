@@ -32,10 +32,10 @@ use flate2::write::GzEncoder;
 use http_body::{Body as _, Frame, SizeHint};
 use tokio::sync::Semaphore;
 
-use super::budget::{Budget, Hold};
 use super::intake::OPERATIONAL_ROUTES;
 use crate::api::error::Problem;
 use crate::api::jobs::RETRY_AFTER_S;
+use crate::shares::{Budget, Hold};
 
 /// Answers smaller than this are sent uncompressed.
 const COMPRESS_ABOVE_BYTES: u64 = 1024;

@@ -19,11 +19,11 @@ use axum::response::{IntoResponse, Response};
 use http_body_util::BodyExt;
 use tokio::sync::Semaphore;
 
-use super::access::Client;
-use super::budget::{Budget, Hold, Over};
 use super::errors::humane;
 use crate::api::error::Problem;
 use crate::api::jobs::RETRY_AFTER_S;
+use crate::shares::Client;
+use crate::shares::{Budget, Hold, Over};
 
 /// The route whose bodies may be as large as the batch limit.
 const BATCH_ROUTE: &str = "/v1/batch";

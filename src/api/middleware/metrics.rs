@@ -9,8 +9,8 @@ use axum::middleware::Next;
 use axum::response::Response;
 use prometheus_client::metrics::gauge::Gauge;
 
-use super::access::Client;
 use crate::api::metrics::{Metrics, UNMATCHED_ROUTE};
+use crate::shares::Client;
 
 /// Middleware: counts and times every request under its matched route.
 pub async fn record(State(metrics): State<Arc<Metrics>>, request: Request, next: Next) -> Response {

@@ -28,7 +28,6 @@
 
 pub mod access;
 mod answers;
-pub mod budget;
 mod cors;
 mod errors;
 mod intake;
@@ -51,9 +50,9 @@ use tower_http::trace::TraceLayer;
 
 use crate::api::metrics::Metrics;
 use crate::config::Config;
+use crate::shares::Budget;
 use access::Access;
 use answers::Answers;
-use budget::Budget;
 use intake::Intake;
 use logging::{LogResponse, RequestSpan};
 use request_id::REQUEST_ID;

@@ -1,11 +1,40 @@
-//! A budget of units held at once (bytes of uploads, bytes of answers, connections), with a
-//! share of it per client: no client may hold more than its share, so that what one client
-//! holds, stalled or not, leaves the rest to the others. A hold can move to another client (a
-//! connection, once a request on it names its key).
+//! What clients hold: a budget of units held at once (bytes of uploads, bytes of answers,
+//! connections), with a share of it per client, so that what one client holds, stalled or not,
+//! leaves the rest to the others; who a client is; and the seat a connection holds in its
+//! client's share of the connections, which moves to a key once a request on it names one. The
+//! server (connections) and the API's middleware (uploads, answers, keys) both use it.
 
 use std::collections::HashMap;
+use std::fmt;
 use std::hash::Hash;
+use std::net::IpAddr;
 use std::sync::{Arc, Mutex, PoisonError};
+
+/// Who a request is, for its rate limit, its share of the uploads and its log line; in the
+/// request's extensions once the access guard (`api::middleware::access::guard`) has passed it.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Client {
+    /// The name of the key it gave.
+    Key(String),
+    /// Its address, when the server has no keys.
+    Address(IpAddr),
+}
+
+impl fmt::Display for Client {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Key(name) => write!(f, "key:{name}"),
+            Self::Address(address) => write!(f, "address:{address}"),
+        }
+    }
+}
+
+/// The connection a request came on, held in its client's share of the connections: the server
+/// puts it in the extensions of every request on the connection, under the connection's address;
+/// the access guard (`api::middleware::access::guard`) moves it to the key a request gives (503 and the connection closed when that key
+/// holds its share).
+#[derive(Debug, Clone)]
+pub struct Seat(pub Arc<Mutex<Hold<Client>>>);
 
 /// Units held at once under a limit, and under a share of it per key (a client).
 #[derive(Debug)]
