@@ -8,6 +8,7 @@ pub mod config;
 pub mod keys;
 pub mod server;
 pub mod telemetry;
+pub mod terrain;
 pub mod tls;
 
 pub use config::Config;

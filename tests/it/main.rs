@@ -25,5 +25,6 @@ mod readme;
 mod reference;
 mod release_point;
 mod shutdown;
+mod terrain;
 mod trajectory;
 mod weather;

@@ -6,6 +6,7 @@
 //! Every one answers a [`Reply`].
 
 pub mod client;
+pub mod dem;
 pub mod raw;
 pub mod router;
 pub mod server;
@@ -24,6 +25,7 @@ pub use airdrop_planner::api::{middleware, openapi};
 pub use airdrop_planner::ballistics::Work;
 pub use airdrop_planner::config::{AllowedOrigins, Readiness};
 pub use airdrop_planner::keys::KeyFile;
+pub use airdrop_planner::terrain::{self, Lookup, Terrain};
 pub use airdrop_planner::tls::pinned_client;
 pub use airdrop_planner::{Config, app};
 

@@ -1,0 +1,6 @@
+//! Terrain (issue 21): the elevation models' readers and surface, the loading at start, and the
+//! terrain endpoints.
+
+mod files;
+mod real;
+mod surface;
