@@ -10,6 +10,7 @@ use std::time::Duration;
 use axum::http::{HeaderValue, Uri};
 
 use crate::keys::KeyFile;
+use crate::terrain::Terrain;
 
 /// What an instance of the service is configured with. The binary builds it from its command
 /// line and environment (`airdrop-planner --help`); the tests start from [`Config::default`].
@@ -59,6 +60,8 @@ pub struct Config {
     pub protect_docs: bool,
     /// Each client's rate limit over the `/v1` routes (none: unlimited).
     pub rate_limit: Option<Rate>,
+    /// The elevation models loaded at start (none by default).
+    pub terrain: Arc<Terrain>,
 }
 
 /// The default number of heavy workers: one less than the cores, at least one, so that one core
@@ -88,6 +91,7 @@ impl Default for Config {
             api_keys: None,
             protect_docs: false,
             rate_limit: None,
+            terrain: Arc::default(),
         }
     }
 }

@@ -5,7 +5,8 @@
 use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use airdrop_planner::config::Rate;
 use airdrop_planner::config::default_workers;
@@ -13,6 +14,7 @@ use airdrop_planner::config::{AllowedOrigins, Readiness, parse_duration, parse_d
 use airdrop_planner::keys::KeyFile;
 use airdrop_planner::server::{self, ServerSettings};
 use airdrop_planner::telemetry::{self, LogFormat};
+use airdrop_planner::terrain::{self, Terrain};
 use airdrop_planner::tls;
 use airdrop_planner::{Config, api, app};
 use clap::{CommandFactory, Parser, Subcommand};
@@ -169,6 +171,18 @@ struct Cli {
     #[arg(long, env = "AIRDROP_RATE_LIMIT", global = true)]
     rate_limit: Option<Rate>,
 
+    /// Elevation models to load at start: a GeoTIFF (EPSG:4326) or SRTM `.hgt` file, or a
+    /// directory of them (its `.tif`, `.tiff` and `.hgt` files); repeat the option for more, or
+    /// separate paths with `:`. Where models overlap the finer wins, then the one named last.
+    #[arg(long, env = "AIRDROP_TERRAIN", value_name = "PATH", value_delimiter = ':', global = true)]
+    terrain: Vec<PathBuf>,
+
+    /// Most bytes the elevation models may take in memory (4 a sample); models that need more
+    /// stop the start.
+    #[arg(long, env = "AIRDROP_TERRAIN_MAX_BYTES", default_value = "268435456",
+          value_parser = clap::value_parser!(u64).range(1..), global = true)]
+    terrain_max_bytes: u64,
+
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -191,9 +205,10 @@ enum Command {
 }
 
 impl Cli {
-    /// The app's part of the configuration; the key file is read here.
+    /// The app's part of the configuration; the key file and the elevation models are read here.
     fn config(&self, readiness: Readiness) -> Result<Config, String> {
         let keys = self.api_keys_file.clone().map(KeyFile::open).transpose().map_err(|error| error.to_string())?;
+        let terrain = self.terrain()?;
         Ok(Config {
             max_trajectory_points: self.max_trajectory_points as usize,
             body_limit_bytes: self.body_limit_bytes as usize,
@@ -213,7 +228,29 @@ impl Cli {
             api_keys: keys,
             protect_docs: self.protect_docs,
             rate_limit: self.rate_limit,
+            terrain: Arc::new(terrain),
         })
+    }
+
+    /// The elevation models of `--terrain`, read into memory (and logged when there are any).
+    fn terrain(&self) -> Result<Terrain, String> {
+        let started = Instant::now();
+        let budget = usize::try_from(self.terrain_max_bytes).unwrap_or(usize::MAX);
+        let terrain = terrain::load(&self.terrain, budget).map_err(|error| error.to_string())?;
+        if let Some(bounds) = terrain.bounds() {
+            tracing::info!(
+                models = terrain.models().len(),
+                bytes = terrain.bytes(),
+                max_bytes = self.terrain_max_bytes,
+                west_deg = bounds.west_deg,
+                south_deg = bounds.south_deg,
+                east_deg = bounds.east_deg,
+                north_deg = bounds.north_deg,
+                load_ms = started.elapsed().as_secs_f64() * 1e3,
+                "terrain loaded"
+            );
+        }
+        Ok(terrain)
     }
 
     /// How connections are handled; the TLS files are read here.
@@ -347,6 +384,7 @@ async fn run(cli: &Cli) -> ExitCode {
         tls = cli.tls_cert.is_some(),
         keys = config.api_keys.as_ref().is_some(),
         rate_limit = ?cli.rate_limit,
+        terrain_models = config.terrain.models().len(),
         version = env!("CARGO_PKG_VERSION"),
         body_limit_bytes = config.body_limit_bytes,
         batch_body_limit_bytes = config.batch_body_limit_bytes,
@@ -570,6 +608,8 @@ mod tests {
         assert_eq!(config.upload_budget_bytes, default.upload_budget_bytes);
         assert_eq!(config.upload_budget_per_client_bytes, default.upload_budget_per_client_bytes);
         assert_eq!(config.answer_budget_bytes, default.answer_budget_bytes);
+        assert!(config.terrain.is_empty() && default.terrain.is_empty());
+        assert_eq!(cli.terrain_max_bytes, 256 << 20);
         let settings = cli.server_settings().expect("no TLS files to read");
         assert_eq!((settings.max_connections, settings.max_connections_per_client), (1024, 896));
         assert_eq!(cli.bind, "0.0.0.0:8080".parse().unwrap());
@@ -607,6 +647,9 @@ mod tests {
             assert!(cli.inconsistency().is_some(), "{args:?}");
         }
         assert_eq!(Cli::try_parse_from(["x"]).unwrap().inconsistency(), None);
+        let cli = Cli::try_parse_from(["x", "--terrain", "a.tif:dems", "--terrain", "b.hgt"]).expect("paths");
+        assert_eq!(cli.terrain, ["a.tif", "dems", "b.hgt"].map(PathBuf::from));
+        assert!(Cli::try_parse_from(["x", "--terrain-max-bytes", "0"]).is_err());
         let cli = Cli::try_parse_from(["x", "healthcheck", "--bind", "127.0.0.1:9"]).expect("global flag");
         assert_eq!(cli.bind, "127.0.0.1:9".parse().unwrap());
     }

@@ -43,6 +43,14 @@ spec:
               value: "1"
             - name: TOKIO_WORKER_THREADS # the event loop's threads (else one per core of the node)
               value: "2"
+            - name: AIRDROP_TERRAIN # the elevation models, from the read-only volume below
+              value: /terrain
+            - name: AIRDROP_TERRAIN_MAX_BYTES # 128 MiB of samples (4 bytes each), within the memory limit
+              value: "134217728"
+          volumeMounts:
+            - name: terrain
+              mountPath: /terrain
+              readOnly: true
           livenessProbe:
             httpGet:
               path: /healthz
@@ -58,16 +66,22 @@ spec:
           resources:
             # The memory figures come from README.md's worst case of the default budgets
             # (--output-budget, --upload-budget-bytes, --answer-budget-bytes, --max-connections)
-            # with one worker and two event-loop threads, about 470 MB: keep them in step with it
-            # if the budgets, AIRDROP_WORKERS or TOKIO_WORKER_THREADS change.
+            # with one worker and two event-loop threads, about 470 MB, plus the elevation models'
+            # AIRDROP_TERRAIN_MAX_BYTES (128 MiB): keep them in step with it if the budgets,
+            # AIRDROP_WORKERS, TOKIO_WORKER_THREADS or the terrain budget change.
             requests:
               cpu: "1"
-              memory: 128Mi
+              memory: 256Mi
             limits:
-              memory: 640Mi
+              memory: 768Mi
           securityContext:
             readOnlyRootFilesystem: true
             allowPrivilegeEscalation: false
             capabilities:
               drop:
                 - ALL
+      volumes:
+        - name: terrain
+          persistentVolumeClaim:
+            claimName: airdrop-planner-terrain
+            readOnly: true

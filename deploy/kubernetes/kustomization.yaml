@@ -6,3 +6,4 @@ resources:
   - service.yaml
   - hpa.yaml
   - pdb.yaml
+  - terrain-pvc.yaml

@@ -4,6 +4,7 @@
 //! many as they like.
 
 use std::fs;
+use std::sync::atomic::AtomicU64;
 
 use prometheus_client::collector::Collector;
 use prometheus_client::encoding::{DescriptorEncoder, EncodeLabelSet, EncodeMetric, prometheus_text};
@@ -12,6 +13,8 @@ use prometheus_client::metrics::family::Family;
 use prometheus_client::metrics::gauge::{ConstGauge, Gauge};
 use prometheus_client::metrics::histogram::Histogram;
 use prometheus_client::registry::{Registry, Unit};
+
+use crate::terrain::Terrain;
 
 /// The `Content-Type` of `/metrics`: the Prometheus text format, version 0.0.4.
 pub const CONTENT_TYPE: &str = prometheus_text::CONTENT_TYPE;
@@ -42,6 +45,13 @@ struct RequestLabels {
     route: String,
     /// The response status code.
     status: u16,
+}
+
+/// The label of one edge of the loaded terrain's bounds.
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct EdgeLabels {
+    /// `west`, `south`, `east` or `north`.
+    edge: &'static str,
 }
 
 type LatencyFamily = Family<RequestLabels, Histogram, fn() -> Histogram>;
@@ -117,6 +127,36 @@ impl Metrics {
         );
         registry.register_collector(Box::new(ProcessCollector::new()));
         Self { registry, requests, by_key, latency, in_flight, work }
+    }
+
+    /// The registry with the figures of the elevation models loaded at start: how many, their
+    /// bytes in memory, and the edges of the rectangle around them (none without models).
+    pub fn with_terrain(mut self, terrain: &Terrain) -> Self {
+        let models = Gauge::<i64>::default();
+        models.set(i64::try_from(terrain.models().len()).unwrap_or(i64::MAX));
+        self.registry.register("terrain_models", "Elevation models loaded at start", models);
+        let bytes = Gauge::<i64>::default();
+        bytes.set(i64::try_from(terrain.bytes()).unwrap_or(i64::MAX));
+        self.registry.register_with_unit(
+            "terrain_memory",
+            "Memory the elevation models' samples take",
+            Unit::Bytes,
+            bytes,
+        );
+        let edges = Family::<EdgeLabels, Gauge<f64, AtomicU64>>::default();
+        if let Some(b) = terrain.bounds() {
+            for (edge, degrees) in
+                [("west", b.west_deg), ("south", b.south_deg), ("east", b.east_deg), ("north", b.north_deg)]
+            {
+                edges.get_or_create(&EdgeLabels { edge }).set(degrees);
+            }
+        }
+        self.registry.register(
+            "terrain_bounds_degrees",
+            "Edges of the rectangle around the elevation models, degrees of longitude (west, east) and latitude (south, north)",
+            edges,
+        );
+        self
     }
 
     /// Every metric in the Prometheus text format.

@@ -49,11 +49,11 @@ pub fn openapi() -> serde_json::Value {
     openapi::document(Config::default().max_trajectory_points)
 }
 
-/// The service's router: the API, `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
+/// The service's router: the API (the terrain endpoints on `config.terrain`), `/healthz`, `/readyz`, `/metrics`, `/openapi.json`, Swagger UI
 /// at `/docs`, and problem+json answers for unknown routes and methods, all behind the
 /// middleware of [`middleware`] (request ids, logs, metrics, limits, compression, CORS).
 pub fn router(config: &Config) -> Router {
-    let metrics = Arc::new(Metrics::new());
+    let metrics = Arc::new(Metrics::new().with_terrain(&config.terrain));
     let settings = AdmissionSettings {
         workers: config.workers,
         queue: config.work_queue,
@@ -67,6 +67,7 @@ pub fn router(config: &Config) -> Router {
         admission,
         metrics: metrics.clone(),
         readiness: config.readiness.clone(),
+        terrain: config.terrain.clone(),
     }));
     let (api, document) = http::routes(openapi::base()).split_for_parts();
     let api = api.with_state(state);

@@ -61,7 +61,13 @@ pub fn read(name: &str, bytes: &[u8], max_bytes: usize) -> Result<Grid, String> 
     };
     let samples = samples
         .into_iter()
-        .map(|value| if nodata.is_some_and(|void| f64::from(value) == void || value == void as f32) || !value.is_finite() { f32::NAN } else { value })
+        .map(|value| {
+            if nodata.is_some_and(|void| f64::from(value) == void || value == void as f32) || !value.is_finite() {
+                f32::NAN
+            } else {
+                value
+            }
+        })
         .collect();
     Grid::new(name.to_owned(), sampling, placement, (width, height), samples)
 }
@@ -104,7 +110,9 @@ fn geo_keys(decoder: &mut Decoder<Cursor<&[u8]>>) -> Result<Vec<(u16, u16)>, Str
 fn georeferenced_as_epsg_4326(keys: &[(u16, u16)]) -> Result<Sampling, String> {
     let key = |id: u16| keys.iter().find(|(k, _)| *k == id).map(|&(_, v)| v);
     if let Some(projected) = key(PROJECTED_CS_TYPE) {
-        return Err(format!("it is projected (ProjectedCSTypeGeoKey {projected}); only EPSG:4326 (latitude and longitude on WGS84) is read"));
+        return Err(format!(
+            "it is projected (ProjectedCSTypeGeoKey {projected}); only EPSG:4326 (latitude and longitude on WGS84) is read"
+        ));
     }
     match key(GT_MODEL_TYPE) {
         None | Some(2) => {}
@@ -113,7 +121,9 @@ fn georeferenced_as_epsg_4326(keys: &[(u16, u16)]) -> Result<Sampling, String> {
     match key(GEOGRAPHIC_TYPE) {
         Some(4326) => {}
         Some(other) => return Err(format!("its geographic CRS is EPSG:{other}, not EPSG:4326")),
-        None => return Err("its GeoKeys name no geographic CRS (GeographicTypeGeoKey): not known to be EPSG:4326".into()),
+        None => {
+            return Err("its GeoKeys name no geographic CRS (GeographicTypeGeoKey): not known to be EPSG:4326".into());
+        }
     }
     match key(GEOG_ANGULAR_UNITS) {
         None | Some(DEGREE) => {}
@@ -132,7 +142,9 @@ fn placement(decoder: &mut Decoder<Cursor<&[u8]>>, sampling: Sampling) -> Result
         decoder
             .find_tag(tag)
             .map_err(|error| format!("its {name} tag does not read: {error}"))?
-            .map(|value| value.into_f64_vec().map_err(|error| format!("its {name} tag is not a list of numbers: {error}")))
+            .map(|value| {
+                value.into_f64_vec().map_err(|error| format!("its {name} tag is not a list of numbers: {error}"))
+            })
             .transpose()
     };
     let scale = doubles(Tag::ModelPixelScaleTag, "ModelPixelScale")?;
@@ -141,7 +153,11 @@ fn placement(decoder: &mut Decoder<Cursor<&[u8]>>, sampling: Sampling) -> Result
         return Err("no ModelPixelScale and ModelTiepoint tags: the grid is not placed on the earth (a ModelTransformation is not read)".into());
     };
     let ([sx, sy, ..], [i, j, _, x, y, ..]) = (scale.as_slice(), tiepoint.as_slice()) else {
-        return Err(format!("ModelPixelScale has {} values and ModelTiepoint {}: at least 2 and 6 are needed", scale.len(), tiepoint.len()));
+        return Err(format!(
+            "ModelPixelScale has {} values and ModelTiepoint {}: at least 2 and 6 are needed",
+            scale.len(),
+            tiepoint.len()
+        ));
     };
     // The raster point (i, j) is at (x, y). A PixelIsArea cell's sample is at its centre,
     // half a cell into the raster; a PixelIsPoint sample is on its raster point.
@@ -159,7 +175,9 @@ fn placement(decoder: &mut Decoder<Cursor<&[u8]>>, sampling: Sampling) -> Result
 
 /// GDAL's nodata value (tag 42113, ASCII), if the file gives one.
 fn nodata(decoder: &mut Decoder<Cursor<&[u8]>>) -> Result<Option<f64>, String> {
-    let Some(value) = decoder.find_tag(Tag::GdalNodata).map_err(|error| format!("its nodata tag does not read: {error}"))? else {
+    let Some(value) =
+        decoder.find_tag(Tag::GdalNodata).map_err(|error| format!("its nodata tag does not read: {error}"))?
+    else {
         return Ok(None);
     };
     let text = value.into_string().map_err(|error| format!("its nodata tag is not text: {error}"))?;

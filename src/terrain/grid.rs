@@ -1,5 +1,7 @@
 //! One elevation model in memory: a north-up grid of samples on latitude and longitude.
 
+use std::fmt;
+
 use super::surface::metres_per_degree;
 
 /// Where a raster's samples stand on the earth.
@@ -58,7 +60,7 @@ pub struct Placement {
 
 /// One model: its file's name, where its samples are, and the samples (metres above mean sea
 /// level, row by row from the north, NaN where void).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Grid {
     name: String,
     sampling: Sampling,
@@ -67,6 +69,19 @@ pub struct Grid {
     height: usize,
     samples: Vec<f32>,
     range: Option<(f32, f32)>,
+}
+
+impl fmt::Debug for Grid {
+    /// The model without its samples (a million of them would flood a log).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Grid")
+            .field("name", &self.name)
+            .field("sampling", &self.sampling)
+            .field("placement", &self.placement)
+            .field("size", &(self.width, self.height))
+            .field("range", &self.range)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Latitudes and longitudes a model may reach, with room for rounding in a file's tags.
@@ -104,7 +119,9 @@ impl Grid {
         }
         let grid = Self { name, sampling, placement, width, height, samples, range };
         let b = grid.bounds();
-        if b.south_deg < -90.0 - SLACK_DEG || b.north_deg > 90.0 + SLACK_DEG || b.west_deg < -180.0 - SLACK_DEG
+        if b.south_deg < -90.0 - SLACK_DEG
+            || b.north_deg > 90.0 + SLACK_DEG
+            || b.west_deg < -180.0 - SLACK_DEG
             || b.east_deg > 180.0 + SLACK_DEG
         {
             return Err(format!(

@@ -79,7 +79,9 @@ impl Terrain {
                     .iter()
                     .enumerate()
                     .filter(|&(other, _)| other != index)
-                    .filter_map(|(other, candidate)| offset(grid, candidate).map(|(column, row)| Neighbour { model: other, column, row }))
+                    .filter_map(|(other, candidate)| {
+                        offset(grid, candidate).map(|(column, row)| Neighbour { model: other, column, row })
+                    })
                     .collect();
                 on_grid.reverse();
                 on_grid
@@ -116,7 +118,8 @@ impl Terrain {
             if !grid.bounds().contains(lat_deg, lon_deg) {
                 continue;
             }
-            let finer_or_equal = best.is_none_or(|b| grid.cell_area_deg2() <= self.models[b].cell_area_deg2() * (1.0 + SAME));
+            let finer_or_equal =
+                best.is_none_or(|b| grid.cell_area_deg2() <= self.models[b].cell_area_deg2() * (1.0 + SAME));
             if finer_or_equal {
                 best = Some(index);
             }
@@ -128,9 +131,7 @@ impl Terrain {
     /// sample of another model on the same grid (NaN when void, none when no model has it).
     fn sample(&self, index: usize, column: i64, row: i64) -> Option<f32> {
         self.models[index].sample(column, row).or_else(|| {
-            self.neighbours[index]
-                .iter()
-                .find_map(|n| self.models[n.model].sample(column - n.column, row - n.row))
+            self.neighbours[index].iter().find_map(|n| self.models[n.model].sample(column - n.column, row - n.row))
         })
     }
 
@@ -183,7 +184,12 @@ impl Terrain {
             let degrees = (-toward_east).atan2(-toward_north).to_degrees().rem_euclid(360.0);
             if degrees >= 360.0 { 0.0 } else { degrees }
         });
-        Lookup::Found(Elevation { height_msl_m: height, slope_deg: steepness.atan().to_degrees(), aspect_deg, model: index })
+        Lookup::Found(Elevation {
+            height_msl_m: height,
+            slope_deg: steepness.atan().to_degrees(),
+            aspect_deg,
+            model: index,
+        })
     }
 }
 

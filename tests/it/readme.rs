@@ -91,7 +91,9 @@ fn every_readme_example_answers_what_readme_shows() {
     for line in &orphans {
         eprintln!("note: README.md:{line}: a fenced block that follows no curl example is not checked");
     }
-    let server = Server::start(&[]);
+    // The terrain examples are of the real models in the tests' data.
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/terrain");
+    let server = Server::start(&["--terrain", models.to_str().expect("a UTF-8 path")]);
     let compared = examples.iter().filter(|e| e.expected.is_some()).count();
     for example in &examples {
         let mismatches = match send(&server.address, example) {

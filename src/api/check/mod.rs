@@ -11,5 +11,6 @@ pub mod plan;
 pub mod position;
 pub mod release_point;
 pub mod scenario;
+pub mod terrain;
 pub mod trajectory;
 pub mod weather;

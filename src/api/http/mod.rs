@@ -10,6 +10,7 @@ pub mod metrics;
 pub mod page;
 pub mod release_point;
 pub mod soundings;
+pub mod terrain;
 pub mod time_to_target;
 pub mod trajectory;
 
@@ -26,6 +27,7 @@ use crate::api::metrics::Metrics;
 use crate::api::middleware::access::Charge;
 use crate::api::ops::{self, Operation, Settings};
 use crate::config::Readiness;
+use crate::terrain::Terrain;
 
 /// The documented routes on the document `base`, before their state.
 pub fn routes(base: utoipa::openapi::OpenApi) -> OpenApiRouter<AppState> {
@@ -37,6 +39,8 @@ pub fn routes(base: utoipa::openapi::OpenApi) -> OpenApiRouter<AppState> {
         .routes(routes!(dispersion::dispersion))
         .routes(routes!(batch::batch))
         .routes(routes!(soundings::soundings))
+        .routes(routes!(terrain::models))
+        .routes(routes!(terrain::elevation))
         .routes(routes!(health::healthz))
         .routes(routes!(health::readyz))
         .routes(routes!(metrics::metrics))
@@ -53,6 +57,8 @@ pub struct App {
     pub metrics: Arc<Metrics>,
     /// Whether the instance takes new requests, for `/readyz`.
     pub readiness: Readiness,
+    /// The elevation models loaded at start.
+    pub terrain: Arc<Terrain>,
 }
 
 /// The handlers' state: the instance's [`App`].
@@ -76,6 +82,12 @@ impl FromRef<AppState> for Arc<Metrics> {
 impl FromRef<AppState> for Readiness {
     fn from_ref(state: &AppState) -> Self {
         state.readiness.clone()
+    }
+}
+
+impl FromRef<AppState> for Arc<Terrain> {
+    fn from_ref(state: &AppState) -> Self {
+        state.terrain.clone()
     }
 }
 

@@ -28,6 +28,7 @@ default). Every error, unknown routes (404) included, is RFC 9457 `application/p
     tags(
         (name = "ballistics", description = "Drop planning"),
         (name = "weather", description = "Weather data in the forms crews have it"),
+        (name = "terrain", description = "The elevation models the server loaded"),
         (name = "service", description = "Operations")
     )
 )]

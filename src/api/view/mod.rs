@@ -5,4 +5,5 @@ pub mod impact;
 pub mod notes;
 pub mod place;
 pub mod release_point;
+pub mod terrain;
 pub mod values;

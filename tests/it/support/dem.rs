@@ -85,8 +85,7 @@ impl GeoTiff {
     /// The file's bytes.
     pub fn bytes(&self) -> Vec<u8> {
         let mut file = Cursor::new(Vec::new());
-        let mut encoder =
-            TiffEncoder::new(&mut file).expect("an encoder").with_compression(self.compression.clone());
+        let mut encoder = TiffEncoder::new(&mut file).expect("an encoder").with_compression(self.compression.clone());
         let mut directory = vec![1_u16, 1, 0, self.keys.len() as u16];
         for &(key, value) in &self.keys {
             directory.extend_from_slice(&[key, 0, 1, value]);

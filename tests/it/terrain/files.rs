@@ -22,14 +22,34 @@ fn model() -> GeoTiff {
 fn a_file_that_is_not_an_epsg_4326_geotiff_is_named_with_what_is_wrong() {
     let dir = dem::directory("bad-files");
     let cases: Vec<(&str, GeoTiff, &str)> = vec![
-        ("utm.tif", GeoTiff { keys: vec![(1024, 1), (1025, 1), (3072, 32633)], ..model() }, "projected (ProjectedCSTypeGeoKey 32633)"),
-        ("nad83.tif", GeoTiff { keys: vec![(1024, 2), (1025, 1), (2048, 4269)], ..model() }, "EPSG:4269, not EPSG:4326"),
+        (
+            "utm.tif",
+            GeoTiff { keys: vec![(1024, 1), (1025, 1), (3072, 32633)], ..model() },
+            "projected (ProjectedCSTypeGeoKey 32633)",
+        ),
+        (
+            "nad83.tif",
+            GeoTiff { keys: vec![(1024, 2), (1025, 1), (2048, 4269)], ..model() },
+            "EPSG:4269, not EPSG:4326",
+        ),
         ("nocrs.tif", GeoTiff { keys: vec![(1024, 2), (1025, 1)], ..model() }, "name no geographic CRS"),
-        ("grads.tif", GeoTiff { keys: vec![(1024, 2), (2048, 4326), (2054, 9105)], ..model() }, "angular unit is EPSG:9105"),
+        (
+            "grads.tif",
+            GeoTiff { keys: vec![(1024, 2), (2048, 4326), (2054, 9105)], ..model() },
+            "angular unit is EPSG:9105",
+        ),
         ("raster.tif", GeoTiff { keys: vec![(1024, 2), (1025, 7), (2048, 4326)], ..model() }, "raster type is 7"),
-        ("packbits.tif", GeoTiff { compression: Compression::Packbits, ..model() }, "compression 32773 is not supported"),
+        (
+            "packbits.tif",
+            GeoTiff { compression: Compression::Packbits, ..model() },
+            "compression 32773 is not supported",
+        ),
         ("nodata.tif", GeoTiff { nodata: Some("none".into()), ..model() }, "nodata tag \"none\" is not a number"),
-        ("far.tif", GeoTiff { tiepoint: (0.0, 0.0, 500_000.0, 4_000_000.0), ..model() }, "beyond the earth's latitudes"),
+        (
+            "far.tif",
+            GeoTiff { tiepoint: (0.0, 0.0, 500_000.0, 4_000_000.0), ..model() },
+            "beyond the earth's latitudes",
+        ),
         ("tiny.tif", GeoTiff::area((1, 5), 0.1, (0.0, 1.0), |_, _| 1.0), "at least 2 x 2"),
     ];
     for (name, tiff, what) in cases {

@@ -41,7 +41,8 @@ fn the_srtm_model_reads_its_samples_where_they_are() {
     // columns 300 and 301 hold 2202, 2214 / 2152, 2174; sample (r, c) stands at the centre
     // of its cell, lon 40 + (c + 0.5) / 1200, lat 40 - (r + 0.5) / 1200.
     let centre = |r: f64, c: f64| (40.0 - (r + 0.5) / 1200.0, 40.0 + (c + 0.5) / 1200.0);
-    for (r, c, height) in [(500.0, 300.0, 2202.0), (500.0, 301.0, 2214.0), (501.0, 300.0, 2152.0), (501.0, 301.0, 2174.0)]
+    for (r, c, height) in
+        [(500.0, 300.0, 2202.0), (500.0, 301.0, 2214.0), (501.0, 300.0, 2152.0), (501.0, 301.0, 2174.0)]
     {
         let (lat, lon) = centre(r, c);
         let Lookup::Found(found) = terrain.at(lat, lon) else { panic!("no terrain at {lat}, {lon}") };

@@ -47,7 +47,10 @@ fn a_tilted_plane_tile_is_exact() {
     // 2 m a sample east, 3 m a sample south: 2400 m a degree east, 3600 m a degree north.
     let tile = dem::hgt(&dir, "N39E040.hgt", 1201, |row, column| (1000 + 2 * column as i32 - 3 * row as i32) as i16);
     let terrain = load(&[tile]);
-    assert_eq!(terrain.models()[0].bounds(), terrain::Bounds { west_deg: 40.0, south_deg: 39.0, east_deg: 41.0, north_deg: 40.0 });
+    assert_eq!(
+        terrain.models()[0].bounds(),
+        terrain::Bounds { west_deg: 40.0, south_deg: 39.0, east_deg: 41.0, north_deg: 40.0 }
+    );
     for (lat, lon) in POINTS {
         let at = found(&terrain, lat, lon);
         let expected = 1000.0 + 2400.0 * (lon - 40.0) - 3600.0 * (40.0 - lat);

@@ -1,0 +1,57 @@
+//! The loaded elevation models and the terrain at a point into their answers.
+
+use crate::api::wire::{
+    ElevationResponse, FeatureCollectionType, FeatureType, PolygonType, Rectangle, TerrainModel,
+    TerrainModelProperties, TerrainModels, TerrainPoint,
+};
+use crate::terrain::{Elevation, Grid, Sampling, Terrain};
+
+/// The models as a GeoJSON FeatureCollection, a Polygon each.
+pub fn models(terrain: &Terrain) -> TerrainModels {
+    TerrainModels {
+        kind: FeatureCollectionType::FeatureCollection,
+        features: terrain.models().iter().map(model).collect(),
+    }
+}
+
+/// One model as a GeoJSON Feature.
+fn model(grid: &Grid) -> TerrainModel {
+    let b = grid.bounds();
+    let (west, south, east, north) = (b.west_deg, b.south_deg, b.east_deg, b.north_deg);
+    let (resolution_east_m, resolution_north_m) = grid.cell_m();
+    let (columns, rows) = grid.size();
+    let range = grid.height_range();
+    TerrainModel {
+        kind: FeatureType::Feature,
+        geometry: Rectangle {
+            kind: PolygonType::Polygon,
+            coordinates: vec![vec![[west, south], [east, south], [east, north], [west, north], [west, south]]],
+        },
+        properties: TerrainModelProperties {
+            file: grid.name().to_owned(),
+            resolution_east_m,
+            resolution_north_m,
+            min_elevation_msl_m: range.map(|(low, _)| low),
+            max_elevation_msl_m: range.map(|(_, high)| high),
+            columns,
+            rows,
+            sampling: match grid.sampling() {
+                Sampling::Area => "area",
+                Sampling::Point => "point",
+            }
+            .to_owned(),
+        },
+    }
+}
+
+/// The terrain `found` at `point`, from a model of `terrain`.
+pub fn elevation(terrain: &Terrain, point: TerrainPoint, found: Elevation) -> ElevationResponse {
+    ElevationResponse {
+        lat_deg: point.lat_deg,
+        lon_deg: point.lon_deg,
+        elevation_msl_m: found.height_msl_m,
+        model: terrain.models().get(found.model).map(|grid| grid.name().to_owned()).unwrap_or_default(),
+        slope_deg: found.slope_deg,
+        aspect_deg: found.aspect_deg,
+    }
+}
