@@ -73,7 +73,28 @@ NEGATIVE_EXCLUSIONS = [
 EXCUSED = Counter()
 
 
+# (rule, operation, detail pattern): a 404 for a schema-valid request, by design.
+NOT_FOUND_EXCLUSIONS = [
+    ("the terrain at a point exists only where a loaded model covers it and is not void",
+     "GET /v1/terrain/elevation", r"no elevation model covers|is void in"),
+]
+
+
+def _excused_not_found(label, response):
+    try:
+        detail = response.json().get("detail", "")
+    except ValueError:
+        return False
+    for rule, operation, pattern in NOT_FOUND_EXCLUSIONS:
+        if label == operation and re.search(pattern, detail):
+            EXCUSED[f"positive_data_acceptance {label}: {rule}"] += 1
+            return True
+    return False
+
+
 def _excused_positive(label, response):
+    if response.status_code == 404:
+        return _excused_not_found(label, response)
     if response.status_code != 422:
         return False
     try:

@@ -39,7 +39,7 @@ ADDR=127.0.0.1:$PORT
 # With access keys on (the checks below send the key), the rate limit off.
 KEY=ci-key-$(python3 -c 'import secrets; print(secrets.token_hex(16))')
 printf '# CI\nci: %s\n' "$KEY" >"$OUT/keys"
-"$BIN" --bind "$ADDR" --log-format json --log-level warn --api-keys-file "$OUT/keys" >"$OUT/server.log" 2>&1 &
+"$BIN" --bind "$ADDR" --log-format json --log-level warn --api-keys-file "$OUT/keys" --terrain tests/data/terrain >"$OUT/server.log" 2>&1 &
 PID=$!
 trap 'kill "$PID" 2>/dev/null || true' EXIT
 # The container's HEALTHCHECK, run directly: it must turn healthy within 10 s.

@@ -35,7 +35,7 @@ pub fn read(name: &str, bytes: &[u8]) -> Result<Grid, String> {
 
 /// The south-west corner a tile's name gives, `(lat, lon)` degrees.
 fn south_west(name: &str) -> Result<(f64, f64), String> {
-    let bad = || format!("its name does not give the tile's south-west corner (like N38E041.hgt or S12W077.hgt)");
+    let bad = || "its name does not give the tile's south-west corner (like N38E041.hgt or S12W077.hgt)".to_owned();
     let upper = name.to_ascii_uppercase();
     let stem = upper.strip_suffix(".HGT").ok_or_else(bad)?;
     let bytes = stem.as_bytes();

@@ -85,7 +85,7 @@ impl GeoTiff {
     /// The file's bytes.
     pub fn bytes(&self) -> Vec<u8> {
         let mut file = Cursor::new(Vec::new());
-        let mut encoder = TiffEncoder::new(&mut file).expect("an encoder").with_compression(self.compression.clone());
+        let mut encoder = TiffEncoder::new(&mut file).expect("an encoder").with_compression(self.compression);
         let mut directory = vec![1_u16, 1, 0, self.keys.len() as u16];
         for &(key, value) in &self.keys {
             directory.extend_from_slice(&[key, 0, 1, value]);
@@ -119,4 +119,78 @@ impl GeoTiff {
         std::fs::write(&path, self.bytes()).expect("the GeoTIFF is written");
         path
     }
+}
+
+/// An uncompressed little-endian GeoTIFF of int16 samples in square tiles of `tile` samples
+/// (the `tiff` crate's encoder writes strips only), PixelIsArea in EPSG:4326, its north-west
+/// corner at (`west`, `north`), cells of `cell` degrees, `height(row, column)` each.
+pub fn tiled(
+    (width, height): (u32, u32),
+    tile: u32,
+    cell: f64,
+    (west, north): (f64, f64),
+    sample: impl Fn(u32, u32) -> i16,
+) -> Vec<u8> {
+    let (across, down) = (width.div_ceil(tile), height.div_ceil(tile));
+    let tile_bytes = tile * tile * 2;
+    let mut data = Vec::new();
+    for tile_row in 0..down {
+        for tile_column in 0..across {
+            for r in 0..tile {
+                for c in 0..tile {
+                    let (row, column) = (tile_row * tile + r, tile_column * tile + c);
+                    let value = if row < height && column < width { sample(row, column) } else { 0 };
+                    data.extend_from_slice(&value.to_le_bytes());
+                }
+            }
+        }
+    }
+    let tiles = across * down;
+    let keys: Vec<u16> =
+        [[1, 1, 0, 4], [1024, 0, 1, 2], [1025, 0, 1, 1], [2048, 0, 1, 4326], [2054, 0, 1, 9102]].concat();
+    // Layout: header, the tiles' data, the out-of-line values, the directory.
+    let mut out = b"II*\0".to_vec();
+    let data_at = 8_u32;
+    out.extend_from_slice(&0_u32.to_le_bytes()); // the directory's offset, set below
+    out.extend_from_slice(&data);
+    let mut extra = |bytes: Vec<u8>| {
+        let at = out.len() as u32;
+        out.extend_from_slice(&bytes);
+        at
+    };
+    let offsets = extra((0..tiles).flat_map(|i| (data_at + i * tile_bytes).to_le_bytes()).collect());
+    let counts = extra((0..tiles).flat_map(|_| tile_bytes.to_le_bytes()).collect());
+    let scale = extra([cell, cell, 0.0].iter().flat_map(|v| v.to_le_bytes()).collect());
+    let tiepoint = extra([0.0, 0.0, 0.0, west, north, 0.0].iter().flat_map(|v| v.to_le_bytes()).collect());
+    let geokeys = extra(keys.iter().flat_map(|v| v.to_le_bytes()).collect());
+    // (tag, type, count, value or offset): types 3 short, 4 long, 12 double.
+    let entries: [(u16, u16, u32, u32); 15] = [
+        (256, 4, 1, width),
+        (257, 4, 1, height),
+        (258, 3, 1, 16),
+        (259, 3, 1, 1),
+        (262, 3, 1, 1),
+        (277, 3, 1, 1),
+        (284, 3, 1, 1),
+        (322, 4, 1, tile),
+        (323, 4, 1, tile),
+        (324, 4, tiles, offsets),
+        (325, 4, tiles, counts),
+        (339, 3, 1, 2),
+        (33550, 12, 3, scale),
+        (33922, 12, 6, tiepoint),
+        (34735, 3, keys.len() as u32, geokeys),
+    ];
+    let directory = out.len() as u32;
+    out[4..8].copy_from_slice(&directory.to_le_bytes());
+    out.extend_from_slice(&(entries.len() as u16).to_le_bytes());
+    for (tag, kind, count, value) in entries {
+        out.extend_from_slice(&tag.to_le_bytes());
+        out.extend_from_slice(&kind.to_le_bytes());
+        out.extend_from_slice(&count.to_le_bytes());
+        // A single long or short fits in the entry (a short in its first two bytes, little-endian).
+        out.extend_from_slice(&value.to_le_bytes());
+    }
+    out.extend_from_slice(&0_u32.to_le_bytes());
+    out
 }

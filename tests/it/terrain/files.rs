@@ -54,12 +54,12 @@ fn a_file_that_is_not_an_epsg_4326_geotiff_is_named_with_what_is_wrong() {
     ];
     for (name, tiff, what) in cases {
         let path = tiff.write(&dir, name);
-        let message = error(&[path.clone()], 1 << 20);
+        let message = error(std::slice::from_ref(&path), 1 << 20);
         assert!(message.contains(&path.display().to_string()) && message.contains(what), "{name}: {message}");
     }
     let text = dir.join("notes.tif");
     std::fs::write(&text, "not a tiff").unwrap();
-    let message = error(&[text.clone()], 1 << 20);
+    let message = error(std::slice::from_ref(&text), 1 << 20);
     assert!(message.contains("notes.tif: not a readable TIFF"), "{message}");
     let message = error(&[dir.join("missing.tif")], 1 << 20);
     assert!(message.contains("missing.tif: cannot read"), "{message}");
@@ -83,7 +83,7 @@ fn a_tile_of_the_wrong_size_or_name_is_refused() {
 fn the_budget_and_the_count_of_files_are_kept() {
     let dir = dem::directory("budget");
     let tile = dem::hgt(&dir, "N10E010.hgt", 1201, |_, _| 0);
-    let message = error(&[tile.clone()], 5_000_000);
+    let message = error(std::slice::from_ref(&tile), 5_000_000);
     assert!(message.contains("--terrain-max-bytes (5000000 bytes)") && message.contains("N10E010.hgt"), "{message}");
     assert!(terrain::load(&[tile], 1201 * 1201 * 4).is_ok(), "exactly the budget fits");
     let tiff = model().write(&dir, "small.tif");

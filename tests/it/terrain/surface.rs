@@ -90,6 +90,24 @@ fn a_tilted_plane_geotiff_is_exact_both_ways_of_sampling() {
 }
 
 #[test]
+fn a_tiled_geotiff_reads_as_its_strips_would() {
+    let dir = dem::directory("tiled");
+    let plane = |row: u32, column: u32| (100 + 3 * column as i32 - 2 * row as i32) as i16;
+    let path = dir.join("tiled.tif");
+    // 40 x 37 samples in tiles of 16: the last column and row of tiles padded.
+    std::fs::write(&path, dem::tiled((40, 37), 16, 0.01, (8.0, 46.0), plane)).unwrap();
+    let tiled = load(&[path]);
+    let mut striped = GeoTiff::area((40, 37), 0.01, (8.0, 46.0), |_, _| 0.0);
+    striped.samples = Samples::I16((0..37).flat_map(|r| (0..40).map(move |c| plane(r, c))).collect());
+    let striped = load(&[striped.write(&dir, "striped.tif")]);
+    assert_eq!(tiled.models()[0].size(), (40, 37));
+    assert_eq!(tiled.models()[0].height_range(), Some((100.0 - 72.0, 100.0 + 117.0)));
+    for (lat, lon) in [(45.999, 8.001), (45.85, 8.17), (45.635, 8.395), (45.7, 8.2)] {
+        assert_eq!(found(&tiled, lat, lon), found(&striped, lat, lon), "at {lat}, {lon}");
+    }
+}
+
+#[test]
 fn adjacent_tiles_on_one_grid_are_one_surface() {
     let dir = dem::directory("seams");
     // Two .hgt tiles side by side (they share the edge column), on one plane.
@@ -143,7 +161,7 @@ fn the_finer_model_wins_then_the_one_named_last() {
     let only = dem::directory("precedence-dir");
     flat(10, 0.1, 1.0).write(&only, "a.tif");
     flat(10, 0.1, 2.0).write(&only, "b.tif");
-    assert_eq!(height(&[only.clone()]), (2.0, "b.tif".into()));
+    assert_eq!(height(std::slice::from_ref(&only)), (2.0, "b.tif".into()));
     assert_eq!(height(&[only.clone(), only.join("a.tif")]), (1.0, "a.tif".into()));
     assert_eq!(load(&[only.clone(), only.join("a.tif")]).models().len(), 2);
 }
