@@ -10,6 +10,7 @@ pub mod keys;
 pub mod server;
 pub mod shares;
 pub mod telemetry;
+pub mod terrain;
 pub mod tls;
 
 pub use config::Config;

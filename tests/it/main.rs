@@ -26,5 +26,6 @@ mod reference;
 mod release_point;
 mod rigging;
 mod shutdown;
+mod terrain;
 mod trajectory;
 mod weather;
