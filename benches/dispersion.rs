@@ -12,7 +12,7 @@ use airdrop_planner::ballistics::{
     Aircraft, Approach, Cargo, Model, MonteCarloOptions, PlanRequest, Sigmas, Uncertainty, Work, linearized,
     monte_carlo, optimal_heading,
 };
-use common::{environment, reference, static_line};
+use common::{environment, layered_100, reference, static_line};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 
@@ -40,6 +40,12 @@ fn benches(c: &mut Criterion) {
     let options = MonteCarloOptions::new(10_000, 42, 0).unwrap();
     group.bench_function("monte_carlo/10000", |b| {
         b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None, &Work::unlimited()).unwrap())
+    });
+    // A fall through 100 wind layers: its cost is in the layers' kinks and the wind's lookup.
+    let layered = layered_100();
+    let fewer = MonteCarloOptions::new(1_000, 42, 0).unwrap();
+    group.bench_function("monte_carlo_layers_100/1000", |b| {
+        b.iter(|| monte_carlo(black_box(&layered), &uncertainty, &fewer, None, &Work::unlimited()).unwrap())
     });
     let parachute = static_line();
     let stages =

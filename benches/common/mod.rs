@@ -60,6 +60,16 @@ pub fn sounding_12() -> Scenario {
     drop_at_2000_m(Environment::new(None, Atmosphere::Sounding(Arc::new(sounding)), perth_layers()).unwrap())
 }
 
+/// [`layered_12`]'s drop through 100 layers, one every 20 m from the ground to the release
+/// height (the most a request may give), the speed and direction changing from one to the next.
+pub fn layered_100() -> Scenario {
+    let layers = (0..100)
+        .map(|i| Layer::new(f64::from(i) * 20.0, 3.0 + f64::from(i % 7), f64::from(i * 37 % 360)).unwrap())
+        .collect();
+    let atmosphere = Atmosphere::isa(20.0, 0.0).unwrap();
+    drop_at_2000_m(Environment::new(None, atmosphere, Wind::layers(layers).unwrap()).unwrap())
+}
+
 fn drop_at_2000_m(environment: Environment) -> Scenario {
     let velocity = ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0));
     Scenario::new(Cargo::new(10.0, 1.05, 0.09).unwrap(), Vector3::new(0.0, 0.0, 2000.0), velocity, environment).unwrap()

@@ -3,6 +3,7 @@
 //! As a vector, wind says where the air goes (`east`, `north`). As meteorologists and pilots
 //! give it, a direction says where it comes from: a wind from 270 degrees blows toward the east.
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use nalgebra::Vector2;
@@ -325,9 +326,72 @@ fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
     }
 }
 
+/// The wind of one fall, fast to evaluate inside the integrator: a layered profile (or an
+/// ensemble's mean one) keeps the layer it was last read in, and moves from there to the next
+/// height's layer, which is the same one or a neighbour from one evaluation to the next, instead
+/// of searching all the layers each time. The same values as [`Wind::at`], bit for bit.
+#[derive(Debug)]
+pub enum WindProfile<'a> {
+    /// The same wind at every height.
+    Uniform(Vector2<f64>),
+    /// Layers sorted by height, and the index of the first layer at or above the height last read.
+    Layers { layers: &'a [Layer], upper: Cell<usize> },
+    /// A shear law or an ensemble averaged at every evaluation.
+    Other(&'a Wind),
+}
+
+impl Wind {
+    /// This wind prepared for the evaluations of one fall.
+    pub fn profile(&self) -> WindProfile<'_> {
+        let layers = match self {
+            Self::Calm => return WindProfile::Uniform(Vector2::zeros()),
+            Self::Constant(v) => return WindProfile::Uniform(*v),
+            Self::Layers(layers) => layers,
+            Self::Ensemble(ensemble) => match &ensemble.mean {
+                Some(layers) => layers,
+                None => return WindProfile::Other(self),
+            },
+            Self::Shear { .. } => return WindProfile::Other(self),
+        };
+        match layers.as_slice() {
+            [only] => WindProfile::Uniform(only.velocity),
+            _ => WindProfile::Layers { layers, upper: Cell::new(0) },
+        }
+    }
+}
+
+impl WindProfile<'_> {
+    /// The wind vector at `up_m` above the ground plane, m/s.
+    #[inline(always)]
+    pub fn at(&self, up_m: f64) -> Vector2<f64> {
+        match self {
+            Self::Uniform(v) => *v,
+            Self::Layers { layers, upper } => {
+                // The first layer at or above `up_m` (as `partition_point` finds it), walked to
+                // from the last one.
+                let mut i = upper.get();
+                while i > 0 && layers[i - 1].up_m >= up_m {
+                    i -= 1;
+                }
+                while i < layers.len() && layers[i].up_m < up_m {
+                    i += 1;
+                }
+                upper.set(i);
+                between(layers, i, up_m)
+            }
+            Self::Other(wind) => wind.at(up_m),
+        }
+    }
+}
+
 #[inline(never)]
 fn interpolate(layers: &[Layer], up_m: f64) -> Vector2<f64> {
-    let upper = layers.partition_point(|layer| layer.up_m < up_m);
+    between(layers, layers.partition_point(|layer| layer.up_m < up_m), up_m)
+}
+
+/// The wind at `up_m` between the layers `upper - 1` and `upper` (or the end layer held).
+#[inline(always)]
+fn between(layers: &[Layer], upper: usize, up_m: f64) -> Vector2<f64> {
     match (upper.checked_sub(1).and_then(|i| layers.get(i)), layers.get(upper)) {
         (Some(below), Some(above)) => {
             let fraction = (up_m - below.up_m) / (above.up_m - below.up_m);
@@ -345,6 +409,28 @@ mod tests {
 
     fn close(a: Vector2<f64>, b: Vector2<f64>) -> bool {
         (a - b).norm() < 1e-12
+    }
+
+    #[test]
+    fn a_profile_reads_every_wind_as_the_wind_does_bit_for_bit_in_any_order_of_heights() {
+        let layers = Wind::layers(
+            (0..100)
+                .map(|i| Layer::new(f64::from(i) * 20.0, 3.0 + f64::from(i % 7), f64::from(i * 37 % 360)).unwrap())
+                .collect(),
+        )
+        .unwrap();
+        let one = Wind::layers(vec![Layer::new(80.0, 7.0, 200.0).unwrap()]).unwrap();
+        let shear = Wind::shear(200.0, 10.0, 270.0, ShearLaw::Power { exponent: 0.143 }).unwrap();
+        let ensemble = Wind::ensemble(vec![layers.clone(), Wind::constant_vector(2.0, -1.0).unwrap()], None).unwrap();
+        // Down a fall with its steps' overshoots, a jump back up, on layers exactly, and outside.
+        let mut heights: Vec<f64> = (0..=400).map(|i| 2100.0 - 5.3 * f64::from(i)).collect();
+        heights.extend([1500.0, 1520.0, 0.0, 20.0, -30.0, 1980.0, 5000.0, 40.0, 39.999, 40.001]);
+        for wind in [Wind::Calm, Wind::constant_vector(3.0, 4.0).unwrap(), one, layers, shear, ensemble] {
+            let profile = wind.profile();
+            for &up in &heights {
+                assert_eq!(profile.at(up), wind.at(up), "{wind:?} at {up} m");
+            }
+        }
     }
 
     #[test]

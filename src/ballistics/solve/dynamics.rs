@@ -16,7 +16,7 @@ use nalgebra::{SVector, Vector2, Vector3};
 use super::integrator::System;
 use crate::ballistics::model::atmosphere::DensityProfile;
 use crate::ballistics::model::scenario::Scenario;
-use crate::ballistics::model::wind::Wind;
+use crate::ballistics::model::wind::WindProfile;
 
 /// Number of state components.
 pub const STATE_LEN: usize = 8;
@@ -61,7 +61,7 @@ impl DragLaw {
 pub struct Dynamics<'a> {
     scenario: &'a Scenario,
     density: DensityProfile<'a>,
-    wind: &'a Wind,
+    wind: WindProfile<'a>,
     gravity: f64,
     drag: DragLaw,
 }
@@ -77,7 +77,7 @@ impl<'a> Dynamics<'a> {
         Self {
             scenario,
             density: environment.atmosphere().profile(-margin, apex + margin),
-            wind: environment.wind(),
+            wind: environment.wind().profile(),
             gravity: environment.gravity_mps2(),
             drag: DragLaw::Constant(scenario.cargo().drag_per_mass(1.0)),
         }
