@@ -40,6 +40,8 @@ export type CoveredEndpoints = Assert<
         | "POST /v1/batch"
         | "POST /v1/soundings"
         | "GET /v1/parachutes"
+        | "GET /v1/terrain"
+        | "GET /v1/terrain/elevation"
     >
 >;
 export type CoveredOperations = Assert<
@@ -56,6 +58,8 @@ export type CoveredOperations = Assert<
         | "batch"
         | "soundings"
         | "parachutes"
+        | "terrain_models"
+        | "terrain_elevation"
     >
 >;
 
@@ -91,6 +95,8 @@ export type BatchNdjsonLine = Ok<"/v1/batch", "post">["application/x-ndjson"];
 export type SoundingsOk = Ok<"/v1/soundings", "post">["application/json"];
 export type HealthzOk = Ok<"/healthz", "get">["application/json"];
 export type ParachutesOk = Ok<"/v1/parachutes", "get">["application/json"];
+export type TerrainModelsOk = Ok<"/v1/terrain", "get">["application/geo+json"];
+export type ElevationOk = Ok<"/v1/terrain/elevation", "get">["application/json"];
 export type ReadyzOk = Ok<"/readyz", "get">["application/json"];
 export type MetricsOk = Ok<"/metrics", "get">["text/plain"];
 export type Problem = operations["impact"]["responses"][422]["content"]["application/problem+json"];
@@ -106,7 +112,7 @@ export type NoneNever = Assert<
                 ImpactRequest, TimeToTargetRequest, ReleasePointRequest, TrajectoryRequest, DispersionRequest, BatchRequest,
                 SoundingsRequest, ImpactOk, TimeToTargetOk, ReleasePointOk, ReleasePointGeoJson, TrajectoryOk, TrajectoryGeoJson,
                 TrajectoryCsv, DispersionOk, BatchOk, BatchNdjsonLine, SoundingsOk, HealthzOk, ReadyzOk, MetricsOk, Problem,
-                ShuttingDown, ParachutesOk,
+                ShuttingDown, ParachutesOk, TerrainModelsOk, ElevationOk,
             ]
         >,
         false
@@ -494,6 +500,16 @@ export function readCatalogue(c: ParachutesOk): string[] {
         const diameter = canopy.nominal_diameter_m === undefined ? "" : ` D0 ${canopy.nominal_diameter_m} m (${canopy.sources["nominal_diameter_m"]?.as_published})`;
         return `${canopy.id}: ${canopy.name}${diameter}`;
     });
+}
+
+export function readTerrain(models: TerrainModelsOk, here: ElevationOk): string[] {
+    const listed = models.features.map((model) => {
+        const [west, south] = model.geometry.coordinates[0][0];
+        const p = model.properties;
+        return `${p.file}: from ${west}, ${south}, cells ${p.resolution_east_m} x ${p.resolution_north_m} m, ${p.min_elevation_msl_m ?? "void"} to ${p.max_elevation_msl_m ?? "void"} m`;
+    });
+    const aspect = here.aspect_deg === undefined ? "level" : `facing ${here.aspect_deg} deg`;
+    return [...listed, `${here.elevation_msl_m} m (${here.model}), slope ${here.slope_deg} deg, ${aspect}`];
 }
 
 export function readHealth(healthz: HealthzOk, readyz: ReadyzOk, down: ShuttingDown): string {

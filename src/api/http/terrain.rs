@@ -21,6 +21,7 @@ use crate::terrain::{Lookup, Terrain};
 #[utoipa::path(
     get,
     path = "/v1/terrain",
+    operation_id = "terrain_models",
     tag = "terrain",
     responses(
         (status = 200, description = "The loaded models", body = TerrainModels, content_type = "application/geo+json"),
@@ -39,6 +40,7 @@ pub async fn models(State(terrain): State<Arc<Terrain>>) -> Response {
 #[utoipa::path(
     get,
     path = "/v1/terrain/elevation",
+    operation_id = "terrain_elevation",
     tag = "terrain",
     params(TerrainPoint),
     responses(
