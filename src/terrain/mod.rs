@@ -2,7 +2,7 @@
 //!
 //! Outside the ballistics core (which never sees a latitude or a file): the readers of
 //! [`geotiff`] (EPSG:4326 GeoTIFF) and [`hgt`] (SRTM tiles) turn a file into a [`Grid`], the
-//! [`load`] step reads the files an operator names within a memory budget, and [`Terrain`] is
+//! [`load`](mod@load) step reads the files an operator names within a memory budget, and [`Terrain`] is
 //! the surface over them: bilinear between four samples, seamless across adjacent tiles of one
 //! grid, the finer model winning where models overlap.
 //!
