@@ -15,6 +15,6 @@ pub mod hgt;
 pub mod load;
 mod surface;
 
-pub use grid::{Bounds, Grid, Placement, Sampling};
+pub use grid::{Bounds, Grid, Placement, Sampling, metres_per_degree};
 pub use load::{LoadError, MAX_FILES, load};
-pub use surface::{Elevation, Lookup, Terrain, metres_per_degree};
+pub use surface::{Elevation, Lookup, Terrain};

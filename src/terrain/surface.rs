@@ -1,22 +1,7 @@
 //! The surface over the loaded models: which model answers at a point, and the bilinear height,
 //! slope and aspect there.
 
-use super::grid::{Bounds, Grid, Sampling};
-
-/// WGS84's semi-major axis, metres.
-const WGS84_A_M: f64 = 6_378_137.0;
-/// WGS84's first eccentricity squared.
-const WGS84_E2: f64 = 6.694_379_990_14e-3;
-
-/// Metres per degree of longitude (east) and of latitude (north) at a latitude on WGS84.
-pub fn metres_per_degree(lat_deg: f64) -> (f64, f64) {
-    let sin = lat_deg.to_radians().sin();
-    let w = 1.0 - WGS84_E2 * sin * sin;
-    let prime_vertical = WGS84_A_M / w.sqrt();
-    let meridian = WGS84_A_M * (1.0 - WGS84_E2) / (w * w.sqrt());
-    let per_radian = std::f64::consts::PI / 180.0;
-    (per_radian * prime_vertical * lat_deg.to_radians().cos(), per_radian * meridian)
-}
+use super::grid::{Bounds, Grid, Sampling, metres_per_degree};
 
 /// The terrain at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
