@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The independent references of the parachute tests (tests/reference/parachutes.py) and of the
-# sounding tests (tests/reference/soundings.py), both scipy DOP853 at 1e-12, regenerated and
+# sounding tests (tests/reference/soundings.py), both scipy DOP853 at 1e-12, and of the GRIB2
+# forecast profiles (tests/reference/forecasts.py, eccodes; about 20 s), regenerated and
 # compared with the committed figures that tests/it/reference/parachutes.rs and
 # tests/it/reference/soundings.rs check the service against, and their own convergence checks
 # run. Pinned versions; the figures are printed in full precision but compared field by field
@@ -10,8 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== tools: numpy and scipy (PyPI)"
-PIP_ROOT_USER_ACTION=ignore python3 -m pip install -q --disable-pip-version-check "numpy==2.4.6" "scipy==1.17.1"
+echo "== tools: numpy, scipy and eccodes (PyPI; eccodes bundles the library as eccodeslib)"
+PIP_ROOT_USER_ACTION=ignore python3 -m pip install -q --disable-pip-version-check "numpy==2.4.6" "scipy==1.17.1" \
+    "eccodes==2.50.1"
 
 echo "== tests/reference/parachutes.py: regenerated figures agree with the committed ones"
 OUT=target/ci-reference
@@ -24,4 +26,7 @@ echo "== tests/reference/soundings.py: regenerated figures agree with the commit
 python3 tests/reference/soundings.py >"$OUT/soundings.json"
 python3 tests/reference/compare.py tests/reference/soundings.json "$OUT/soundings.json"
 python3 tests/reference/soundings.py --check >/dev/null
+echo "== tests/reference/forecasts.py: regenerated eccodes profiles agree with the committed ones"
+python3 tests/reference/forecasts.py >"$OUT/forecasts.json"
+python3 tests/reference/compare.py tests/reference/forecasts.json "$OUT/forecasts.json"
 echo "reference: figures reproduced within 1e-7, convergence checks passed"

@@ -22,6 +22,8 @@ pub struct Config {
     pub body_limit_bytes: usize,
     /// Largest body of `POST /v1/batch`, bytes (up to 1,000 requests in one body).
     pub batch_body_limit_bytes: usize,
+    /// Largest GRIB2 body of `POST /v1/soundings`, bytes (a forecast file).
+    pub grib_body_limit_bytes: usize,
     /// Longest a request may take, body upload included; a slower one is answered 408, and its
     /// work is stopped.
     pub request_timeout: Duration,
@@ -76,6 +78,7 @@ impl Default for Config {
             max_trajectory_points: 10_000,
             body_limit_bytes: 64 * 1024,
             batch_body_limit_bytes: 4 * 1024 * 1024,
+            grib_body_limit_bytes: 32 * 1024 * 1024,
             request_timeout: Duration::from_secs(10),
             max_concurrent_requests: 512,
             cors_allowed_origins: AllowedOrigins::None,
@@ -86,13 +89,22 @@ impl Default for Config {
             work_queue: 16,
             upload_timeout: Duration::from_secs(5),
             upload_budget_bytes: 64 * 1024 * 1024,
-            upload_budget_per_client_bytes: 16 * 1024 * 1024,
+            upload_budget_per_client_bytes: 32 * 1024 * 1024,
             answer_budget_bytes: 64 * 1024 * 1024,
             api_keys: None,
             protect_docs: false,
             rate_limit: None,
             terrain: Arc::default(),
         }
+    }
+}
+
+impl Config {
+    /// Longest a GRIB2 body may take to arrive: the upload timeout per batch body limit of
+    /// bytes (the batch route's pace), at least the upload timeout.
+    pub fn grib_upload_timeout(&self) -> Duration {
+        let scale = self.grib_body_limit_bytes as f64 / self.batch_body_limit_bytes.max(1) as f64;
+        self.upload_timeout.mul_f64(scale.max(1.0))
     }
 }
 

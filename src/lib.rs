@@ -6,6 +6,7 @@
 pub mod api;
 pub mod ballistics;
 pub mod config;
+pub mod forecast;
 pub mod keys;
 pub mod server;
 pub mod shares;

@@ -55,6 +55,13 @@ struct Cli {
           value_parser = clap::value_parser!(u32).range(1..), global = true)]
     batch_body_limit_bytes: u32,
 
+    /// Largest GRIB2 body of POST /v1/soundings, bytes (a forecast file; cut a larger download
+    /// to a region). Its upload may take the upload timeout per batch body limit of bytes, and
+    /// its request as much longer. At most the upload budget and a client's share of it.
+    #[arg(long, env = "AIRDROP_GRIB_BODY_LIMIT", default_value = "33554432",
+          value_parser = clap::value_parser!(u32).range(1..), global = true)]
+    grib_body_limit: u32,
+
     /// Longest a request may take, upload included (slower ones get 408): e.g. 500ms, 10s, 1m.
     #[arg(long, env = "AIRDROP_REQUEST_TIMEOUT", default_value = "10s", value_parser = parse_duration, global = true)]
     request_timeout: Duration,
@@ -129,7 +136,7 @@ struct Cli {
     upload_budget_bytes: u32,
 
     /// Most bytes of that budget the bodies of one client (its key, or its address) may hold
-    /// (default: a quarter of the budget, at least the batch body limit); past it, 503.
+    /// (default: a quarter of the budget, at least the batch and GRIB body limits); past it, 503.
     #[arg(long, env = "AIRDROP_UPLOAD_BUDGET_PER_CLIENT_BYTES",
           value_parser = clap::value_parser!(u32).range(1..), global = true)]
     upload_budget_per_client_bytes: Option<u32>,
@@ -213,6 +220,7 @@ impl Cli {
             max_trajectory_points: self.max_trajectory_points as usize,
             body_limit_bytes: self.body_limit_bytes as usize,
             batch_body_limit_bytes: self.batch_body_limit_bytes as usize,
+            grib_body_limit_bytes: self.grib_body_limit as usize,
             request_timeout: self.request_timeout,
             max_concurrent_requests: self.max_concurrent_requests as usize,
             cors_allowed_origins: self.cors_allowed_origins.clone(),
@@ -274,9 +282,10 @@ impl Cli {
     }
 
     /// The bytes of uploads one client may hold: as set, or a quarter of the budget (at least
-    /// the batch body limit).
+    /// the batch and GRIB body limits).
     fn upload_budget_per_client_bytes(&self) -> u32 {
-        self.upload_budget_per_client_bytes.unwrap_or((self.upload_budget_bytes / 4).max(self.batch_body_limit_bytes))
+        self.upload_budget_per_client_bytes
+            .unwrap_or((self.upload_budget_bytes / 4).max(self.batch_body_limit_bytes).max(self.grib_body_limit))
     }
 
     /// Settings that are valid alone but not together, in words.
@@ -298,6 +307,11 @@ impl Cli {
                 per_client < self.batch_body_limit_bytes,
                 "--upload-budget-per-client-bytes must be at least --batch-body-limit-bytes",
             ),
+            (
+                self.upload_budget_bytes < self.grib_body_limit,
+                "--upload-budget-bytes must be at least --grib-body-limit",
+            ),
+            (per_client < self.grib_body_limit, "--upload-budget-per-client-bytes must be at least --grib-body-limit"),
             (
                 per_client > self.upload_budget_bytes,
                 "--upload-budget-per-client-bytes must be at most --upload-budget-bytes",
@@ -388,6 +402,7 @@ async fn run(cli: &Cli) -> ExitCode {
         version = env!("CARGO_PKG_VERSION"),
         body_limit_bytes = config.body_limit_bytes,
         batch_body_limit_bytes = config.batch_body_limit_bytes,
+        grib_body_limit_bytes = config.grib_body_limit_bytes,
         request_timeout_ms = config.request_timeout.as_millis() as u64,
         max_concurrent_requests = config.max_concurrent_requests,
         max_trajectory_points = config.max_trajectory_points,
@@ -597,6 +612,7 @@ mod tests {
         assert_eq!(config.max_trajectory_points, default.max_trajectory_points);
         assert_eq!(config.body_limit_bytes, default.body_limit_bytes);
         assert_eq!(config.batch_body_limit_bytes, default.batch_body_limit_bytes);
+        assert_eq!(config.grib_body_limit_bytes, default.grib_body_limit_bytes);
         assert_eq!(config.request_timeout, default.request_timeout);
         assert_eq!(config.max_concurrent_requests, default.max_concurrent_requests);
         assert_eq!(config.cors_allowed_origins, default.cors_allowed_origins);
@@ -641,6 +657,8 @@ mod tests {
             &["x", "--upload-budget-bytes", "1000"],
             &["x", "--upload-budget-per-client-bytes", "1000"],
             &["x", "--upload-budget-per-client-bytes", "100000000"],
+            &["x", "--upload-budget-per-client-bytes", "8388608"],
+            &["x", "--grib-body-limit", "100000000"],
             &["x", "--max-connections-per-client", "2000"],
         ] {
             let cli = Cli::try_parse_from(args).expect("each alone parses");

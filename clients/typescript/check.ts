@@ -492,6 +492,11 @@ export function readBatchResult(item: BatchNdjsonLine): string {
 
 export function readSoundingTable(r: SoundingsOk): string {
     const first = r.levels[0];
+    // A table's answer or a forecast's (a oneOf without a discriminator), told apart by their fields.
+    if ("source" in r) {
+        const s = r.source;
+        return `${s.centre_name ?? s.centre} valid ${s.valid_time} on grid ${s.grid.template}: ${r.levels.length} levels (${r.skipped_levels.length} skipped), lowest ${first.temperature_c} °C at ${first.altitude_msl_m ?? s.orography_m}`;
+    }
     return `${r.title ?? "sounding"}: ${r.levels.length} levels (${r.skipped_rows} rows skipped), lowest ${first.temperature_c} °C at ${first.altitude_msl_m ?? first.pressure_hpa}`;
 }
 

@@ -12,6 +12,7 @@ mod budgets;
 mod denial;
 mod dispersion;
 mod errors;
+mod forecast;
 mod geodetic;
 mod hostile;
 mod impact;

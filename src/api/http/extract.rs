@@ -1,4 +1,5 @@
-//! Extractors that answer bad requests with problem+json: the JSON body and the output format.
+//! Extractors that answer bad requests with problem+json: the JSON body, the text body, and the
+//! body of `POST /v1/soundings` (a table or a GRIB2 file).
 
 use axum::body::Bytes;
 use axum::extract::{FromRequest, Request};
@@ -44,6 +45,49 @@ impl<S: Send + Sync> FromRequest<S> for TextBody {
             .map(TextBody)
             .map_err(|error| Problem::new(StatusCode::BAD_REQUEST, format!("the body is not UTF-8 text: {error}")))
     }
+}
+
+/// The media type of a GRIB file (WMO's registration).
+pub const GRIB: &str = "application/x-grib";
+
+/// The body of `POST /v1/soundings`: a Wyoming table (`text/plain`) or a GRIB2 file
+/// (`application/x-grib`, or `application/octet-stream` starting with the `GRIB` magic).
+pub enum SoundingBody {
+    /// The table's text.
+    Text(String),
+    /// The file's bytes.
+    Grib(Bytes),
+}
+
+impl<S: Send + Sync> FromRequest<S> for SoundingBody {
+    type Rejection = Problem;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, Problem> {
+        let unsupported = || {
+            Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "the body must be a Wyoming table (`Content-Type: text/plain`) or a GRIB2 file \
+                 (`Content-Type: application/x-grib`, or `application/octet-stream` starting with `GRIB`)",
+            )
+        };
+        match essence(request.headers()).as_deref() {
+            Some("text/plain") => TextBody::from_request(request, state).await.map(|TextBody(text)| Self::Text(text)),
+            Some(GRIB) => read(request, state).await.map(Self::Grib),
+            Some(OCTET_STREAM) => {
+                let bytes = read(request, state).await?;
+                if bytes.starts_with(b"GRIB") { Ok(Self::Grib(bytes)) } else { Err(unsupported()) }
+            }
+            _ => Err(unsupported()),
+        }
+    }
+}
+
+/// The media type of bytes of no stated kind.
+pub const OCTET_STREAM: &str = "application/octet-stream";
+
+/// Whether `headers` say the body may be a GRIB2 file (and so takes the GRIB body limit).
+pub fn may_be_grib(headers: &HeaderMap) -> bool {
+    matches!(essence(headers).as_deref(), Some(GRIB | OCTET_STREAM))
 }
 
 /// The body's bytes: 413 past the server's limit, 400 when it cannot be read.

@@ -1,4 +1,5 @@
-//! The intake: the body is read within its route's size limit (413), the upload deadline (408,
+//! The intake: the body is read within its route's size limit (413; a GRIB2 body of
+//! `/v1/soundings` has its own, and an upload deadline scaled to it), the upload deadline (408,
 //! and the connection closed) and the memory budget of bodies (503 with `retry-after`), of which
 //! one client (its key, or its address) may hold at most its share; then the concurrency limit,
 //! which counts only requests whose body has arrived (past it, 503 with `retry-after`). Stalled
@@ -21,12 +22,15 @@ use tokio::sync::Semaphore;
 
 use super::errors::humane;
 use crate::api::error::Problem;
+use crate::api::http::extract::may_be_grib;
 use crate::api::jobs::RETRY_AFTER_S;
 use crate::shares::Client;
 use crate::shares::{Budget, Hold, Over};
 
 /// The route whose bodies may be as large as the batch limit.
 const BATCH_ROUTE: &str = "/v1/batch";
+/// The route whose GRIB2 bodies may be as large as the GRIB limit.
+pub const SOUNDINGS_ROUTE: &str = "/v1/soundings";
 
 /// Routes that are never shed: probes and scrapes must answer when the API is saturated.
 pub const OPERATIONAL_ROUTES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
@@ -46,6 +50,10 @@ pub struct Intake {
     pub body_limit: usize,
     /// Largest body of the batch route.
     pub batch_body_limit: usize,
+    /// Largest GRIB2 body of the soundings route.
+    pub grib_body_limit: usize,
+    /// Longest a GRIB2 body may take to arrive.
+    pub grib_upload_timeout: Duration,
 }
 
 /// Why a body was not read whole.
@@ -64,7 +72,13 @@ pub async fn take_in(State(intake): State<Intake>, request: Request, next: Next)
     if let Some(refusal) = unmet(request.headers()) {
         return refusal;
     }
-    let limit = if route == Some(BATCH_ROUTE) { intake.batch_body_limit } else { intake.body_limit };
+    let (limit, upload_timeout) = if route == Some(BATCH_ROUTE) {
+        (intake.batch_body_limit, intake.upload_timeout)
+    } else if route == Some(SOUNDINGS_ROUTE) && may_be_grib(request.headers()) {
+        (intake.grib_body_limit, intake.grib_upload_timeout)
+    } else {
+        (intake.body_limit, intake.upload_timeout)
+    };
     let client = request.extensions().get::<Client>().cloned().unwrap_or(Client::Address(Ipv4Addr::UNSPECIFIED.into()));
     let (parts, body) = request.into_parts();
     let hint = http_body::Body::size_hint(&body);
@@ -76,7 +90,7 @@ pub async fn take_in(State(intake): State<Intake>, request: Request, next: Next)
         Ok(hold) => hold,
         Err(over) => return refused(&intake.uploads, over),
     };
-    let bytes = match tokio::time::timeout(intake.upload_timeout, read(body, limit, &mut hold)).await {
+    let bytes = match tokio::time::timeout(upload_timeout, read(body, limit, &mut hold)).await {
         Ok(Ok(bytes)) => bytes,
         Ok(Err(Unread::TooLarge)) => return too_large(limit),
         Ok(Err(Unread::Over(over))) => return closing(refused(&intake.uploads, over)),
@@ -85,11 +99,9 @@ pub async fn take_in(State(intake): State<Intake>, request: Request, next: Next)
                 .into_response();
         }
         Err(_) => {
-            tracing::info!(timeout_ms = intake.upload_timeout.as_millis() as u64, "upload too slow; closing");
-            let detail = format!(
-                "the body did not arrive within the server's upload limit of {}",
-                humane(intake.upload_timeout)
-            );
+            tracing::info!(timeout_ms = upload_timeout.as_millis() as u64, "upload too slow; closing");
+            let detail =
+                format!("the body did not arrive within the server's upload limit of {}", humane(upload_timeout));
             return closing(Problem::new(StatusCode::REQUEST_TIMEOUT, detail).into_response());
         }
     };

@@ -17,7 +17,8 @@
 //!    limit (429), before any body is read;
 //! 7. problem+json for the bodiless error responses of the layers below (the timeout's);
 //! 8. panics caught and answered 500;
-//! 9. the request timeout: 408;
+//! 9. the request timeout: 408 (a GRIB2 upload to `/v1/soundings` has as much longer as its
+//!    longer upload deadline);
 //! 10. the intake: 417 for an expectation other than `100-continue`, 415 for a body
 //!     in a content coding; the body is read, within its route's size limit (413), the upload
 //!     deadline (408, and the connection closed) and the memory budget of bodies and the
@@ -29,6 +30,7 @@
 pub mod access;
 mod answers;
 mod cors;
+mod deadline;
 mod errors;
 mod intake;
 mod logging;
@@ -38,14 +40,12 @@ pub mod request_id;
 use std::sync::Arc;
 
 use axum::Router;
-use axum::http::StatusCode;
 use axum::middleware;
 use tokio::sync::Semaphore;
 use tower::ServiceBuilder;
 use tower::util::option_layer;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 use crate::api::metrics::Metrics;
@@ -66,6 +66,8 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
         upload_timeout: config.upload_timeout,
         body_limit: config.body_limit_bytes,
         batch_body_limit: config.batch_body_limit_bytes,
+        grib_body_limit: config.grib_body_limit_bytes,
+        grib_upload_timeout: config.grib_upload_timeout(),
     };
     let answers = Answers {
         budget: Budget::new(config.answer_budget_bytes, config.answer_budget_bytes),
@@ -73,6 +75,11 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
     };
     let access = Access::new(config.api_keys.clone(), config.protect_docs, config.rate_limit);
     let timeout = config.request_timeout;
+    // A GRIB2 upload may take longer than others: its request as much longer.
+    let deadline = deadline::Deadline {
+        request: timeout,
+        grib_extra: config.grib_upload_timeout().saturating_sub(config.upload_timeout),
+    };
     // One layer made of the whole stack, outermost first: `Router::layer` then boxes the stack
     // once per route instead of once per layer, which halves the allocations of a request.
     let stack = ServiceBuilder::new()
@@ -94,7 +101,7 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
         .layer(middleware::from_fn_with_state(access, access::guard))
         .layer(middleware::from_fn_with_state(timeout, errors::problem_for_bare_errors))
         .layer(CatchPanicLayer::custom(errors::answer_panic))
-        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout))
+        .layer(middleware::from_fn_with_state(deadline, deadline::limit))
         .layer(middleware::from_fn_with_state(intake, intake::take_in));
     router.layer(stack)
 }

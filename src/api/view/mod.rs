@@ -1,6 +1,7 @@
 //! Core results into response bodies: pure mapping, and the notes that say what a model assumed.
 //! Nothing here solves.
 
+pub mod forecast;
 pub mod impact;
 pub mod notes;
 pub mod place;

@@ -73,6 +73,14 @@ impl Work {
         Ok(())
     }
 
+    /// Counts `units` of work done outside the solver (the grid points of a decoded forecast
+    /// field), after checking that more may be done.
+    pub fn spend(&self, units: u64) -> Result<(), Stop> {
+        self.check()?;
+        self.spent.fetch_add(units, Ordering::Relaxed);
+        Ok(())
+    }
+
     /// The default tolerances, with no more steps than the budget has left (each step takes at
     /// least [`MIN_EVALUATIONS_PER_STEP`] evaluations); an error when no more work may be done.
     fn tolerances(&self) -> Result<Tolerances, Stop> {

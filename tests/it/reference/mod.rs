@@ -1,4 +1,5 @@
 //! The service against independent integrations of the same model (`tests/reference/`).
 
+mod forecasts;
 mod parachutes;
 mod soundings;
