@@ -33,6 +33,8 @@ EOF
 fi
 chromium --version 2>/dev/null | head -1
 chromedriver --version | head -1
+# .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
+if [ -n "${CI_TOOLS_ONLY:-}" ]; then exit 0; fi
 
 if [ -n "${AIRDROP_BIN:-}" ]; then
     BIN=$AIRDROP_BIN

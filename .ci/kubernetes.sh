@@ -18,6 +18,8 @@ PIP_ROOT_USER_ACTION=ignore python3 -m pip install -q --disable-pip-version-chec
     "kubernetes-validate==$KUBERNETES_VALIDATE_VERSION"
 SCRIPTS=$(python3 -c 'import sysconfig; print(sysconfig.get_path("scripts"))')
 echo "kubernetes-validate $("$SCRIPTS/kubernetes-validate" --version)"
+# .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
+if [ -n "${CI_TOOLS_ONLY:-}" ]; then exit 0; fi
 
 echo "== deploy/kubernetes/*.yaml against Kubernetes $KUBERNETES_VERSION (strict)"
 failed=0 count=0

@@ -12,6 +12,8 @@ cd "$(dirname "$0")/.."
 
 echo "== tools: numpy and scipy (PyPI)"
 PIP_ROOT_USER_ACTION=ignore python3 -m pip install -q --disable-pip-version-check "numpy==2.4.6" "scipy==1.17.1"
+# .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
+if [ -n "${CI_TOOLS_ONLY:-}" ]; then exit 0; fi
 
 echo "== tests/reference/parachutes.py: regenerated figures agree with the committed ones"
 OUT=target/ci-reference

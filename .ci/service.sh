@@ -24,6 +24,8 @@ SCRIPTS=$(python3 -c 'import sysconfig; print(sysconfig.get_path("scripts"))')
 wrk --version 2>&1 | head -1 || true
 "$SCRIPTS/hadolint" --version
 "$SCRIPTS/schemathesis" --version
+# .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
+if [ -n "${CI_TOOLS_ONLY:-}" ]; then exit 0; fi
 
 echo "== hadolint Dockerfile (no finding of any level allowed)"
 "$SCRIPTS/hadolint" Dockerfile

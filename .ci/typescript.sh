@@ -19,6 +19,8 @@ BIN=$DIR/node_modules/.bin
 node --version
 "$BIN/openapi-typescript" --version
 "$BIN/tsc" --version
+# .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
+if [ -n "${CI_TOOLS_ONLY:-}" ]; then exit 0; fi
 
 echo "== generate $GEN/api.d.ts from openapi/openapi.json"
 rm -rf "$GEN" && mkdir -p "$GEN"
