@@ -1,7 +1,8 @@
 //! airdrop-planner: mission planning for cargo drops from low-speed aircraft and UAVs.
 //!
 //! Dependencies point one way: the binary uses [`server`] and [`api`], the API uses
-//! [`ballistics`]; both the server and the API use [`shares`] (what clients hold).
+//! [`ballistics`] and [`terrain`] (the elevation models, which the [`config`] of an instance
+//! holds once loaded); both the server and the API use [`shares`] (what clients hold).
 
 pub mod api;
 pub mod ballistics;
