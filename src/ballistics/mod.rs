@@ -10,13 +10,13 @@ mod solve;
 mod uncertainty;
 
 // The model's vocabulary, by subject: each module's checked values, its ranges and its formulas.
-pub use model::{air, atmosphere, constants, limits, opening, parachute, sounding, wind};
+pub use model::{air, atmosphere, constants, ground, limits, opening, parachute, sounding, wind};
 
 pub use model::atmosphere::Atmosphere;
 pub use model::cargo::Cargo;
 pub use model::constants::STANDARD_GRAVITY;
 pub use model::limits::{Param, ParamError, Part, Sigma};
-pub use model::scenario::{Environment, ReleaseVelocity, Scenario, apex_up_m, true_airspeed_mps};
+pub use model::scenario::{Environment, GroundError, ReleaseVelocity, Scenario, apex_up_m, true_airspeed_mps};
 pub use model::wind::{Layer, ShearLaw, Wind};
 pub use plan::optimal::{HeadingCep, HeadingRange, OptimalRelease, heading_evaluations, optimal_heading};
 pub use plan::planner::{Aircraft, Approach, PlanError, PlanRequest, ReleasePlan, RunIn, plan};

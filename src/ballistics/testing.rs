@@ -4,6 +4,7 @@
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
 
+use super::model::ground::{OffSurface, Patch, Rectangle, Surface};
 use super::model::parachute::{Stage, StageSpec, Trigger};
 use super::*;
 
@@ -136,4 +137,71 @@ pub fn any_scenario() -> impl Strategy<Value = Scenario> {
 /// The parts and the parameter a core error names, to compare in one assertion.
 pub fn named(error: &ParamError) -> (Vec<Part>, Param) {
     (error.parts.clone(), error.param)
+}
+
+/// The plane `up = slope.0 east + slope.1 north + offset` as a terrain surface.
+#[derive(Debug)]
+pub struct TiltedPlane {
+    /// The gradient, (d/d east, d/d north).
+    pub slope: (f64, f64),
+    /// The height at the origin, m.
+    pub offset: f64,
+}
+
+impl Surface for TiltedPlane {
+    fn height_m(&self, east_m: f64, north_m: f64) -> Result<f64, OffSurface> {
+        Ok(self.slope.0 * east_m + self.slope.1 * north_m + self.offset)
+    }
+
+    fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
+        let (east, north) = rectangle.centre();
+        Ok(Patch::Smooth { height_m: self.height_m(east, north)?, slope: self.slope, remainder_m: 0.0 })
+    }
+}
+
+/// Flat ground at 0 with a ridge running north along `east = at_east_m`: a tent `peak_m` high
+/// and `half_width_m` wide each side, in three plane pieces.
+#[derive(Debug)]
+pub struct Ridge {
+    /// East of the crest, m.
+    pub at_east_m: f64,
+    /// Height of the crest, m.
+    pub peak_m: f64,
+    /// Half the width of its foot, m.
+    pub half_width_m: f64,
+}
+
+impl Ridge {
+    /// The piece east `x` is in: -1 and 1 the flanks, 0 flat.
+    fn piece(&self, x: f64) -> i32 {
+        let offset = x - self.at_east_m;
+        if offset.abs() >= self.half_width_m {
+            0
+        } else if offset < 0.0 {
+            -1
+        } else {
+            1
+        }
+    }
+}
+
+impl Surface for Ridge {
+    fn height_m(&self, east_m: f64, _: f64) -> Result<f64, OffSurface> {
+        Ok((self.peak_m * (1.0 - (east_m - self.at_east_m).abs() / self.half_width_m)).max(0.0))
+    }
+
+    fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
+        let (west, east) = rectangle.east;
+        let (centre, _) = rectangle.centre();
+        if self.piece(west) == self.piece(east) && !(west < self.at_east_m && self.at_east_m < east) {
+            let gradient = -f64::from(self.piece(centre)) * self.peak_m / self.half_width_m;
+            return Ok(Patch::Smooth {
+                height_m: self.height_m(centre, 0.0)?,
+                slope: (gradient, 0.0),
+                remainder_m: 0.0,
+            });
+        }
+        let crest = self.at_east_m.clamp(west, east);
+        Ok(Patch::Highest(self.height_m(crest, 0.0)?))
+    }
 }

@@ -5,6 +5,7 @@ pub mod air;
 pub mod atmosphere;
 pub mod cargo;
 pub mod constants;
+pub mod ground;
 pub mod limits;
 pub mod opening;
 pub mod parachute;

@@ -5,6 +5,7 @@ use nalgebra::{Vector2, Vector3};
 use super::atmosphere::Atmosphere;
 use super::cargo::Cargo;
 use super::constants::{SEA_LEVEL_DENSITY, STANDARD_GRAVITY};
+use super::ground::{Ground, OffSurface};
 use super::limits::{self, Param, ParamError, Part};
 use super::wind::{self, Wind};
 
@@ -125,6 +126,20 @@ pub struct Scenario {
     position: Vector3<f64>,
     velocity: Vector3<f64>,
     environment: Environment,
+    ground: Ground,
+}
+
+/// Why a release cannot fall onto a terrain surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GroundError {
+    /// The surface has no height under the release.
+    Off(OffSurface),
+    /// The release is at or below the terrain under it, which is at `terrain_m` (above the
+    /// reference plane).
+    NotAbove {
+        /// The terrain's height under the release, m.
+        terrain_m: f64,
+    },
 }
 
 impl Scenario {
@@ -145,7 +160,7 @@ impl Scenario {
                 if let Some(error) = check_apex(position.z, v.z, &environment) {
                     errors.push(error.within(Part::Velocity));
                 } else {
-                    return Ok(Self { cargo, position, velocity: v, environment });
+                    return Ok(Self { cargo, position, velocity: v, environment, ground: Ground::Plane });
                 }
             }
             Ok(_) => {}
@@ -172,6 +187,25 @@ impl Scenario {
     /// The environment.
     pub fn environment(&self) -> &Environment {
         &self.environment
+    }
+
+    /// What the fall ends on.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+
+    /// The same release falling onto `ground`: it must be above the ground under it.
+    pub fn on_ground(self, ground: Ground) -> Result<Self, GroundError> {
+        let terrain_m = ground.height_m(self.position.x, self.position.y).map_err(GroundError::Off)?;
+        if self.position.z <= terrain_m {
+            return Err(GroundError::NotAbove { terrain_m });
+        }
+        Ok(Self { ground, ..self })
+    }
+
+    /// The height of the ground under the release above the reference plane, m (0 on the plane).
+    pub fn ground_under_release_m(&self) -> f64 {
+        self.ground.height_m(self.position.x, self.position.y).unwrap_or(0.0)
     }
 
     /// Release height above the ground plane, m.

@@ -147,11 +147,19 @@ pub struct Fall {
     release: Vector3<f64>,
     wind: Vector2<f64>,
     mass_kg: f64,
+    /// The level ground's height above the reference plane, m.
+    ground_up_m: f64,
 }
 
 impl Fall {
     /// The closed form for `scenario`; it covers level and descending releases only.
     pub fn new(scenario: &Scenario) -> Result<Self, SolveError> {
+        Self::onto_level(scenario, 0.0)
+    }
+
+    /// The closed form for `scenario` falling onto level ground `ground_up_m` above the
+    /// reference plane (over terrain: the height of the numerical model's impact).
+    pub fn onto_level(scenario: &Scenario, ground_up_m: f64) -> Result<Self, SolveError> {
         let velocity = scenario.velocity();
         if velocity.z > 0.0 {
             return Err(SolveError::Unsupported(format!(
@@ -166,7 +174,7 @@ impl Fall {
         let mass_kg = cargo.mass_kg();
         let wind = scenario.release_wind();
         let first = Phase::new(scenario.position(), velocity, cargo.drag_per_mass(density), gravity, wind);
-        let mut ground_s = first.time_to_descend(scenario.height_m());
+        let mut ground_s = first.time_to_descend(scenario.height_m() - ground_up_m);
         let mut phases = vec![(0.0, first)];
         let mut stages = vec![StageOutcome::default(); cargo.stages().len()];
         for (outcome, stage) in stages.iter_mut().zip(cargo.stages()) {
@@ -204,10 +212,10 @@ impl Fall {
             }
             let drag = 0.5 * density * stage.drag_area_m2() / mass_kg;
             let next = Phase::new(open.position, open.velocity, drag, gravity, wind);
-            ground_s = open_s + next.time_to_descend(open.position.z);
+            ground_s = open_s + next.time_to_descend(open.position.z - ground_up_m);
             phases.push((open_s, next));
         }
-        Ok(Self { phases, time_of_fall_s: ground_s, stages, release: scenario.position(), wind, mass_kg })
+        Ok(Self { phases, time_of_fall_s: ground_s, stages, release: scenario.position(), wind, mass_kg, ground_up_m })
     }
 
     /// Position and velocity `t` seconds after release.
@@ -220,7 +228,7 @@ impl Fall {
     /// The impact.
     pub fn impact(&self) -> Impact {
         let mut at = self.sample(self.time_of_fall_s);
-        at.position.z = 0.0;
+        at.position.z = self.ground_up_m;
         let drift = self.wind * self.time_of_fall_s;
         Impact {
             model: Model::Analytic,

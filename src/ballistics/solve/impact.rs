@@ -75,12 +75,24 @@ fn solve<S>(
             (impact, Path::Numerical(kept))
         }
         Model::Analytic => {
-            let fall = analytic::Fall::new(scenario)?;
-            (fall.impact(), Path::Analytic(fall))
+            if scenario.ground().surface().is_none() {
+                let fall = analytic::Fall::new(scenario)?;
+                (fall.impact(), Path::Analytic(fall))
+            } else {
+                // The closed form assumes level ground: at the numerical model's impact, whose
+                // work it reports.
+                let numerical = numerical::impact(scenario, tolerances)?;
+                let fall = analytic::Fall::onto_level(scenario, numerical.at.position.z)?;
+                (Impact { stats: numerical.stats, ..fall.impact() }, Path::Analytic(fall))
+            }
         }
         Model::Vacuum => {
             let fall = vacuum::Fall::new(scenario);
-            (fall.impact(), Path::Vacuum(fall))
+            let impact = match scenario.ground().surface() {
+                None => fall.impact(),
+                Some(surface) => fall.impact_on(surface)?,
+            };
+            (impact, Path::Vacuum(fall))
         }
     };
     if impact.is_finite() { Ok((impact, path)) } else { Err(SolveError::NotFinite(model)) }

@@ -98,6 +98,22 @@ impl<const N: usize> DenseStep<N> {
         self.start + polynomial * theta
     }
 
+    /// The step's size `h` (its fraction `theta` is `(t - start) / h`).
+    pub fn size(&self) -> f64 {
+        self.h
+    }
+
+    /// The coefficients of `weights . y` in powers of the step fraction, the constant first: for
+    /// bounds of a combination of components over part of the step.
+    pub fn combination(&self, weights: &SVector<f64, N>) -> [f64; DENSE_DEGREE + 1] {
+        let mut powers = [0.0; DENSE_DEGREE + 1];
+        powers[0] = weights.dot(&self.start);
+        for (power, coefficient) in powers[1..].iter_mut().zip(&self.coefficients) {
+            *power = weights.dot(coefficient);
+        }
+        powers
+    }
+
     fn component_at_fraction(&self, i: usize, theta: f64) -> f64 {
         let polynomial = self.coefficients.iter().rev().fold(0.0, |sum, coefficient| coefficient[i] + sum * theta);
         self.start[i] + polynomial * theta
@@ -142,7 +158,7 @@ const STAGES: usize = 10;
 /// at the step's end, the next step's first stage.
 const DENSE_STAGES: usize = 13;
 /// Degree of the continuous extension in the step fraction.
-const DENSE_DEGREE: usize = 6;
+pub const DENSE_DEGREE: usize = 6;
 /// The error estimate is of order 6, so it scales as h^7.
 const ERROR_ORDER: f64 = 7.0;
 // PI step-size control: the next step is h / (err^ALPHA / err_previous^BETA / SAFETY), within
@@ -304,7 +320,26 @@ pub fn integrate<S: System<N>, const N: usize>(
     y0: SVector<f64, N>,
     end: End,
     tolerances: &Tolerances,
+    observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
+) -> Result<Ending<N>, IntegrationError> {
+    integrate_to_contact(system, t0, y0, end, tolerances, observer, None)
+}
+
+/// A contact event: given the dense output of each accepted step in turn, the first time in it
+/// at which the integration is to end (a ground contact found on the extension), if any.
+pub type Contact<'a, const N: usize> = &'a mut dyn FnMut(&DenseStep<N>) -> Option<f64>;
+
+/// [`integrate`], ending also at the first time `contact` finds in a step (before the level's
+/// crossing in the same step, if that comes later); the state there is the dense output's, and
+/// the ending counts as at the level.
+pub fn integrate_to_contact<S: System<N>, const N: usize>(
+    system: &S,
+    t0: f64,
+    y0: SVector<f64, N>,
+    end: End,
+    tolerances: &Tolerances,
     mut observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
+    mut contact: Option<Contact<'_, N>>,
 ) -> Result<Ending<N>, IntegrationError> {
     let method = &*METHOD;
     let mut stats = Stats::default();
@@ -351,14 +386,21 @@ pub fn integrate<S: System<N>, const N: usize>(
         step.finish(system, t, h);
         stats.evaluations += 1;
         let crossed = step.y1[watch] <= end.level;
-        if crossed || observer.is_some() {
+        if crossed || observer.is_some() || contact.is_some() {
             let dense = step.dense(system, method, t, &y, h);
             stats.evaluations += DENSE_STAGES - STAGES - 1;
             if let Some(observe) = observer.as_mut() {
                 observe(&dense);
             }
-            if crossed {
-                return locate_crossing(system, &dense, &y, watch, end.level, stats);
+            let touched = contact.as_mut().and_then(|contact| contact(&dense));
+            let level =
+                if crossed { Some(locate_crossing(system, &dense, &y, watch, end.level, stats)?) } else { None };
+            match (touched, level) {
+                (Some(at), level) if level.is_none_or(|level| at < level.t) => {
+                    return contact_ending(&dense, at, stats);
+                }
+                (_, Some(level)) => return Ok(level),
+                _ => {}
             }
         }
         if last {
@@ -425,6 +467,16 @@ fn locate_crossing<S: System<N>, const N: usize>(
     let t = step.t + h + correction;
     let mut state = state + derivative * correction;
     state[watch] = level;
+    if state.iter().all(|v| v.is_finite()) && t.is_finite() {
+        Ok(Ending { at_level: true, t, state, stats })
+    } else {
+        Err(IntegrationError::NonFinite { t })
+    }
+}
+
+/// The ending at a contact found at `t` inside `step`.
+fn contact_ending<const N: usize>(step: &DenseStep<N>, t: f64, stats: Stats) -> Result<Ending<N>, IntegrationError> {
+    let state = step.state_at(t);
     if state.iter().all(|v| v.is_finite()) && t.is_finite() {
         Ok(Ending { at_level: true, t, state, stats })
     } else {

@@ -8,9 +8,11 @@
 
 use nalgebra::Vector2;
 
+use super::contact::Search;
 use super::dynamics::{self, DragLaw, Dynamics, STATE_LEN, State, UP};
-use super::integrator::{self, DenseStep, End, Ending, IntegrationError, Stats, Tolerances};
+use super::integrator::{self, Contact, DenseStep, End, Ending, IntegrationError, Stats, Tolerances};
 use super::outcome::{Impact, Inflation, Model, Opening, Sample, SolveError, StageOutcome};
+use crate::ballistics::model::ground::OffSurface;
 use crate::ballistics::model::parachute::{Stage, Trigger};
 use crate::ballistics::model::scenario::Scenario;
 
@@ -37,11 +39,78 @@ fn integrate(
 ) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
     let system = Dynamics::new(scenario);
     let start = system.initial_state();
+    let mut watch = GroundWatch::new(scenario);
     if scenario.cargo().stages().is_empty() {
-        let ending = integrator::integrate(&system, 0.0, start, End::at_zero(UP), tolerances, observer)?;
-        return Ok((ending, Vec::new()));
+        if watch.search.is_none() {
+            let ending = integrator::integrate(&system, 0.0, start, End::at_zero(UP), tolerances, observer)?;
+            return Ok((ending, Vec::new()));
+        }
+        let end = End { watch: UP, level: watch.level, time: f64::INFINITY };
+        let result = {
+            let mut on_step = |step: &DenseStep<STATE_LEN>| watch.on_step(step);
+            integrator::integrate_to_contact(&system, 0.0, start, end, tolerances, observer, Some(&mut on_step))
+                .map(|ending| (ending, Vec::new()))
+                .map_err(SolveError::from)
+        };
+        return watch.finish(result);
     }
-    Descent { system, stages: scenario.cargo().stages(), tolerances, observer }.run(start)
+    let mut descent = Descent { system, stages: scenario.cargo().stages(), tolerances, observer, watch };
+    let result = descent.run(start);
+    descent.watch.finish(result)
+}
+
+/// The terrain contact of a fall, when it falls onto terrain: the search over each step, the
+/// first contact found, and where the path left the surface, if it did.
+struct GroundWatch<'a> {
+    search: Option<Search<'a>>,
+    /// The level the height is watched for: the plane's 0, or none (`-inf`) over terrain.
+    level: f64,
+    /// The last contact found in a step.
+    contact: Option<f64>,
+    off: Option<OffSurface>,
+}
+
+impl<'a> GroundWatch<'a> {
+    fn new(scenario: &'a Scenario) -> Self {
+        let search = scenario.ground().surface().map(Search::new);
+        let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
+        Self { search, level, contact: None, off: None }
+    }
+
+    fn on_step(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
+        let search = self.search.as_mut()?;
+        match search.first_contact(step, step.start(), step.end()) {
+            Ok(found) => {
+                self.contact = found;
+                found
+            }
+            Err(off) => {
+                self.off = Some(off);
+                Some(step.start())
+            }
+        }
+    }
+
+    /// Whether `ending` is on the ground: at the plane's level, or at the contact found.
+    fn landed(&self, end: &End, ending: &Ending<STATE_LEN>) -> bool {
+        ending.at_level && (end.level == self.level || self.contact == Some(ending.t) || self.off.is_some())
+    }
+
+    /// The result of the integration, with the surface checks counted as evaluations, or
+    /// where the path left the surface.
+    fn finish(
+        self,
+        result: Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError>,
+    ) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
+        if let Some(off) = self.off {
+            return Err(SolveError::OffTerrain(off));
+        }
+        let checks = self.search.map_or(0, |search| search.checks);
+        result.map(|(mut ending, stages)| {
+            ending.stats.evaluations += checks;
+            (ending, stages)
+        })
+    }
 }
 
 /// Where a staged fall is between events.
@@ -65,10 +134,11 @@ struct Descent<'a, 'o> {
     stages: &'a [Stage],
     tolerances: &'a Tolerances,
     observer: Option<&'o mut dyn FnMut(&DenseStep<STATE_LEN>)>,
+    watch: GroundWatch<'a>,
 }
 
 impl Descent<'_, '_> {
-    fn run(mut self, start: State) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
+    fn run(&mut self, start: State) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
         let mut outcomes = vec![StageOutcome::default(); self.stages.len()];
         let (mut t, mut y, mut stats) = (0.0, start, Stats::default());
         let mut phase = Phase::Armed { k: 0, armed_at: 0.0 };
@@ -82,7 +152,7 @@ impl Descent<'_, '_> {
             };
             stats = add(stats, ending.stats);
             (t, y) = (ending.t, ending.state);
-            if ending.at_level && end.level == 0.0 {
+            if self.watch.landed(&end, &ending) {
                 return Ok((Ending { stats, ..ending }, outcomes));
             }
             phase = self.event(phase, t, &y, &mut outcomes);
@@ -92,7 +162,7 @@ impl Descent<'_, '_> {
     /// Where the integration of `phase` ends, from `(t, y)`, and the delay to rewind by when a
     /// height trigger is to fire before the height is reached (a negative delay).
     fn end_of(&self, phase: Phase, t: f64, y: &State) -> (End, f64) {
-        let to_ground = |time: f64| End { watch: UP, level: 0.0, time };
+        let to_ground = |time: f64| End { watch: UP, level: self.watch.level, time };
         match phase {
             Phase::Armed { k, armed_at } => {
                 let stage = &self.stages[k];
@@ -138,7 +208,12 @@ impl Descent<'_, '_> {
         let ending = {
             let mut observe = |step: &DenseStep<STATE_LEN>| steps.push(*step);
             let observer: Option<&mut dyn FnMut(&DenseStep<STATE_LEN>)> = if keep { Some(&mut observe) } else { None };
-            integrator::integrate(&self.system, t, y, end, &tolerances, observer)
+            let terrain = self.watch.search.is_some();
+            self.watch.contact = None;
+            let watch = &mut self.watch;
+            let mut on_step = |step: &DenseStep<STATE_LEN>| watch.on_step(step);
+            let contact: Option<Contact<'_, STATE_LEN>> = if terrain { Some(&mut on_step) } else { None };
+            integrator::integrate_to_contact(&self.system, t, y, end, &tolerances, observer, contact)
         }
         .map_err(|error| match error {
             IntegrationError::StepLimit { steps, t } => IntegrationError::StepLimit { steps: steps + used, t },
@@ -152,7 +227,7 @@ impl Descent<'_, '_> {
             let peak = peak_force(&self.system, &valid);
             inflation.peak_drag_force_n = inflation.peak_drag_force_n.max(peak);
         }
-        let ending = if rewind < 0.0 && ending.at_level {
+        let ending = if rewind < 0.0 && ending.at_level && !self.watch.landed(&end, &ending) {
             let at = (ending.t + rewind).max(t);
             let step = steps.iter().find(|step| step.end() >= at).or(steps.last());
             let state = step.map_or(ending.state, |step| step.state_at(at));

@@ -8,6 +8,7 @@ use std::fmt;
 use nalgebra::{Vector2, Vector3};
 
 use super::integrator::{IntegrationError, Stats};
+use crate::ballistics::model::ground::OffSurface;
 
 /// Which equations produce an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -38,6 +39,8 @@ pub enum SolveError {
     NotFinite(Model),
     /// The request's work stopped: cancelled, late or over its budget (see [`Work`](crate::ballistics::Work)).
     Stopped(Stop),
+    /// The path left the terrain surface (over a void, or beyond every model) before landing.
+    OffTerrain(OffSurface),
 }
 
 impl fmt::Display for SolveError {
@@ -61,6 +64,13 @@ impl fmt::Display for SolveError {
             Self::NotFinite(model) => write!(f, "the {model:?} model produced a non-finite result"),
             Self::Stopped(Stop::Cancelled) => f.write_str("the request was cancelled"),
             Self::Stopped(Stop::DeadlinePassed) => f.write_str("the request's deadline passed before its answer"),
+            Self::OffTerrain(off) => write!(
+                f,
+                "the path leaves the terrain at east {:.1} m, north {:.1} m ({}) before it lands",
+                off.east_m,
+                off.north_m,
+                if off.void { "a void in the elevation model" } else { "beyond every elevation model loaded" }
+            ),
             Self::Stopped(Stop::OverBudget { limit }) => {
                 write!(f, "the request needed more than the {limit} evaluations of the equations of motion it may do")
             }

@@ -2,8 +2,10 @@
 
 use nalgebra::{Vector2, Vector3};
 
+use super::contact::{Curve, Powers, Search};
 use super::integrator::Stats;
-use super::outcome::{Impact, Model, Sample};
+use super::outcome::{Impact, Model, Sample, SolveError};
+use crate::ballistics::model::ground::Surface;
 use crate::ballistics::model::scenario::Scenario;
 
 /// The parabola of one scenario.
@@ -59,15 +61,59 @@ impl Fall {
         let t = self.time_of_fall_s();
         let mut at = self.sample(t);
         at.position.z = 0.0;
+        self.impact_at(at, Stats::default())
+    }
+
+    /// The impact on `surface`: the parabola's first contact with it, found on windows of the
+    /// fall (each the time to fall to the reference plane, or 10 s) until the contact; its
+    /// surface checks counted as evaluations.
+    pub fn impact_on(&self, surface: &dyn Surface) -> Result<Impact, SolveError> {
+        let window = if self.position.z > 0.0 { self.time_of_fall_s() } else { 10.0 };
+        let mut search = Search::new(surface);
+        let mut start = 0.0;
+        for _ in 0..MAX_WINDOWS {
+            let end = start + window;
+            if let Some(t) = search.first_contact(self, start, end).map_err(SolveError::OffTerrain)? {
+                let stats = Stats { evaluations: search.checks, ..Stats::default() };
+                return Ok(self.impact_at(self.sample(t), stats));
+            }
+            start = end;
+        }
+        Err(SolveError::Unsupported("the vacuum fall found no ground within 1,000 windows of its fall".to_owned()))
+    }
+
+    fn impact_at(&self, at: Sample, stats: Stats) -> Impact {
         Impact {
             model: Model::Vacuum,
             at,
             drift: Vector2::zeros(),
-            forward_throw: self.velocity.xy() * t,
+            forward_throw: self.velocity.xy() * at.t,
             mass_kg: self.mass_kg,
-            stats: Stats::default(),
+            stats,
             stages: Vec::new(),
         }
+    }
+}
+
+/// Most windows a vacuum fall searches for its contact with terrain.
+const MAX_WINDOWS: usize = 1000;
+
+impl Curve for Fall {
+    fn fraction(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+
+    fn combination(&self, [east, north, up]: [f64; 3]) -> Powers {
+        let weights = Vector3::new(east, north, up);
+        let mut powers = [0.0; 7];
+        powers[0] = weights.dot(&self.position);
+        powers[1] = weights.dot(&self.velocity);
+        powers[2] = -0.5 * self.gravity * up;
+        powers
+    }
+
+    fn position(&self, t: f64) -> Vector3<f64> {
+        self.sample(t).position
     }
 }
 

@@ -1,0 +1,454 @@
+//! The first contact of a path with a terrain surface, found so that no crossing hides between
+//! two checks.
+//!
+//! Over an interval of a step the path is a polynomial (the dense output, or the parabola), so
+//! the Bernstein coefficients of any combination of its coordinates bound that combination
+//! there. Where the surface is one smooth piece over the rectangle the interval's path spans
+//! (one cell of a model: bilinear), it is a plane plus a small remainder, so the clearance
+//! `up - height` is bounded below by a bound of `up - slope . (east, north)` minus the plane's
+//! offset and the remainder: a bound that tightens quadratically as the interval shrinks, even
+//! where the path grazes the surface. Where the rectangle spans pieces, the highest the surface
+//! gets there serves. An interval whose bound excludes a contact is dropped; any other is
+//! halved, earliest half first, until the bound is within [`TOUCH_M`] of the clearance at its
+//! middle: then either the clearance there is above [`TOUCH_M`] (no contact: the bound proves
+//! it positive) or there is a contact, located exactly on the path (a crossing by regula falsi
+//! on the clearance, a touch at the point nearest the surface). Touching counts as contact.
+
+use nalgebra::{SVector, Vector3};
+
+use super::dynamics::{STATE_LEN, UP};
+use super::integrator::{DENSE_DEGREE, DenseStep};
+use crate::ballistics::model::ground::{OffSurface, Patch, Rectangle, Surface};
+
+/// A clearance within this of the surface counts as contact, m.
+pub const TOUCH_M: f64 = 1e-6;
+
+/// Coefficients of a polynomial in powers of its variable, the constant first.
+pub(crate) type Powers = [f64; DENSE_DEGREE + 1];
+
+/// Index of the east and north components of the full model's state.
+const EAST: usize = 4;
+const NORTH: usize = 5;
+
+/// A path over an interval of time as polynomials of a fraction `(t - origin) / scale`.
+pub(crate) trait Curve {
+    /// `origin` and `scale` of the fraction.
+    fn fraction(&self) -> (f64, f64);
+    /// The coefficients, in the fraction, of `weights . (east, north, up)`.
+    fn combination(&self, weights: [f64; 3]) -> Powers;
+    /// The position (east, north, up) at `t`, m.
+    fn position(&self, t: f64) -> Vector3<f64>;
+}
+
+impl Curve for DenseStep<STATE_LEN> {
+    fn fraction(&self) -> (f64, f64) {
+        (self.start(), self.size())
+    }
+
+    fn combination(&self, [east, north, up]: [f64; 3]) -> Powers {
+        let mut weights = SVector::<f64, STATE_LEN>::zeros();
+        (weights[EAST], weights[NORTH], weights[UP]) = (east, north, up);
+        DenseStep::combination(self, &weights)
+    }
+
+    fn position(&self, t: f64) -> Vector3<f64> {
+        let state = self.state_at(t);
+        Vector3::new(state[EAST], state[NORTH], state[UP])
+    }
+}
+
+/// Bounds of the polynomial `powers` (in the fraction of `curve`) over `[a, b]` in time, from
+/// its Bernstein coefficients there, widened by the rounding of their sums.
+fn range(powers: &Powers, (origin, scale): (f64, f64), a: f64, b: f64) -> (f64, f64) {
+    let (from, width) = ((a - origin) / scale, (b - a) / scale);
+    // Taylor shift to the fraction's value at `a`, then scale to s in [0, 1].
+    let mut shifted = *powers;
+    for i in 0..DENSE_DEGREE {
+        for j in (i..DENSE_DEGREE).rev() {
+            shifted[j] += from * shifted[j + 1];
+        }
+    }
+    let mut scaled = 1.0;
+    for coefficient in shifted.iter_mut() {
+        *coefficient *= scaled;
+        scaled *= width;
+    }
+    // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j.
+    let n = DENSE_DEGREE;
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut magnitude = 0.0_f64;
+    for k in 0..=n {
+        let mut sum = 0.0;
+        let mut ratio = 1.0; // C(k, j) / C(n, j) for j = 0
+        for (j, coefficient) in shifted.iter().enumerate().take(k + 1) {
+            if j > 0 {
+                ratio *= (k + 1 - j) as f64 / (n + 1 - j) as f64;
+            }
+            sum += ratio * coefficient;
+            magnitude = magnitude.max((ratio * coefficient).abs());
+        }
+        low = low.min(sum);
+        high = high.max(sum);
+    }
+    let rounding = 64.0 * f64::EPSILON * magnitude;
+    (low - rounding, high + rounding)
+}
+
+/// The search for a path's first contact with one surface, counting its surface checks.
+#[derive(Debug)]
+pub struct Search<'a> {
+    surface: &'a dyn Surface,
+    /// Surface checks made so far (a height or a patch each).
+    pub checks: usize,
+}
+
+/// Most intervals pending at once: a halving depth no step reaches (2^-60 of a step).
+const DEPTH: usize = 60;
+
+impl<'a> Search<'a> {
+    /// A search over `surface`.
+    pub fn new(surface: &'a dyn Surface) -> Self {
+        Self { surface, checks: 0 }
+    }
+
+    /// The clearance of `curve` at `t`: its height above the surface, m.
+    fn clearance(&mut self, curve: &impl Curve, t: f64) -> Result<f64, OffSurface> {
+        let p = curve.position(t);
+        self.checks += 1;
+        Ok(p.z - self.surface.height_m(p.x, p.y)?)
+    }
+
+    /// The first time in `[t0, t1]` at which `curve` meets the surface (from above; its
+    /// clearance at `t0` must be positive), or none; an error where the path, before any
+    /// contact, leaves the surface.
+    pub(crate) fn first_contact(&mut self, curve: &impl Curve, t0: f64, t1: f64) -> Result<Option<f64>, OffSurface> {
+        let fraction = curve.fraction();
+        let polynomials = [
+            curve.combination([1.0, 0.0, 0.0]),
+            curve.combination([0.0, 1.0, 0.0]),
+            curve.combination([0.0, 0.0, 1.0]),
+        ];
+        let mut pending = [(0.0, 0.0); DEPTH + 1];
+        pending[0] = (t0, t1);
+        let mut count = 1;
+        while count > 0 {
+            count -= 1;
+            let (a, b) = pending[count];
+            let [east, north, up] = polynomials.map(|p| range(&p, fraction, a, b));
+            let rectangle = Rectangle { east, north };
+            self.checks += 1;
+            let divisible = count + 2 <= DEPTH && a < 0.5 * (a + b) && 0.5 * (a + b) < b;
+            let lowest = match self.surface.patch(&rectangle) {
+                Err(off) if !divisible => return Err(off),
+                Err(_) => None,
+                Ok(Patch::Highest(highest)) => Some(up.0 - highest),
+                Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
+                    let (centre_east, centre_north) = rectangle.centre();
+                    let offset = height_m - slope.0 * centre_east - slope.1 * centre_north;
+                    let above_plane = curve.combination([-slope.0, -slope.1, 1.0]);
+                    Some(range(&above_plane, fraction, a, b).0 - offset - remainder_m)
+                }
+            };
+            let verdict = match lowest {
+                None => Verdict::Halve,
+                Some(lowest) if lowest > 0.0 => Verdict::Clear,
+                Some(lowest) => {
+                    let middle = 0.5 * (a + b);
+                    let at_middle = self.clearance(curve, middle)?;
+                    if at_middle - lowest > TOUCH_M && divisible {
+                        Verdict::Halve
+                    } else if at_middle > TOUCH_M {
+                        // The bound is within TOUCH_M of the clearance, which is above it.
+                        Verdict::Clear
+                    } else {
+                        return self.locate(curve, (a, middle, b), at_middle, t1).map(Some);
+                    }
+                }
+            };
+            if verdict == Verdict::Halve {
+                let middle = 0.5 * (a + b);
+                pending[count] = (middle, b);
+                pending[count + 1] = (a, middle);
+                count += 2;
+            }
+        }
+        Ok(None)
+    }
+
+    /// From `t`, with a clearance `at_t` within [`TOUCH_M`] above the surface, steps of growing
+    /// size (from `step`, not beyond `end`) along the path: the crossing they find while the
+    /// clearance falls, or a touch at the lowest point where it rises again.
+    fn ahead(&mut self, curve: &impl Curve, t: f64, at_t: f64, step: f64, end: f64) -> Result<Ahead, OffSurface> {
+        let (mut low, mut f_low, mut step) = (t, at_t, step);
+        for _ in 0..64 {
+            let high = (low + step).min(end);
+            if high <= low {
+                break;
+            }
+            let f = self.clearance(curve, high)?;
+            if f <= 0.0 {
+                return Ok(Ahead::Crossing(low, high, f_low, f));
+            }
+            if f >= f_low || f > TOUCH_M {
+                break;
+            }
+            (low, f_low, step) = (high, f, 2.0 * step);
+        }
+        Ok(Ahead::Touch(low))
+    }
+
+    /// The contact in `[a, b]`, whose clearance at `middle` is `at_middle` (at most
+    /// [`TOUCH_M`]): the first crossing of zero, or where it touches.
+    fn locate(
+        &mut self,
+        curve: &impl Curve,
+        (a, middle, b): (f64, f64, f64),
+        at_middle: f64,
+        end: f64,
+    ) -> Result<f64, OffSurface> {
+        let at_a = self.clearance(curve, a)?;
+        if at_a <= 0.0 {
+            return Ok(a);
+        }
+        let (mut low, mut high, mut f_low, mut f_high) = if at_middle <= 0.0 {
+            (a, middle, at_a, at_middle)
+        } else {
+            match self.ahead(curve, middle, at_middle, b - a, end)? {
+                Ahead::Touch(t) => return Ok(t),
+                Ahead::Crossing(low, high, f_low, f_high) => (low, high, f_low, f_high),
+            }
+        };
+        // Regula falsi (Illinois) on the clearance, to the time's precision.
+        let mut side = 0;
+        for _ in 0..100 {
+            if high - low <= 4.0 * f64::EPSILON * high.abs().max(1.0) {
+                break;
+            }
+            let mut t = (low * f_high - high * f_low) / (f_high - f_low);
+            if !(t > low && t < high) {
+                t = 0.5 * (low + high);
+            }
+            let f = self.clearance(curve, t)?;
+            if f.abs() <= 1e-12 {
+                return Ok(t);
+            }
+            if f > 0.0 {
+                (low, f_low) = (t, f);
+                if side == -1 {
+                    f_high *= 0.5;
+                }
+                side = -1;
+            } else {
+                (high, f_high) = (t, f);
+                if side == 1 {
+                    f_low *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(high)
+    }
+}
+
+/// What follows a point within [`TOUCH_M`] of the surface.
+enum Ahead {
+    /// The clearance rises again (or the search's end comes): a touch at this time.
+    Touch(f64),
+    /// It falls through zero between two times (with the clearances there).
+    Crossing(f64, f64, f64, f64),
+}
+
+/// What a bound says of an interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// No contact in it.
+    Clear,
+    /// Undecided: look at its halves.
+    Halve,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `t^3 - t` on the fraction `t`.
+    struct Cubic;
+
+    impl Curve for Cubic {
+        fn fraction(&self) -> (f64, f64) {
+            (0.0, 1.0)
+        }
+
+        fn combination(&self, [_, _, up]: [f64; 3]) -> Powers {
+            [0.0, -up, 0.0, up, 0.0, 0.0, 0.0]
+        }
+
+        fn position(&self, t: f64) -> Vector3<f64> {
+            Vector3::new(0.0, 0.0, t * t * t - t)
+        }
+    }
+
+    #[test]
+    fn bernstein_bounds_hold_the_polynomial_and_tighten() {
+        let powers = Cubic.combination([0.0, 0.0, 1.0]);
+        for (a, b) in [(0.0, 1.0), (-1.0, 2.0), (0.5, 0.6), (0.57, 0.58)] {
+            let (low, high) = range(&powers, (0.0, 1.0), a, b);
+            for i in 0..=100 {
+                let t = a + (b - a) * f64::from(i) / 100.0;
+                let value = t * t * t - t;
+                assert!(low <= value && value <= high, "[{a}, {b}] at {t}: {value} outside [{low}, {high}]");
+            }
+        }
+        // Near the minimum at 1/sqrt(3) the bound's width shrinks with the square of the interval.
+        let minimum = 1.0 / 3f64.sqrt();
+        let width = |half: f64| {
+            let (low, _) = range(&powers, (0.0, 1.0), minimum - half, minimum + half);
+            (minimum.powi(3) - minimum) - low
+        };
+        assert!(width(1e-3) < 1e-5, "{}", width(1e-3));
+        assert!(width(1e-2) / width(1e-3) > 50.0);
+    }
+
+    use std::sync::Arc;
+
+    use crate::ballistics::model::ground::Ground;
+    use crate::ballistics::solve::impact::simulate_path;
+    use crate::ballistics::solve::integrator::Tolerances;
+    use crate::ballistics::testing::*;
+    use crate::ballistics::*;
+
+    /// A 200 m release at 50 m/s east, in air of `density`, onto `surface`.
+    fn onto(surface: impl Surface + 'static, density: f64) -> Scenario {
+        let s = scenario(
+            Cargo::new(10.0, 1.05, 0.09).unwrap(),
+            200.0,
+            Vector3::new(50.0, 0.0, 0.0),
+            environment(density, Wind::Calm),
+        );
+        s.on_ground(Ground::Terrain(Arc::new(surface))).unwrap()
+    }
+
+    #[test]
+    fn a_vacuum_drop_onto_a_tilted_plane_lands_where_the_closed_form_says() {
+        // up = a east + c: 200 - g t^2 / 2 = a 50 t + c.
+        for (a, c) in [(0.3, 20.0), (-0.2, -35.0), (1.5, 0.0), (0.0, 80.0)] {
+            let s = onto(TiltedPlane { slope: (a, 0.0), offset: c }, 0.0);
+            let t = (-a * 50.0 + ((a * 50.0_f64).powi(2) + 2.0 * G * (200.0 - c)).sqrt()) / G;
+            let vacuum = simulate(&s, Model::Vacuum).unwrap();
+            assert!(relative(vacuum.time_of_fall_s(), t) < 1e-12, "{a}, {c}: {} vs {t}", vacuum.time_of_fall_s());
+            assert!((vacuum.at.position - Vector3::new(50.0 * t, 0.0, a * 50.0 * t + c)).norm() < 1e-9);
+            // Without air the full model is the parabola too.
+            let numerical = simulate(&s, Model::Numerical).unwrap();
+            assert!(relative(numerical.time_of_fall_s(), t) < 1e-9, "{a}, {c}: {} vs {t}", numerical.time_of_fall_s());
+            assert!((numerical.at.position - vacuum.at.position).norm() < 1e-6);
+            assert!(numerical.stats.evaluations > numerical.stats.steps * 9, "the surface checks are counted");
+        }
+    }
+
+    #[test]
+    fn a_flat_surface_at_the_reference_plane_gives_the_planes_answers() {
+        let plane = reference_drop();
+        let flat =
+            plane.clone().on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (0.0, 0.0), offset: 0.0 }))).unwrap();
+        for model in Model::ALL {
+            let (a, b) = (simulate(&plane, model).unwrap(), simulate(&flat, model).unwrap());
+            assert!(relative(b.time_of_fall_s(), a.time_of_fall_s()) < 1e-9, "{model:?}");
+            assert!((b.at.position - a.at.position).norm() < 1e-9, "{model:?}");
+            assert!((b.at.velocity - a.at.velocity).norm() < 1e-9, "{model:?}");
+        }
+    }
+
+    #[test]
+    fn a_staged_fall_onto_a_flat_surface_gives_the_planes_answer() {
+        let main = stage("main", 30.0, parachute::Trigger::AtHeight(120.0));
+        let plane = calm(cargo(100.0, vec![main]), 300.0, Vector3::new(40.0, 0.0, 0.0));
+        let flat =
+            plane.clone().on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (0.0, 0.0), offset: 0.0 }))).unwrap();
+        for model in [Model::Numerical, Model::Analytic] {
+            let (a, b) = (simulate(&plane, model).unwrap(), simulate(&flat, model).unwrap());
+            assert!(relative(b.time_of_fall_s(), a.time_of_fall_s()) < 1e-9, "{model:?}");
+            assert!((b.at.position - a.at.position).norm() < 1e-9, "{model:?}");
+            assert_eq!(b.stages, a.stages, "{model:?}");
+        }
+        // On a slope rising under it, it lands earlier and higher, the canopy open.
+        let slope = plane.on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (0.5, 0.0), offset: 0.0 }))).unwrap();
+        let on_slope = simulate(&slope, Model::Numerical).unwrap();
+        assert!(on_slope.at.position.z > 10.0 && on_slope.stages[0].opening.is_some());
+        assert!((on_slope.at.position.z - 0.5 * on_slope.at.position.x).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_analytic_model_falls_to_the_height_of_the_numerical_impact() {
+        let s = onto(TiltedPlane { slope: (0.1, 0.0), offset: 60.0 }, 1.225);
+        let numerical = simulate(&s, Model::Numerical).unwrap();
+        let analytic = simulate(&s, Model::Analytic).unwrap();
+        assert_eq!(analytic.at.position.z, numerical.at.position.z);
+        assert!(numerical.at.position.z > 60.0);
+        let level = reference_drop();
+        assert!(analytic.time_of_fall_s() < simulate(&level, Model::Analytic).unwrap().time_of_fall_s());
+    }
+
+    /// Where the path of `s` (calm, from the origin east) is at `east_m`: its time and height.
+    fn over(s: &Scenario, model: Model, east_m: f64) -> (f64, f64) {
+        let plane = Scenario::clone(s).on_ground(Ground::Plane).unwrap();
+        let (_, path) = simulate_path(&plane, model, &Tolerances::default()).unwrap();
+        let (mut low, mut high) = (0.0, 20.0);
+        for _ in 0..200 {
+            let t = 0.5 * (low + high);
+            if path.sample_at(&[t])[0].position.x < east_m { low = t } else { high = t }
+        }
+        (high, path.sample_at(&[high])[0].position.z)
+    }
+
+    #[test]
+    fn a_path_that_grazes_a_narrow_ridge_within_one_step_finds_it() {
+        // A ridge 1 m wide at its foot, 120 m east: the path crosses it in about 0.03 s, inside
+        // one step of the integration (several seconds long).
+        for model in [Model::Vacuum, Model::Numerical] {
+            let at_east_m = 120.0;
+            let base = onto(Ridge { at_east_m, peak_m: 1.0, half_width_m: 0.5 }, 1.225);
+            let (crossing, height) = over(&base, model, at_east_m);
+            for (miss, lands_on_ridge) in [(0.01, false), (1e-4, false), (-1e-4, true), (-0.01, true)] {
+                let ridge = Ridge { at_east_m, peak_m: height - miss, half_width_m: 0.5 };
+                let s = onto(ridge, 1.225);
+                let (impact, path) = simulate_path(&s, model, &Tolerances::default()).unwrap();
+                let on_ridge = (impact.at.position.x - at_east_m).abs() < 0.5;
+                assert_eq!(on_ridge, lands_on_ridge, "{model:?}, {miss} m: lands at {}", impact.at.position.x);
+                if lands_on_ridge {
+                    assert!(impact.time_of_fall_s() <= crossing + 1e-9);
+                    let surface = Ridge { at_east_m, peak_m: height - miss, half_width_m: 0.5 };
+                    let ground = surface.height_m(impact.at.position.x, 0.0).unwrap();
+                    assert!(
+                        (impact.at.position.z - ground).abs() < 1e-6,
+                        "{model:?}: {} vs {ground}",
+                        impact.at.position.z
+                    );
+                    if let crate::ballistics::solve::impact::Path::Numerical(steps) = &path {
+                        let step = steps.iter().find(|step| step.end() >= impact.time_of_fall_s()).unwrap();
+                        assert!(step.start() < crossing - 0.1, "the ridge is inside one step");
+                    }
+                } else {
+                    assert!(impact.at.position.z.abs() < 1e-6, "beyond the ridge on the flat");
+                    assert!(impact.time_of_fall_s() > crossing + 1.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn touching_the_crest_counts_as_contact() {
+        let at_east_m = 120.0;
+        let base = onto(Ridge { at_east_m, peak_m: 1.0, half_width_m: 0.5 }, 0.0);
+        let (crossing, height) = over(&base, Model::Vacuum, at_east_m);
+        let s = onto(Ridge { at_east_m, peak_m: height, half_width_m: 0.5 }, 0.0);
+        let impact = simulate(&s, Model::Vacuum).unwrap();
+        assert!((impact.time_of_fall_s() - crossing).abs() < 1e-6, "{} vs {crossing}", impact.time_of_fall_s());
+    }
+
+    #[test]
+    fn a_release_at_or_below_the_terrain_is_refused() {
+        let s = reference_drop();
+        let high = Ground::Terrain(Arc::new(TiltedPlane { slope: (0.0, 0.0), offset: 200.0 }));
+        assert_eq!(s.on_ground(high), Err(GroundError::NotAbove { terrain_m: 200.0 }));
+    }
+}
