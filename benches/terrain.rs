@@ -1,11 +1,44 @@
-//! Benchmarks of the elevation models: a lookup on the real SRTM model, and loading a 1
-//! arc-second `.hgt` tile (3601 x 3601 samples, 25.9 MB): `cargo bench --bench terrain`.
+//! Benchmarks of the elevation models: a lookup on the real SRTM model, loading a 1 arc-second
+//! `.hgt` tile (3601 x 3601 samples, 25.9 MB), and the seed's reference fall onto the SRTM
+//! model's terrain against the same fall onto the plane, in one run: `cargo bench --bench
+//! terrain`.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use airdrop_planner::terrain;
+use std::sync::Arc;
+
+use airdrop_planner::api::geodesy::{GeoPoint, LocalFrame};
+use airdrop_planner::api::surface::FrameSurface;
+use airdrop_planner::ballistics::ground::Ground;
+use airdrop_planner::ballistics::{Atmosphere, Cargo, Environment, Model, ReleaseVelocity, Scenario, Wind, simulate};
+use airdrop_planner::terrain::{self, Lookup};
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+
+/// The seed's reference fall (10 kg, 200 m, 50 m/s east, wind (-3, +5)) released over the SRTM
+/// model at (39.5, 40.4): on the plane at the terrain's height there, and onto the terrain.
+fn falls(models: terrain::Terrain) -> (Scenario, Scenario) {
+    let (lat_deg, lon_deg) = (39.5, 40.4);
+    let Lookup::Found(found) = models.at(lat_deg, lon_deg) else { panic!("the model covers the release") };
+    let frame = LocalFrame::new(GeoPoint { lat_deg, lon_deg }, found.height_msl_m);
+    let environment = Environment::new(
+        None,
+        Atmosphere::constant(1.225).expect("a density"),
+        Wind::constant_vector(-3.0, 5.0).expect("a wind"),
+    )
+    .expect("an environment");
+    let plane = Scenario::new(
+        Cargo::new(10.0, 1.05, 0.09).expect("a cargo"),
+        Vector3::new(0.0, 0.0, 200.0),
+        ReleaseVelocity::Vector(Vector3::new(50.0, 0.0, 0.0)),
+        environment,
+    )
+    .expect("a scenario");
+    let surface = FrameSurface::new(Arc::new(models), frame, found.height_msl_m);
+    let terrain = plane.clone().on_ground(Ground::Terrain(Arc::new(surface))).expect("above the terrain");
+    (plane, terrain)
+}
 
 /// A 1 arc-second tile of gentle hills, written once into the target's temporary directory.
 fn tile() -> PathBuf {
@@ -36,6 +69,14 @@ fn benches(c: &mut Criterion) {
             }
         })
     });
+    let srtm = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/terrain/srtm_ref.tif");
+    let (plane, on_terrain) = falls(terrain::load(&[srtm], 256 << 20).expect("the model loads"));
+    let mut group = c.benchmark_group("terrain/impact");
+    group.bench_function("on_plane", |b| b.iter(|| simulate(black_box(&plane), Model::Numerical).expect("lands")));
+    group.bench_function("on_terrain", |b| {
+        b.iter(|| simulate(black_box(&on_terrain), Model::Numerical).expect("lands"))
+    });
+    group.finish();
     let tile = tile();
     let mut group = c.benchmark_group("terrain/load");
     group.sample_size(10);

@@ -27,6 +27,7 @@ pub mod metrics;
 pub mod middleware;
 pub mod openapi;
 pub mod ops;
+pub mod surface;
 pub mod view;
 pub mod wire;
 
@@ -65,7 +66,7 @@ pub fn router(config: &Config) -> Router {
     // Threads that cannot start leave nothing to serve with: a failure of the start, like the runtime's.
     let admission = Admission::new(settings, metrics.work.clone()).expect("cannot start the heavy work pool");
     let state = AppState(Arc::new(App {
-        settings: Settings { max_trajectory_points: config.max_trajectory_points },
+        settings: Settings { max_trajectory_points: config.max_trajectory_points, terrain: config.terrain.clone() },
         admission,
         metrics: metrics.clone(),
         readiness: config.readiness.clone(),

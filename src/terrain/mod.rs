@@ -17,4 +17,4 @@ mod surface;
 
 pub use grid::{Bounds, Grid, Placement, Sampling, metres_per_degree};
 pub use load::{LoadError, MAX_FILES, load};
-pub use surface::{Elevation, Lookup, Terrain};
+pub use surface::{Elevation, Lookup, Piece, Terrain};

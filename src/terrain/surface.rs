@@ -50,6 +50,27 @@ pub struct Terrain {
     neighbours: Vec<Vec<Neighbour>>,
 }
 
+/// The bilinear piece of the surface around a point: one cell of one model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    /// The model's index in [`Terrain::models`].
+    pub model: usize,
+    /// The point's column and row in the model's grid (fractional, from its first sample).
+    pub x: f64,
+    /// See `x`.
+    pub y: f64,
+    /// The cell's first column and row: the surface is bilinear for `x` in `[column, column + 1]`
+    /// and `y` in `[row, row + 1]`.
+    pub column: f64,
+    /// See `column`.
+    pub row: f64,
+    /// The samples at the cell's corners: north-west, north-east, south-west, south-east, m.
+    pub corners: [f64; 4],
+}
+
+/// Most samples [`Terrain::highest`] reads of one model before it takes the model's highest.
+const MAX_SCANNED: i64 = 65_536;
+
 /// Cell sizes (and grid offsets, in cells) closer than this are the same.
 const SAME: f64 = 1e-6;
 
@@ -120,10 +141,11 @@ impl Terrain {
         })
     }
 
-    /// The terrain at a point (degrees on WGS84).
-    pub fn at(&self, lat_deg: f64, lon_deg: f64) -> Lookup {
+    /// The bilinear piece of the surface that holds a point (degrees on WGS84), or what is there
+    /// instead ([`Lookup::Outside`] or [`Lookup::Void`]).
+    pub fn piece(&self, lat_deg: f64, lon_deg: f64) -> Result<Piece, Lookup> {
         let Some(index) = self.model_at(lat_deg, lon_deg) else {
-            return Lookup::Outside;
+            return Err(Lookup::Outside);
         };
         let grid = &self.models[index];
         let p = grid.placement();
@@ -136,7 +158,6 @@ impl Terrain {
             column = column.clamp(0.0, (width - 2) as f64);
             row = row.clamp(0.0, (height - 2) as f64);
         }
-        let (fx, fy) = (x - column, y - row);
         let (c0, r0) = (column as i64, row as i64);
         // A corner no model has (beyond a PixelIsArea raster's outer samples): the nearest
         // sample inside holds, so the edge values hold for the last half cell.
@@ -153,11 +174,89 @@ impl Terrain {
             corner(c0 + 1, r0 + 1, c0, r0),
         ];
         let [Some(z00), Some(z10), Some(z01), Some(z11)] = corners.map(|z| z.map(f64::from)) else {
-            return Lookup::Outside;
+            return Err(Lookup::Outside);
         };
         if [z00, z10, z01, z11].iter().any(|z| z.is_nan()) {
-            return Lookup::Void { model: index };
+            return Err(Lookup::Void { model: index });
         }
+        Ok(Piece { model: index, x, y, column, row, corners: [z00, z10, z01, z11] })
+    }
+
+    /// An upper bound of the surface over `bounds`: the highest sample of every model that
+    /// reaches into it, around it (or a model's highest sample, when that part is large); an
+    /// error where a corner has no model or a void sample is among them.
+    pub fn highest(&self, bounds: &Bounds) -> Result<f64, Lookup> {
+        for (lat, lon) in [
+            (bounds.south_deg, bounds.west_deg),
+            (bounds.south_deg, bounds.east_deg),
+            (bounds.north_deg, bounds.west_deg),
+            (bounds.north_deg, bounds.east_deg),
+        ] {
+            if self.model_at(lat, lon).is_none() {
+                return Err(Lookup::Outside);
+            }
+        }
+        let mut highest = f64::NEG_INFINITY;
+        for (index, grid) in self.models.iter().enumerate() {
+            let b = grid.bounds();
+            if b.west_deg > bounds.east_deg
+                || b.east_deg < bounds.west_deg
+                || b.south_deg > bounds.north_deg
+                || b.north_deg < bounds.south_deg
+            {
+                continue;
+            }
+            let p = grid.placement();
+            let (width, height) = grid.size();
+            let clamp = |v: f64, size: usize| v.clamp(0.0, (size - 1) as f64) as i64;
+            let columns = (
+                clamp(((bounds.west_deg - p.first_lon_deg) / p.step_lon_deg).floor() - 1.0, width),
+                clamp(((bounds.east_deg - p.first_lon_deg) / p.step_lon_deg).ceil() + 1.0, width),
+            );
+            let rows = (
+                clamp(((p.first_lat_deg - bounds.north_deg) / p.step_lat_deg).floor() - 1.0, height),
+                clamp(((p.first_lat_deg - bounds.south_deg) / p.step_lat_deg).ceil() + 1.0, height),
+            );
+            let count = (columns.1 - columns.0 + 1) * (rows.1 - rows.0 + 1);
+            if count > MAX_SCANNED {
+                highest = highest.max(grid.height_range().map_or(f64::INFINITY, |(_, top)| top));
+                continue;
+            }
+            for row in rows.0..=rows.1 {
+                for column in columns.0..=columns.1 {
+                    match grid.sample(column, row) {
+                        Some(z) if z.is_nan() => return Err(Lookup::Void { model: index }),
+                        Some(z) => highest = highest.max(f64::from(z)),
+                        None => {}
+                    }
+                }
+            }
+        }
+        Ok(highest)
+    }
+
+    /// Whether model `index` is the only one that reaches into `bounds`.
+    pub fn alone_in(&self, index: usize, bounds: &Bounds) -> bool {
+        self.models.iter().enumerate().all(|(other, grid)| {
+            let b = grid.bounds();
+            other == index
+                || b.west_deg > bounds.east_deg
+                || b.east_deg < bounds.west_deg
+                || b.south_deg > bounds.north_deg
+                || b.north_deg < bounds.south_deg
+        })
+    }
+
+    /// The terrain at a point (degrees on WGS84).
+    pub fn at(&self, lat_deg: f64, lon_deg: f64) -> Lookup {
+        let piece = match self.piece(lat_deg, lon_deg) {
+            Ok(piece) => piece,
+            Err(lookup) => return lookup,
+        };
+        let index = piece.model;
+        let p = self.models[index].placement();
+        let (fx, fy) = (piece.x - piece.column, piece.y - piece.row);
+        let [z00, z10, z01, z11] = piece.corners;
         let height = z00 * (1.0 - fx) * (1.0 - fy) + z10 * fx * (1.0 - fy) + z01 * (1.0 - fx) * fy + z11 * fx * fy;
         let per_column = (z10 - z00) * (1.0 - fy) + (z11 - z01) * fy;
         let per_row = (z01 - z00) * (1.0 - fx) + (z11 - z10) * fx;

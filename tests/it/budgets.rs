@@ -17,7 +17,9 @@ use serde_json::{Value, json};
 use tower::ServiceExt;
 
 /// The operations' settings of a default server.
-const SETTINGS: Settings = Settings { max_trajectory_points: 10_000 };
+fn settings() -> Settings {
+    Settings { max_trajectory_points: 10_000, terrain: Default::default() }
+}
 
 fn monte_carlo(samples: u64) -> Value {
     let mut body = examples::dispersion_local();
@@ -111,7 +113,7 @@ async fn estimates_bound_the_work_a_request_does() {
     for body in [monte_carlo(2_000), examples::dispersion_local()] {
         let request: DispersionRequest = serde_json::from_value(body).unwrap();
         let work = Work::unlimited();
-        let prepared = dispersion::Prepared::prepare(&request, &SETTINGS, &work).unwrap();
+        let prepared = dispersion::Prepared::prepare(&request, &settings(), &work).unwrap();
         let estimate = prepared.cost().evaluations();
         prepared.answer(&work).unwrap();
         check("dispersion", estimate, &work);
@@ -121,14 +123,14 @@ async fn estimates_bound_the_work_a_request_does() {
     for body in [optimized, examples::release_point_local()] {
         let request: ReleasePointRequest = serde_json::from_value(body).unwrap();
         let work = Work::unlimited();
-        let prepared = release_point::Prepared::prepare(&request, &SETTINGS, &work).unwrap();
+        let prepared = release_point::Prepared::prepare(&request, &settings(), &work).unwrap();
         let estimate = prepared.cost().evaluations();
         prepared.answer(&work).unwrap();
         check("release point", estimate, &work);
     }
     let request: TrajectoryRequest = serde_json::from_value(examples::trajectory_geodetic()).unwrap();
     let work = Work::unlimited();
-    let prepared = trajectory::Prepared::prepare(&request, &SETTINGS, &work).unwrap();
+    let prepared = trajectory::Prepared::prepare(&request, &settings(), &work).unwrap();
     let estimate = prepared.cost().evaluations();
     prepared.answer(&work).unwrap();
     check("trajectory", estimate, &work);

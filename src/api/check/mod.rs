@@ -7,6 +7,7 @@ pub mod canopy;
 pub mod cargo;
 pub mod dispersion;
 pub mod fields;
+pub mod ground;
 pub mod json;
 pub mod plan;
 pub mod position;

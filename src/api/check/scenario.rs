@@ -1,10 +1,13 @@
 //! A scenario request checked whole: cargo, environment, release and uncertainty into a core
 //! [`Scenario`], with every problem found at once.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 
 use super::cargo::{cargo, check_height_triggers};
 use super::fields::{FieldProblems, at, collect};
+use super::ground;
 use super::position::release_position;
 use super::weather::{check_sounding_reach, environment};
 
@@ -13,6 +16,7 @@ use crate::api::geodesy::Placement;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{AircraftInput, AircraftVelocityInput, ModelName, UncertaintyInput, VelocityInput};
 use crate::ballistics::{Aircraft, Approach, Model, ReleaseVelocity, Scenario, Sigmas, Uncertainty, true_airspeed_mps};
+use crate::terrain::Terrain;
 
 impl From<ModelName> for Model {
     fn from(name: ModelName) -> Self {
@@ -56,6 +60,8 @@ pub struct CheckedScenario {
     pub uncertainty: Option<Uncertainty>,
     /// The frame's place on the earth.
     pub placement: Placement,
+    /// The elevation models the fall lands on, with `"ground": "terrain"`.
+    pub terrain: Option<Arc<Terrain>>,
 }
 
 /// The uncertainty, when given.
@@ -82,6 +88,7 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
     type Error = FieldProblems;
 
     fn try_from(fields: ScenarioFields<'_>) -> Result<Self, FieldProblems> {
+        let reference = ground::reference(&fields)?;
         let mut problems = Vec::new();
         let cargo = collect(&mut problems, cargo(fields.cargo));
         let environment = collect(
@@ -90,11 +97,11 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
                 fields.wind,
                 fields.atmosphere,
                 fields.sounding,
-                fields.ground_elevation_m,
+                reference.as_ref().map(|r| r.elevation_m).or(fields.ground_elevation_m),
                 fields.gravity_mps2,
             ),
         );
-        let ground_elevation_m = fields.ground_elevation_m.unwrap_or(0.0);
+        let ground_elevation_m = reference.as_ref().map_or(fields.ground_elevation_m.unwrap_or(0.0), |r| r.elevation_m);
         let position =
             collect(&mut problems, release_position(&fields.release.position, fields.origin, ground_elevation_m));
         let uncertainty = collect(&mut problems, uncertainty(fields.uncertainty));
@@ -110,11 +117,18 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         let scenario = Scenario::new(cargo, position, velocity, environment)
             .map_err(|errors| errors.into_iter().map(at("/release")).collect::<FieldProblems>())?;
         check_sounding_reach(scenario.environment(), scenario.apex_up_m())?;
+        let (scenario, terrain) = match (reference, frame) {
+            (Some(reference), Some(frame)) => {
+                (ground::onto_terrain(scenario, frame, &reference)?, Some(reference.terrain))
+            }
+            _ => (scenario, None),
+        };
         Ok(Self {
             scenario,
             model: fields.model.unwrap_or_default().into(),
             uncertainty,
             placement: Placement { frame, ground_elevation_m },
+            terrain,
         })
     }
 }

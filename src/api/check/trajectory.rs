@@ -1,11 +1,14 @@
 //! A trajectory request checked whole: its scenario and its sampling.
 
+use std::sync::Arc;
+
 use super::scenario::CheckedScenario;
 
 use crate::api::error::{FieldProblem, Pointer};
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{SamplingInput, TrajectoryRequest};
 use crate::ballistics::Sampling;
+use crate::terrain::Terrain;
 
 /// Points when the request gives no sampling.
 const DEFAULT_POINTS: usize = 100;
@@ -21,9 +24,10 @@ pub struct CheckedTrajectory {
 }
 
 impl CheckedTrajectory {
-    /// Checks `request`, whose sampling may ask for at most `limit` points.
-    pub fn new(request: &TrajectoryRequest, limit: usize) -> Result<Self, Vec<FieldProblem>> {
-        let checked = CheckedScenario::try_from(ScenarioFields::from(request));
+    /// Checks `request`, whose sampling may ask for at most `limit` points, landing on `terrain`
+    /// when it asks for it.
+    pub fn new(request: &TrajectoryRequest, limit: usize, terrain: &Arc<Terrain>) -> Result<Self, Vec<FieldProblem>> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request).on(terrain));
         let (sampling, sampling_pointer) = match &request.sampling {
             None => (Ok(Sampling::Points(DEFAULT_POINTS.min(limit))), "/sampling"),
             Some(SamplingInput::Interval(s)) => (

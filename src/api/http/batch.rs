@@ -55,7 +55,7 @@ pub async fn batch(
     let streamed = Format::negotiate(query.as_deref(), &headers, &FORMATS)? == Format::Ndjson;
     let items = Arc::new(check::batch::items(request).map_err(Problem::invalid)?);
     let count = items.len();
-    let settings = state.settings;
+    let settings = state.settings.clone();
     if !streamed {
         let body = state
             .admission

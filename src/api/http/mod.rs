@@ -103,7 +103,7 @@ impl AppState {
         O::Answer: Send + 'static,
     {
         let falls = O::falls(&request);
-        let settings = self.settings;
+        let settings = self.settings.clone();
         self.admission
             .run(charge, falls, move |work, budgets| ops::answer::<O>(&request, &settings, work, budgets))
             .await

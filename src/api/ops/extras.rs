@@ -11,6 +11,16 @@ use crate::api::wire::DispersionOutput;
 use crate::ballistics::linearized_solves;
 use crate::ballistics::{Impact, Model, Scenario, Work, linearized, with_member};
 
+/// Where `checked` lands under `model`, and over terrain how close it passed a ridge (a fall on
+/// the plane is solved as without terrain).
+pub fn fall(checked: &CheckedScenario, model: Model, work: &Work) -> Result<(Impact, Option<f64>), Halt> {
+    if checked.terrain.is_some() {
+        Ok(work.ridge_clearance(&checked.scenario, model)?)
+    } else {
+        Ok((work.simulate(&checked.scenario, model)?, None))
+    }
+}
+
 /// The linearized landing dispersion of a checked scenario around its nominal impact, when the
 /// request gave an uncertainty.
 pub fn linearized_dispersion(checked: &CheckedScenario, work: &Work) -> Result<Option<DispersionOutput>, Halt> {

@@ -1,6 +1,6 @@
 //! Where, when and how hard the cargo lands.
 
-use super::extras::{alternatives, extra_cost, linearized_dispersion};
+use super::extras::{alternatives, extra_cost, fall, linearized_dispersion};
 use super::{Operation, Settings};
 use crate::api::check::scenario::CheckedScenario;
 use crate::api::error::Problem;
@@ -15,6 +15,7 @@ use crate::ballistics::{Impact, Work};
 pub struct Prepared {
     checked: CheckedScenario,
     impact: Impact,
+    ridge_clearance_m: Option<f64>,
     cost: Cost,
 }
 
@@ -23,11 +24,12 @@ impl Operation for Prepared {
     type Answer = ImpactResponse;
 
     /// Checks `request` and solves its fall.
-    fn prepare(request: &ScenarioRequest, _: &Settings, work: &Work) -> Result<Self, Halt> {
-        let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
-        let impact = work.simulate(&checked.scenario, checked.model)?;
+    fn prepare(request: &ScenarioRequest, settings: &Settings, work: &Work) -> Result<Self, Halt> {
+        let fields = ScenarioFields::from(request).on(&settings.terrain);
+        let checked = CheckedScenario::try_from(fields).map_err(Problem::invalid)?;
+        let (impact, ridge_clearance_m) = fall(&checked, checked.model, work)?;
         let cost = extra_cost(&checked, &impact, work)?.solves("", 1, impact.stats.evaluations as u64, "falls");
-        Ok(Self { checked, impact, cost })
+        Ok(Self { checked, impact, ridge_clearance_m, cost })
     }
 
     fn cost(&self) -> &Cost {
@@ -41,6 +43,7 @@ impl Operation for Prepared {
         let alternatives = alternatives(scenario, self.checked.model, work)?;
         let mut response = view::impact::impact(&self.impact, scenario, &self.checked.placement, &alternatives);
         response.dispersion = linearized_dispersion(&self.checked, work)?;
+        response.terrain = view::terrain::fall(&self.checked, &self.impact, self.ridge_clearance_m);
         Ok(response)
     }
 }

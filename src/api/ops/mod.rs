@@ -12,16 +12,21 @@ pub mod release_point;
 pub mod time_to_target;
 pub mod trajectory;
 
+use std::sync::Arc;
+
 use crate::api::check::fields;
 use crate::api::error::Problem;
 use crate::api::jobs::{Budgets, Cost, Halt};
 use crate::ballistics::{DispersionError, PlanError, Work};
+use crate::terrain::Terrain;
 
 /// What the operations take from the server's settings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct Settings {
     /// Most samples a trajectory may have.
     pub max_trajectory_points: usize,
+    /// The elevation models loaded at start.
+    pub terrain: Arc<Terrain>,
 }
 
 /// One operation: a request checked and probed, ready to be answered.

@@ -1,6 +1,6 @@
 //! How long the cargo falls, under every model, with the seed paper's analysis.
 
-use super::extras::{extra_cost, linearized_dispersion};
+use super::extras::{extra_cost, fall, linearized_dispersion};
 use super::{Operation, Settings};
 use crate::api::check::scenario::CheckedScenario;
 use crate::api::error::Problem;
@@ -23,8 +23,9 @@ impl Operation for Prepared {
     type Answer = TimeToTargetResponse;
 
     /// Checks `request` and solves its numerical fall (the reference every model is compared with).
-    fn prepare(request: &ScenarioRequest, _: &Settings, work: &Work) -> Result<Self, Halt> {
-        let checked = CheckedScenario::try_from(ScenarioFields::from(request)).map_err(Problem::invalid)?;
+    fn prepare(request: &ScenarioRequest, settings: &Settings, work: &Work) -> Result<Self, Halt> {
+        let fields = ScenarioFields::from(request).on(&settings.terrain);
+        let checked = CheckedScenario::try_from(fields).map_err(Problem::invalid)?;
         let numerical = work.simulate(&checked.scenario, Model::Numerical)?;
         let cost = extra_cost(&checked, &numerical, work)?.solves("", 1, numerical.stats.evaluations as u64, "falls");
         Ok(Self { checked, numerical, cost })
@@ -38,8 +39,11 @@ impl Operation for Prepared {
     fn answer(self, work: &Work) -> Result<TimeToTargetResponse, Halt> {
         let Self { checked, numerical, .. } = self;
         let scenario = &checked.scenario;
-        let requested =
-            if checked.model == Model::Numerical { numerical.clone() } else { work.simulate(scenario, checked.model)? };
+        let (requested, ridge_clearance_m) = if checked.model == Model::Numerical && checked.terrain.is_none() {
+            (numerical.clone(), None)
+        } else {
+            fall(&checked, checked.model, work)?
+        };
         let analysis = paper_analysis(scenario, requested.time_of_fall_s());
         // A model that cannot describe this drop (the closed form and a climb, the vacuum and a
         // parachute) is listed with its reason.
@@ -96,6 +100,7 @@ impl Operation for Prepared {
                 .map(|a| (a.time_of_fall_s() - numerical.time_of_fall_s()) / numerical.time_of_fall_s()),
             analytic_impact_offset_m: analytic.as_ref().ok().map(|a| (a.at.position - numerical.at.position).norm()),
             dispersion: linearized_dispersion(&checked, work)?,
+            terrain: view::terrain::fall(&checked, &requested, ridge_clearance_m),
             notes,
         })
     }

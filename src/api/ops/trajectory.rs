@@ -1,6 +1,6 @@
 //! The path of the fall, sampled in time.
 
-use super::extras::{alternatives, extra_cost, linearized_dispersion};
+use super::extras::{alternatives, extra_cost, fall, linearized_dispersion};
 use super::{Operation, Settings};
 use crate::api::check::trajectory::CheckedTrajectory;
 use crate::api::error::Problem;
@@ -18,6 +18,7 @@ const WIND_BANDS: usize = 4;
 pub struct Prepared {
     request: CheckedTrajectory,
     limit: usize,
+    ridge_clearance_m: Option<f64>,
     cost: Cost,
 }
 
@@ -40,15 +41,15 @@ impl Operation for Prepared {
     /// count the samples.
     fn prepare(request: &TrajectoryRequest, settings: &Settings, work: &Work) -> Result<Self, Halt> {
         let limit = settings.max_trajectory_points;
-        let request = CheckedTrajectory::new(request, limit).map_err(Problem::invalid)?;
+        let request = CheckedTrajectory::new(request, limit, &settings.terrain).map_err(Problem::invalid)?;
         let checked = &request.checked;
-        let probe = work.simulate(&checked.scenario, checked.model)?;
+        let (probe, ridge_clearance_m) = fall(checked, checked.model, work)?;
         let cost = extra_cost(checked, &probe, work)?.solves("", 2, probe.stats.evaluations as u64, "falls").points(
             request.sampling_pointer.clone(),
             request.sampling.count(probe.time_of_fall_s()),
             "trajectory samples",
         );
-        Ok(Self { request, limit, cost })
+        Ok(Self { request, limit, ridge_clearance_m, cost })
     }
 
     fn cost(&self) -> &Cost {
@@ -57,7 +58,7 @@ impl Operation for Prepared {
 
     /// The sampled trajectory.
     fn answer(self, work: &Work) -> Result<Answer, Halt> {
-        let Self { request: CheckedTrajectory { checked, sampling, .. }, limit, .. } = self;
+        let Self { request: CheckedTrajectory { checked, sampling, .. }, limit, ridge_clearance_m, .. } = self;
         let scenario = &checked.scenario;
         let top = scenario.height_m();
         let bands = (0..WIND_BANDS)
@@ -71,6 +72,7 @@ impl Operation for Prepared {
         let alternatives = alternatives(scenario, checked.model, work)?;
         let mut impact = view::impact::impact(&path.impact, scenario, &placement, &alternatives);
         impact.dispersion = linearized_dispersion(&checked, work)?;
+        impact.terrain = view::terrain::fall(&checked, &path.impact, ridge_clearance_m);
         // The stage last deployed at each sample's time.
         let deployed: Vec<(f64, &str)> = scenario
             .cargo()

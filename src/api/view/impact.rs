@@ -46,8 +46,8 @@ pub(super) fn ensemble_impacts(
         .collect()
 }
 
-/// The air of `scenario` at release and at the ground.
-pub(super) fn air(scenario: &Scenario) -> AirOutput {
+/// The air of `scenario` at release and at the ground (at `ground_up_m`: the impact's height).
+pub(super) fn air(scenario: &Scenario, ground_up_m: f64) -> AirOutput {
     let state = |up_m: f64| {
         let air = scenario.environment().atmosphere().state(up_m);
         AirStateOutput {
@@ -57,7 +57,7 @@ pub(super) fn air(scenario: &Scenario) -> AirOutput {
             pressure_hpa: air.pressure_pa.map(|pa| pa / 100.0),
         }
     };
-    AirOutput { release: state(scenario.height_m()), ground: state(0.0) }
+    AirOutput { release: state(scenario.height_m()), ground: state(ground_up_m) }
 }
 
 /// What each parachute stage of `scenario` did in `impact`, with where the cargo lands if it
@@ -143,7 +143,7 @@ pub fn impact(
         forward_throw_m: impact.forward_throw.norm(),
         forward_throw: displacement(impact.forward_throw),
         ballistic_wind: ballistic_wind(impact),
-        air: air(scenario),
+        air: air(scenario, impact.at.position.z),
         release_true_airspeed_mps: (scenario.velocity().xy() - scenario.release_wind()).norm(),
         ensemble_impacts: ensemble_impacts(&alternatives.members, scenario, placement, impact.at.position.xy()),
         solver: SolverOutput {
@@ -153,6 +153,7 @@ pub fn impact(
         },
         frame: placement.frame_output(),
         dispersion: None,
+        terrain: None,
         stages: stages(impact, scenario, placement, &alternatives.failures),
         notes: notes(scenario, impact.model).into_iter().chain(stage_notes(impact, scenario)).collect(),
     }

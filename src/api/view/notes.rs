@@ -32,6 +32,21 @@ pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
         }
         Model::Vacuum => notes.push("no air: drag and wind play no part".to_owned()),
     }
+    if scenario.ground().surface().is_some() {
+        notes.push(
+            "ground: the terrain of the elevation models; up_m, wind layers, shear laws (calm at and below the \
+             reference plane, so a valley below it is calm) and deploy_at_up_m stay relative to the reference plane at \
+             the terrain under the frame's origin"
+                .to_owned(),
+        );
+        if model == Model::Analytic {
+            notes.push(
+                "the closed form assumes level ground: over terrain it falls to the height of the numerical model's \
+                 impact"
+                    .to_owned(),
+            );
+        }
+    }
     notes
 }
 

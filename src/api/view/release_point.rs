@@ -40,7 +40,7 @@ pub fn release_point(
         drift_m: plan.impact.drift.norm(),
         forward_throw_m: plan.impact.forward_throw.norm(),
         ballistic_wind: ballistic_wind(&plan.impact),
-        air: air(&plan.scenario),
+        air: air(&plan.scenario, 0.0),
         ensemble_impacts: ensemble_impacts(&alternatives.members, &plan.scenario, placement, request.target),
         target: placement.position(Vector3::new(request.target.x, request.target.y, 0.0)),
         current_position: request

@@ -1,10 +1,12 @@
 //! The loaded elevation models and the terrain at a point into their answers.
 
+use crate::api::check::scenario::CheckedScenario;
 use crate::api::wire::{
     ElevationResponse, FeatureCollectionType, FeatureType, PolygonType, Rectangle, TerrainModel,
-    TerrainModelProperties, TerrainModels, TerrainPoint,
+    TerrainModelProperties, TerrainModels, TerrainOutput, TerrainPoint,
 };
-use crate::terrain::{Elevation, Grid, Sampling, Terrain};
+use crate::ballistics::Impact;
+use crate::terrain::{Elevation, Grid, Lookup, Sampling, Terrain};
 
 /// The models as a GeoJSON FeatureCollection, a Polygon each.
 pub fn models(terrain: &Terrain) -> TerrainModels {
@@ -54,4 +56,28 @@ pub fn elevation(terrain: &Terrain, point: TerrainPoint, found: Elevation) -> El
         slope_deg: found.slope_deg,
         aspect_deg: found.aspect_deg,
     }
+}
+
+/// The terrain a fall of `checked` met: under its release and at `impact`, with how close it
+/// passed a ridge (`ridge_clearance_m`); none on the plane.
+pub fn fall(checked: &CheckedScenario, impact: &Impact, ridge_clearance_m: Option<f64>) -> Option<TerrainOutput> {
+    let terrain = checked.terrain.as_ref()?;
+    let frame = checked.placement.frame?;
+    let point = frame.to_geodetic(impact.at.position.x, impact.at.position.y);
+    let Lookup::Found(found) = terrain.at(point.lat_deg, point.lon_deg) else {
+        return None;
+    };
+    let grid = terrain.models().get(found.model)?;
+    let (cell_east_m, cell_north_m) = grid.cell_m();
+    let scenario = &checked.scenario;
+    Some(TerrainOutput {
+        model: grid.name().to_owned(),
+        cell_east_m,
+        cell_north_m,
+        release_height_above_terrain_m: scenario.height_m() - scenario.ground_under_release_m(),
+        impact_terrain_msl_m: found.height_msl_m,
+        impact_slope_deg: found.slope_deg,
+        impact_aspect_deg: found.aspect_deg,
+        ridge_clearance_m,
+    })
 }

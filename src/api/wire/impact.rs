@@ -104,6 +104,9 @@ pub struct ImpactResponse {
     /// The landing dispersion (linearized), when the request gave an uncertainty.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
+    /// The terrain under the release and the impact, with `"ground": "terrain"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainOutput>,
     /// What each parachute stage did, in the cargo's order (absent without parachutes).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<StageOutput>,
@@ -170,6 +173,41 @@ pub struct TimeToTargetResponse {
     /// The landing dispersion (linearized), when the request gave an uncertainty.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
+    /// The terrain under the release and the requested model's impact, with `"ground": "terrain"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainOutput>,
     /// Assumptions the requested model made, in words.
     pub notes: Vec<String>,
+}
+
+/// The terrain a fall with `"ground": "terrain"` met.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct TerrainOutput {
+    /// The elevation model under the impact (its file name).
+    #[schema(example = "rocky_mountain_np.tif")]
+    pub model: String,
+    /// Its cell size east and north (at its middle latitude), m.
+    #[schema(example = 234.0)]
+    pub cell_east_m: f64,
+    /// See `cell_east_m`.
+    #[schema(example = 233.0)]
+    pub cell_north_m: f64,
+    /// The release's height above the terrain under it, m.
+    #[schema(example = 300.0)]
+    pub release_height_above_terrain_m: f64,
+    /// The terrain's height at the impact above mean sea level, m (a geoid height).
+    #[schema(example = 2450.5)]
+    pub impact_terrain_msl_m: f64,
+    /// The terrain's slope at the impact, degrees from horizontal.
+    #[schema(example = 12.5)]
+    pub impact_slope_deg: f64,
+    /// The downhill direction at the impact, degrees true; absent where the terrain is level.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 225.0)]
+    pub impact_aspect_deg: Option<f64>,
+    /// The smallest height above the terrain at a local minimum of that height before the
+    /// impact, m: how close the path passed a ridge; absent when the height only decreases.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 42.0)]
+    pub ridge_clearance_m: Option<f64>,
 }

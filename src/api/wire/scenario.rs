@@ -25,6 +25,20 @@ pub enum ModelName {
     Vacuum,
 }
 
+/// What the fall ends on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum GroundName {
+    /// The ground plane at `ground_elevation_m` (the default).
+    #[default]
+    Plane,
+    /// The elevation models the server loaded: the reference plane is at the terrain's height
+    /// under the frame's origin, and the fall ends where it first meets the terrain. Needs a
+    /// position on the earth (a geodetic release or an `origin`), and no `ground_elevation_m`.
+    /// Impact, time to target and trajectory only, without an `uncertainty`, for now.
+    Terrain,
+}
+
 /// Where and how fast the cargo leaves the aircraft.
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -58,9 +72,13 @@ macro_rules! scenario_request {
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub sounding: Option<$crate::api::wire::SoundingInput>,
             /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+            /// Not with `"ground": "terrain"` (the terrain gives it).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             #[schema(example = 0.0)]
             pub ground_elevation_m: Option<f64>,
+            /// What the fall ends on (default `plane`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub ground: Option<$crate::api::wire::GroundName>,
             /// Gravitational acceleration, m/s^2 (default 9.80665).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             #[schema(example = 9.80665)]
@@ -90,6 +108,8 @@ macro_rules! scenario_request {
                     atmosphere: r.atmosphere.as_ref(),
                     sounding: r.sounding.as_ref(),
                     ground_elevation_m: r.ground_elevation_m,
+                    ground: r.ground,
+                    terrain: None,
                     gravity_mps2: r.gravity_mps2,
                     model: r.model,
                     uncertainty: r.uncertainty.as_ref(),
@@ -108,6 +128,7 @@ scenario_request! {
 }
 
 /// The scenario fields that every scenario request shares (see `scenario_request!`).
+#[derive(Clone, Copy)]
 pub struct ScenarioFields<'a> {
     /// Release position and velocity.
     pub release: &'a ReleaseInput,
@@ -123,10 +144,21 @@ pub struct ScenarioFields<'a> {
     pub sounding: Option<&'a SoundingInput>,
     /// Elevation of the ground plane above mean sea level, m.
     pub ground_elevation_m: Option<f64>,
+    /// What the fall ends on.
+    pub ground: Option<GroundName>,
+    /// The elevation models an operation lands on; `None` where it does not land on terrain yet.
+    pub terrain: Option<&'a std::sync::Arc<crate::terrain::Terrain>>,
     /// Gravitational acceleration, m/s^2.
     pub gravity_mps2: Option<f64>,
     /// Model.
     pub model: Option<ModelName>,
     /// How well the inputs are known.
     pub uncertainty: Option<&'a UncertaintyInput>,
+}
+
+impl<'a> ScenarioFields<'a> {
+    /// The same fields, landing on `terrain` when they ask for it.
+    pub fn on(self, terrain: &'a std::sync::Arc<crate::terrain::Terrain>) -> Self {
+        Self { terrain: Some(terrain), ..self }
+    }
 }

@@ -5,6 +5,7 @@
 
 pub mod analysis;
 pub mod analytic;
+pub mod clearance;
 pub mod contact;
 pub mod dynamics;
 pub mod impact;

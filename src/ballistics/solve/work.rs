@@ -113,6 +113,16 @@ impl Work {
         self.solve(|tolerances| simulate_with(scenario, model, tolerances), |impact| impact.stats.evaluations)
     }
 
+    /// Where `scenario` lands under `model` and how close it passed the terrain before (see
+    /// [`ridge_clearance`](super::clearance::ridge_clearance)), counted against this work.
+    pub fn ridge_clearance(&self, scenario: &Scenario, model: Model) -> Result<(Impact, Option<f64>), SolveError> {
+        self.solve(
+            |tolerances| super::clearance::ridge_clearance(scenario, model, tolerances),
+            |(impact, _, checks)| impact.stats.evaluations + checks,
+        )
+        .map(|(impact, clearance, _)| (impact, clearance))
+    }
+
     /// Runs `solve` with the default tolerances limited to what the budget has left, once the
     /// flag, the deadline and the budget allow it, and counts the `evaluations` of its answer.
     pub fn solve<T>(

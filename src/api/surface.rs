@@ -1,0 +1,112 @@
+//! The loaded elevation models as a ground surface of one request's local frame: heights above
+//! its reference plane at local east and north, and the pieces the solver bounds a path over.
+//!
+//! A local point is the ground point of the frame's geodesy ([`LocalFrame::to_geodetic`]); its
+//! height is the models' bilinear surface there, minus the reference elevation. Over a small
+//! rectangle the map from the local frame to a model's grid is affine to within the curvature
+//! of the earth (a departure of about `d^2 / R` over a distance `d`); that departure, times the
+//! surface's gradient, is added to the remainder a [`Patch::Smooth`] states, and the rectangle's
+//! latitude and longitude bounds are widened by it.
+
+use std::sync::Arc;
+
+use super::geodesy::{GeoPoint, LocalFrame};
+use crate::ballistics::ground::{OffSurface, Patch, Rectangle, Surface};
+use crate::terrain::{Bounds, Lookup, Piece, Terrain, metres_per_degree};
+
+/// Mean earth radius, for the curvature margin, m.
+const EARTH_RADIUS_M: f64 = 6_371_000.0;
+
+/// The models seen from one frame, heights above its reference plane.
+#[derive(Debug)]
+pub struct FrameSurface {
+    terrain: Arc<Terrain>,
+    frame: LocalFrame,
+    reference_m: f64,
+}
+
+impl FrameSurface {
+    /// The surface of `terrain` in `frame`, heights above `reference_m` (above mean sea level).
+    pub fn new(terrain: Arc<Terrain>, frame: LocalFrame, reference_m: f64) -> Self {
+        Self { terrain, frame, reference_m }
+    }
+
+    /// The piece of the surface under a local point.
+    fn piece(&self, east_m: f64, north_m: f64) -> Result<(GeoPoint, Piece), OffSurface> {
+        let point = self.frame.to_geodetic(east_m, north_m);
+        match self.terrain.piece(point.lat_deg, point.lon_deg) {
+            Ok(piece) => Ok((point, piece)),
+            Err(lookup) => Err(OffSurface { east_m, north_m, void: matches!(lookup, Lookup::Void { .. }) }),
+        }
+    }
+
+    /// The grid coordinates (column, row) of a geodetic point in model `index`.
+    fn grid_at(&self, index: usize, point: GeoPoint) -> (f64, f64) {
+        let p = self.terrain.models()[index].placement();
+        ((point.lon_deg - p.first_lon_deg) / p.step_lon_deg, (p.first_lat_deg - point.lat_deg) / p.step_lat_deg)
+    }
+}
+
+/// The bilinear height of `piece` at grid coordinates `(x, y)` and its gradient in them.
+fn bilinear(piece: &Piece, x: f64, y: f64) -> (f64, f64, f64) {
+    let [z00, z10, z01, z11] = piece.corners;
+    let (fx, fy) = (x - piece.column, y - piece.row);
+    let height = z00 * (1.0 - fx) * (1.0 - fy) + z10 * fx * (1.0 - fy) + z01 * (1.0 - fx) * fy + z11 * fx * fy;
+    let per_x = (z10 - z00) * (1.0 - fy) + (z11 - z01) * fy;
+    let per_y = (z01 - z00) * (1.0 - fx) + (z11 - z10) * fx;
+    (height, per_x, per_y)
+}
+
+impl Surface for FrameSurface {
+    fn height_m(&self, east_m: f64, north_m: f64) -> Result<f64, OffSurface> {
+        let (point, piece) = self.piece(east_m, north_m)?;
+        let (x, y) = self.grid_at(piece.model, point);
+        Ok(bilinear(&piece, x, y).0 - self.reference_m)
+    }
+
+    fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
+        let (centre_east, centre_north) = rectangle.centre();
+        let off = |void| OffSurface { east_m: centre_east, north_m: centre_north, void };
+        let diagonal = rectangle.diagonal();
+        // How far the earth's curvature takes the rectangle from an affine image, with room.
+        let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
+        let corners = [
+            (rectangle.east.0, rectangle.north.0),
+            (rectangle.east.1, rectangle.north.0),
+            (rectangle.east.0, rectangle.north.1),
+            (rectangle.east.1, rectangle.north.1),
+        ]
+        .map(|(east, north)| self.frame.to_geodetic(east, north));
+        let centre = self.frame.to_geodetic(centre_east, centre_north);
+        let (per_lon, per_lat) = metres_per_degree(centre.lat_deg);
+        let (margin_lon, margin_lat) = (curvature_m / per_lon.max(1.0), curvature_m / per_lat);
+        let bounds = Bounds {
+            west_deg: corners.iter().map(|p| p.lon_deg).fold(f64::INFINITY, f64::min) - margin_lon,
+            east_deg: corners.iter().map(|p| p.lon_deg).fold(f64::NEG_INFINITY, f64::max) + margin_lon,
+            south_deg: corners.iter().map(|p| p.lat_deg).fold(f64::INFINITY, f64::min) - margin_lat,
+            north_deg: corners.iter().map(|p| p.lat_deg).fold(f64::NEG_INFINITY, f64::max) + margin_lat,
+        };
+        let lookup_off = |lookup: Lookup| off(matches!(lookup, Lookup::Void { .. }));
+        let piece = self.terrain.piece(centre.lat_deg, centre.lon_deg).map_err(lookup_off)?;
+        let grid = |lat: f64, lon: f64| self.grid_at(piece.model, GeoPoint { lat_deg: lat, lon_deg: lon });
+        let (west, north) = grid(bounds.north_deg, bounds.west_deg);
+        let (east, south) = grid(bounds.south_deg, bounds.east_deg);
+        let inside =
+            west >= piece.column && east <= piece.column + 1.0 && north >= piece.row && south <= piece.row + 1.0;
+        if !(inside && self.terrain.alone_in(piece.model, &bounds)) {
+            let highest = self.terrain.highest(&bounds).map_err(lookup_off)?;
+            return Ok(Patch::Highest(highest - self.reference_m));
+        }
+        let (x, y) = self.grid_at(piece.model, centre);
+        let (height, per_x, per_y) = bilinear(&piece, x, y);
+        // The grid's coordinates per metre east and north, at the centre.
+        let toward = |east: f64, north: f64| self.grid_at(piece.model, self.frame.to_geodetic(east, north));
+        let (xe, ye) = toward(centre_east + 1.0, centre_north);
+        let (xn, yn) = toward(centre_east, centre_north + 1.0);
+        let slope = (per_x * (xe - x) + per_y * (ye - y), per_x * (xn - x) + per_y * (yn - y));
+        let [z00, z10, z01, z11] = piece.corners;
+        let twist = (z00 - z10 - z01 + z11).abs() * 0.25 * (east - west) * (south - north);
+        let remainder_m = twist + slope.0.hypot(slope.1) * curvature_m;
+        Ok(Patch::Smooth { height_m: height - self.reference_m, slope, remainder_m })
+    }
+}
