@@ -113,8 +113,9 @@ impl Work {
         self.solve(|tolerances| simulate_with(scenario, model, tolerances), |impact| impact.stats.evaluations)
     }
 
-    /// Where `scenario` lands under `model` and how close it passed the terrain before (see
-    /// [`ridge_clearance`](super::clearance::ridge_clearance)), counted against this work.
+    /// Where `scenario` lands under `model` and how close it passed the terrain before: the
+    /// smallest height above it at a local minimum of that height (none when it only
+    /// decreases, or on the plane), counted against this work with its surface checks.
     pub fn ridge_clearance(&self, scenario: &Scenario, model: Model) -> Result<(Impact, Option<f64>), SolveError> {
         self.solve(
             |tolerances| super::clearance::ridge_clearance(scenario, model, tolerances),
