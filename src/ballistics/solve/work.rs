@@ -113,6 +113,17 @@ impl Work {
         self.solve(|tolerances| simulate_with(scenario, model, tolerances), |impact| impact.stats.evaluations)
     }
 
+    /// Where `scenario` lands under `model` and how close it passed the terrain before: the
+    /// smallest height above it at a local minimum of that height (none when it only
+    /// decreases, or on the plane), counted against this work with its surface checks.
+    pub fn ridge_clearance(&self, scenario: &Scenario, model: Model) -> Result<(Impact, Option<f64>), SolveError> {
+        self.solve(
+            |tolerances| super::clearance::ridge_clearance(scenario, model, tolerances),
+            |(impact, _, checks)| impact.stats.evaluations + checks,
+        )
+        .map(|(impact, clearance, _)| (impact, clearance))
+    }
+
     /// Runs `solve` with the default tolerances limited to what the budget has left, once the
     /// flag, the deadline and the budget allow it, and counts the `evaluations` of its answer.
     pub fn solve<T>(
