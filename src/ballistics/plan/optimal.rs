@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use super::planner::{Approach, PlanRequest, ReleasePlan, plan};
 use crate::ballistics::model::limits::{self, Param, ParamError, Part};
 use crate::ballistics::model::wind;
+use crate::ballistics::solve::minimum::golden_section;
 use crate::ballistics::solve::outcome::{Impact, Model};
 use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::{self, Dispersion, DispersionError};
@@ -136,7 +137,7 @@ pub fn optimal_heading(
     };
 
     // Golden-section refinement inside the neighbouring scan points (clipped to the arc).
-    let (mut lo, mut hi) = if full_circle {
+    let (lo, hi) = if full_circle {
         (best_offset - step, best_offset + step)
     } else {
         ((best_offset - step).max(0.0), (best_offset + step).min(width))
@@ -156,20 +157,7 @@ pub fn optimal_heading(
         }
     };
     if hi - lo > TOLERANCE_DEG {
-        let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
-        let (mut f1, mut f2) = (f(x1)?, f(x2)?);
-        while hi - lo > TOLERANCE_DEG {
-            if f1 <= f2 {
-                (hi, x2, f2) = (x2, x1, f1);
-                x1 = hi - ratio * (hi - lo);
-                f1 = f(x1)?;
-            } else {
-                (lo, x1, f1) = (x1, x2, f2);
-                x2 = lo + ratio * (hi - lo);
-                f2 = f(x2)?;
-            }
-        }
+        golden_section(&mut f, (lo, hi), |lo, hi| hi - lo > TOLERANCE_DEG)?;
     }
     let heading_deg = heading_at(best.0);
 

@@ -3,6 +3,7 @@
 
 use super::impact::simulate_path;
 use super::integrator::Tolerances;
+use super::minimum::golden_section;
 use super::outcome::{Impact, Model, SolveError};
 use crate::ballistics::model::scenario::Scenario;
 
@@ -39,22 +40,12 @@ pub fn ridge_clearance(
         if !(heights[i] < heights[i - 1] && heights[i] <= heights[i + 1]) {
             continue;
         }
-        let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut lo, mut hi) = (times[i - 1], times[i + 1]);
-        let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
-        let (mut f1, mut f2) = (clearance(x1)?, clearance(x2)?);
-        for _ in 0..REFINEMENTS {
-            if f1 <= f2 {
-                (hi, x2, f2) = (x2, x1, f1);
-                x1 = hi - ratio * (hi - lo);
-                f1 = clearance(x1)?;
-            } else {
-                (lo, x1, f1) = (x1, x2, f2);
-                x2 = lo + ratio * (hi - lo);
-                f2 = clearance(x2)?;
-            }
-        }
-        let minimum = f1.min(f2).min(heights[i]);
+        let mut sections = 0;
+        let refined = golden_section(&mut clearance, (times[i - 1], times[i + 1]), |_, _| {
+            sections += 1;
+            sections <= REFINEMENTS
+        })?;
+        let minimum = refined.min(heights[i]);
         lowest = Some(lowest.map_or(minimum, |l| l.min(minimum)));
     }
     Ok((impact, lowest, checks))

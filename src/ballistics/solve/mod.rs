@@ -10,6 +10,7 @@ pub mod contact;
 pub mod dynamics;
 pub mod impact;
 pub mod integrator;
+pub mod minimum;
 pub mod numerical;
 pub mod outcome;
 pub mod trajectory;
