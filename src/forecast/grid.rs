@@ -364,7 +364,9 @@ mod tests {
         let (lat, lon) = grid.point(40, 30);
         let cell = grid.locate(lat, lon).unwrap();
         assert!((cell.at.0 - 40.0).abs() < 1e-6 && (cell.at.1 - 30.0).abs() < 1e-6, "{cell:?}");
-        assert_eq!(grid.point(0, 0), (12.19, -133.459));
+        // The first grid point as section 3 declares it (NCEP grid 211: 12.19 N, 133.459 W).
+        let (lat, lon) = grid.point(0, 0);
+        assert!((lat - 12.19).abs() < 1e-9 && (lon + 133.459).abs() < 1e-9, "{lat}, {lon}");
         assert!(grid.locate(0.0, -100.0).is_none());
     }
 
@@ -389,7 +391,8 @@ mod tests {
         let cell = grid.locate(45.0, -1.25).unwrap();
         assert_eq!((cell.corners[0].0, cell.corners[1].0), (143, 0));
         assert_eq!((cell.corners[0].1, cell.corners[2].1), (18, 19));
-        assert!((cell.corners[0].2 - 0.5 * 0.0).abs() < 1e-12 || cell.corners[0].2 > 0.0);
+        // 45 N is row 18 exactly and -1.25 is halfway between 357.5 and 360 (0) degrees east.
+        assert!((cell.corners[0].2 - 0.5).abs() < 1e-12 && (cell.corners[1].2 - 0.5).abs() < 1e-12, "{cell:?}");
         assert!((cell.corners.iter().map(|c| c.2).sum::<f64>() - 1.0).abs() < 1e-12);
         // Rows run from north to south: the first row is 90 N.
         assert_eq!(grid.point(0, 0), (90.0, 0.0));

@@ -8,6 +8,7 @@ pub mod cargo;
 pub mod dispersion;
 pub mod fields;
 pub mod forecast;
+pub mod ground;
 pub mod json;
 pub mod plan;
 pub mod position;

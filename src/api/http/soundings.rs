@@ -6,7 +6,7 @@ use axum::http::StatusCode;
 
 use super::AppState;
 use crate::api::check::forecast::{ForecastPoint, ForecastQuery, point};
-use crate::api::error::{FieldProblem, Problem, ProblemDocument};
+use crate::api::error::{FieldProblem, Problem, ProblemDocument, Problems};
 use crate::api::formats::json::Json;
 use crate::api::formats::wyoming;
 use crate::api::http::extract::SoundingBody;
@@ -36,15 +36,13 @@ use crate::forecast::{self, ForecastError};
         (GribFile = "application/octet-stream")
     )),
     responses(
+        Problems,
         (status = 200, description = "The table's levels, or the forecast's profile at the point", body = SoundingsResponse),
         (status = 400, description = "A query parameter of a GRIB2 body is missing, malformed, given twice or unknown: the detail names it; or the body cannot be read", body = ProblemDocument, content_type = "application/problem+json"),
-        (status = 401, description = "The server needs an access key and the request has none, or not a valid one", body = ProblemDocument, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive in time, or the answer took too long", body = ProblemDocument, content_type = "application/problem+json"),
         (status = 413, description = "The body is larger than the server accepts (the GRIB body limit for a GRIB2 file)", body = ProblemDocument, content_type = "application/problem+json"),
         (status = 415, description = "The body is neither text/plain nor GRIB2", body = ProblemDocument, content_type = "application/problem+json"),
-        (status = 422, description = "The table or the file gives no sounding: the detail says why (not GRIB2, truncated, a grid or packing the server does not read, a missing field, the point outside the grid, a valid time the file does not have, over the work budget)", body = ProblemDocument, content_type = "application/problem+json"),
-        (status = 429, description = "The client is over its rate limit", body = ProblemDocument, content_type = "application/problem+json"),
-        (status = 503, description = "The server is busy; retry after the time in `retry-after`", body = ProblemDocument, content_type = "application/problem+json")
+        (status = 422, description = "The table or the file gives no sounding: the detail says why (not GRIB2, truncated, a grid or packing the server does not read, a missing field, the point outside the grid, a valid time the file does not have, over the work budget)", body = ProblemDocument, content_type = "application/problem+json")
     )
 )]
 pub async fn soundings(

@@ -51,6 +51,7 @@ pub struct ForecastSourceOutput {
     pub centre: u16,
     /// The centre's name, when the server knows it.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = "US National Weather Service, National Centres for Environmental Prediction (NCEP)")]
     pub centre_name: Option<String>,
     /// The reference time (analysis, or start of the forecast), RFC 3339.
     #[schema(example = "2011-01-10T12:00:00Z")]
@@ -89,6 +90,7 @@ pub struct ForecastGridOutput {
     #[schema(example = 6371229.0)]
     pub earth_radius_m: f64,
     /// Whether the file's winds are relative to the grid's axes (then turned to east and north).
+    #[schema(example = true)]
     pub grid_relative_winds: bool,
     /// How far the grid's axes turn from east and north at the point, degrees (0 when the
     /// winds are earth-relative).

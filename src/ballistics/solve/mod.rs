@@ -5,9 +5,12 @@
 
 pub mod analysis;
 pub mod analytic;
+pub mod clearance;
+pub mod contact;
 pub mod dynamics;
 pub mod impact;
 pub mod integrator;
+pub mod minimum;
 pub mod numerical;
 pub mod outcome;
 pub mod trajectory;
