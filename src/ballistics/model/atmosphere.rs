@@ -2,6 +2,7 @@
 //! US Standard Atmosphere 1976, or one anchored at observed surface conditions); or a measured
 //! sounding ([`super::sounding`]).
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use super::air;
@@ -10,6 +11,7 @@ use super::constants::{
 };
 use super::limits::{self, Limit, Param, ParamError};
 use super::sounding::Sounding;
+use super::wind::ENTRY_NUDGE_M;
 
 /// Most Chebyshev terms of a [`DensityProfile`] (bands wider than 2 km).
 const PROFILE_TERMS: usize = 16;
@@ -223,7 +225,7 @@ impl Atmosphere {
         match self {
             Self::Constant { density_kg_m3 } => DensityProfile::Constant(*density_kg_m3),
             Self::Isa(isa) => DensityProfile::interpolate(*isa, lo_m, hi_m),
-            Self::Sounding(sounding) => DensityProfile::Sounding(sounding),
+            Self::Sounding(sounding) => DensityProfile::Sounding { sounding, piece: Cell::new(0) },
         }
     }
 
@@ -257,12 +259,12 @@ impl Atmosphere {
 /// powers of the band coordinate for Estrin's evaluation, whose products run in parallel.
 /// Relative error is below 1e-13 even over the whole troposphere (tested). It saves the
 /// logarithm and exponential of every evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum DensityProfile<'a> {
     /// The same density everywhere, kg/m^3.
     Constant(f64),
-    /// A sounding's own piecewise table.
-    Sounding(&'a Sounding),
+    /// A sounding's own piecewise table, and the index of its piece entered last.
+    Sounding { sounding: &'a Sounding, piece: Cell<usize> },
     /// The ISA on `[center - half_width, center + half_width]` above the ground: a polynomial in
     /// `x = (up - center) / half_width` with `powers[j]` the coefficient of `x^j`.
     Interpolated { isa: Isa, center: f64, inverse_half_width: f64, powers: [f64; PROFILE_TERMS], terms: usize },
@@ -313,11 +315,35 @@ impl DensityProfile<'_> {
     }
 
     /// Density at `up_m` above the ground plane, kg/m^3.
-    #[inline(always)]
     pub fn density(&self, up_m: f64) -> f64 {
         match self {
+            Self::Sounding { sounding, .. } => sounding.density_above_ground(up_m),
+            _ => self.in_piece(up_m),
+        }
+    }
+
+    /// Enters the piece of a sounding's table that holds `up_m` above the ground plane, or on
+    /// the boundary of two the one above it when `rising` (the one below otherwise), and gives
+    /// its lowest and highest heights above the ground plane; `None` for a smooth profile.
+    pub fn enter(&self, up_m: f64, rising: bool) -> Option<(f64, f64)> {
+        let Self::Sounding { sounding, piece } = self else {
+            return None;
+        };
+        let ground = sounding.ground_elevation_m();
+        let toward = if rising { up_m + ENTRY_NUDGE_M } else { up_m - ENTRY_NUDGE_M };
+        let (index, bottom, top) = sounding.piece_at(ground + toward);
+        piece.set(index);
+        Some((bottom - ground, top - ground))
+    }
+
+    /// Density at `up_m` above the ground plane by the piece entered last, kg/m^3.
+    #[inline(always)]
+    pub fn in_piece(&self, up_m: f64) -> f64 {
+        match self {
             Self::Constant(density) => *density,
-            Self::Sounding(sounding) => sounding.density_above_ground(up_m),
+            Self::Sounding { sounding, piece } => {
+                sounding.density_in_piece(piece.get(), sounding.ground_elevation_m() + up_m)
+            }
             Self::Interpolated { isa, center, inverse_half_width, powers, terms } => {
                 let x = (up_m - center) * inverse_half_width;
                 if x.abs() > 1.0 {

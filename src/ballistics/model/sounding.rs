@@ -190,6 +190,28 @@ impl Sounding {
         piece.powers.iter().rev().fold(0.0, |sum, c| sum * x + c)
     }
 
+    /// The index of the table's piece that holds `altitude_msl_m` (as [`Sounding::density`]
+    /// finds it), and its bottom and top altitudes above mean sea level: the lowest piece reaches
+    /// down without end, the highest up.
+    pub fn piece_at(&self, altitude_msl_m: f64) -> (usize, f64, f64) {
+        let upper = self.pieces.partition_point(|piece| piece.bottom_m <= altitude_msl_m);
+        let index = upper.saturating_sub(1);
+        let bottom = if index == 0 { f64::NEG_INFINITY } else { self.pieces[index].bottom_m };
+        (index, bottom, self.pieces.get(index + 1).map_or(f64::INFINITY, |piece| piece.bottom_m))
+    }
+
+    /// Density at a geometric altitude above mean sea level by the polynomial of piece `index`,
+    /// extended beyond the piece (held beyond the table's ends, as [`Sounding::density`] is),
+    /// kg/m^3.
+    #[inline]
+    pub fn density_in_piece(&self, index: usize, altitude_msl_m: f64) -> f64 {
+        let piece = &self.pieces[index];
+        let x = (altitude_msl_m - piece.center) * piece.inverse_half_width;
+        let x = if index == 0 { x.max(-1.0) } else { x };
+        let x = if index + 1 == self.pieces.len() { x.min(1.0) } else { x };
+        piece.powers.iter().rev().fold(0.0, |sum, c| sum * x + c)
+    }
+
     /// Density at `up_m` above the ground plane, kg/m^3.
     #[inline]
     pub fn density_above_ground(&self, up_m: f64) -> f64 {

@@ -326,15 +326,20 @@ fn shear_factor(law: ShearLaw, reference_up_m: f64, up_m: f64) -> f64 {
     }
 }
 
+/// How far beyond a height the piece of a profile is chosen that the height moves into, m: layer
+/// heights closer than that to it count as passed (the wind's and the air's own levels, which may
+/// differ in the last bits, are entered together).
+pub const ENTRY_NUDGE_M: f64 = 1e-6;
+
 /// The wind of one fall, fast to evaluate inside the integrator: a layered profile (or an
-/// ensemble's mean one) keeps the layer it was last read in, and moves from there to the next
-/// height's layer, which is the same one or a neighbour from one evaluation to the next, instead
-/// of searching all the layers each time. The same values as [`Wind::at`], bit for bit.
+/// ensemble's mean one) is read by the formula of the layer it was entered in, extended beyond
+/// that layer's heights (the integrator cuts its steps where they leave it), without a search
+/// per evaluation; inside the layer the same values as [`Wind::at`], bit for bit.
 #[derive(Debug)]
 pub enum WindProfile<'a> {
     /// The same wind at every height.
     Uniform(Vector2<f64>),
-    /// Layers sorted by height, and the index of the first layer at or above the height last read.
+    /// Layers sorted by height, and the index of the first layer at or above the piece entered.
     Layers { layers: &'a [Layer], upper: Cell<usize> },
     /// A shear law or an ensemble averaged at every evaluation.
     Other(&'a Wind),
@@ -361,24 +366,34 @@ impl Wind {
 }
 
 impl WindProfile<'_> {
-    /// The wind vector at `up_m` above the ground plane, m/s.
-    #[inline(always)]
+    /// The wind vector at `up_m` above the ground plane, m/s, as [`Wind::at`] gives it.
     pub fn at(&self, up_m: f64) -> Vector2<f64> {
         match self {
+            Self::Layers { layers, .. } => interpolate(layers, up_m),
+            _ => self.in_piece(up_m),
+        }
+    }
+
+    /// Enters the layer that holds `up_m`, or on a layer's height the one above it when `rising`
+    /// (the one below otherwise), and gives its lowest and highest heights; `None` for a wind
+    /// without layers.
+    pub fn enter(&self, up_m: f64, rising: bool) -> Option<(f64, f64)> {
+        let Self::Layers { layers, upper } = self else {
+            return None;
+        };
+        let toward = if rising { up_m + ENTRY_NUDGE_M } else { up_m - ENTRY_NUDGE_M };
+        let i = layers.partition_point(|layer| layer.up_m < toward);
+        upper.set(i);
+        let below = i.checked_sub(1).map_or(f64::NEG_INFINITY, |i| layers[i].up_m);
+        Some((below, layers.get(i).map_or(f64::INFINITY, |layer| layer.up_m)))
+    }
+
+    /// The wind vector at `up_m` by the formula of the layer entered last, m/s.
+    #[inline(always)]
+    pub fn in_piece(&self, up_m: f64) -> Vector2<f64> {
+        match self {
             Self::Uniform(v) => *v,
-            Self::Layers { layers, upper } => {
-                // The first layer at or above `up_m` (as `partition_point` finds it), walked to
-                // from the last one.
-                let mut i = upper.get();
-                while i > 0 && layers[i - 1].up_m >= up_m {
-                    i -= 1;
-                }
-                while i < layers.len() && layers[i].up_m < up_m {
-                    i += 1;
-                }
-                upper.set(i);
-                between(layers, i, up_m)
-            }
+            Self::Layers { layers, upper } => between(layers, upper.get(), up_m),
             Self::Other(wind) => wind.at(up_m),
         }
     }
@@ -412,7 +427,7 @@ mod tests {
     }
 
     #[test]
-    fn a_profile_reads_every_wind_as_the_wind_does_bit_for_bit_in_any_order_of_heights() {
+    fn a_profile_reads_every_wind_as_the_wind_does_bit_for_bit_inside_the_layer_entered() {
         let layers = Wind::layers(
             (0..100)
                 .map(|i| Layer::new(f64::from(i) * 20.0, 3.0 + f64::from(i % 7), f64::from(i * 37 % 360)).unwrap())
@@ -422,15 +437,31 @@ mod tests {
         let one = Wind::layers(vec![Layer::new(80.0, 7.0, 200.0).unwrap()]).unwrap();
         let shear = Wind::shear(200.0, 10.0, 270.0, ShearLaw::Power { exponent: 0.143 }).unwrap();
         let ensemble = Wind::ensemble(vec![layers.clone(), Wind::constant_vector(2.0, -1.0).unwrap()], None).unwrap();
-        // Down a fall with its steps' overshoots, a jump back up, on layers exactly, and outside.
+        // Down a fall, a jump back up, on layers exactly, and outside.
         let mut heights: Vec<f64> = (0..=400).map(|i| 2100.0 - 5.3 * f64::from(i)).collect();
         heights.extend([1500.0, 1520.0, 0.0, 20.0, -30.0, 1980.0, 5000.0, 40.0, 39.999, 40.001]);
-        for wind in [Wind::Calm, Wind::constant_vector(3.0, 4.0).unwrap(), one, layers, shear, ensemble] {
+        for wind in [Wind::Calm, Wind::constant_vector(3.0, 4.0).unwrap(), one, layers.clone(), shear, ensemble] {
             let profile = wind.profile();
             for &up in &heights {
                 assert_eq!(profile.at(up), wind.at(up), "{wind:?} at {up} m");
+                for rising in [false, true] {
+                    if let Some((below, above)) = profile.enter(up, rising) {
+                        assert!(below <= up && up <= above, "{up} m in [{below}, {above}]");
+                    }
+                    // On a layer's height the layer above gives its value up to rounding.
+                    assert!(close(profile.in_piece(up), wind.at(up)), "{wind:?} at {up} m");
+                }
             }
         }
+        // On a layer's height the layer it moves into; beyond its heights its formula extended.
+        let profile = layers.profile();
+        assert_eq!(profile.enter(40.0, false), Some((20.0, 40.0)));
+        assert_eq!(profile.enter(40.0, true), Some((40.0, 60.0)));
+        let (low, high) = (layers.at(40.0), layers.at(60.0));
+        assert!(close(profile.in_piece(80.0), high + (high - low)));
+        assert_eq!(profile.enter(-5.0, false), Some((f64::NEG_INFINITY, 0.0)));
+        assert_eq!(profile.enter(1990.0, false), Some((1980.0, f64::INFINITY)));
+        assert_eq!(profile.in_piece(3000.0), layers.at(1990.0));
     }
 
     #[test]

@@ -13,7 +13,7 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
-use super::integrator::System;
+use super::integrator::{Piece, System};
 use crate::ballistics::model::atmosphere::DensityProfile;
 use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::wind::WindProfile;
@@ -129,10 +129,22 @@ impl System<STATE_LEN> for Dynamics<'_> {
     #[inline(always)]
     fn derivative(&self, t: f64, y: &State) -> State {
         let up = y[UP];
-        let wind = self.wind.at(up);
+        let wind = self.wind.in_piece(up);
         let relative = Vector3::new(y[1] - wind.x, y[2] - wind.y, y[3]);
-        let drag = self.drag.at(t) * self.density.density(up) * relative.norm();
+        let drag = self.drag.at(t) * self.density.in_piece(up) * relative.norm();
         let acceleration = -relative * drag - Vector3::new(0.0, 0.0, self.gravity);
         State::from([y[3], acceleration.x, acceleration.y, acceleration.z, y[1], y[2], wind.x, wind.y])
+    }
+
+    /// The wind's layer and the sounding's piece of the height, each the one the cargo moves into
+    /// when it is on a boundary (falling when it moves level: gravity turns it down).
+    fn enter(&self, y: &State) -> Option<Piece> {
+        let rising = y[3] > 0.0;
+        let (below, above) = match (self.wind.enter(y[UP], rising), self.density.enter(y[UP], rising)) {
+            (Some(wind), Some(air)) => (wind.0.max(air.0), wind.1.min(air.1)),
+            (Some(one), None) | (None, Some(one)) => one,
+            (None, None) => return None,
+        };
+        Some(Piece { component: UP, below, above })
     }
 }

@@ -21,6 +21,44 @@ pub trait System<const N: usize> {
 
     /// The derivative f(t, y).
     fn derivative(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
+
+    /// For a derivative that is smooth only piecewise in one component (a wind or an air profile
+    /// given at heights, whose slope jumps at each of them): selects the piece that holds `y` (on
+    /// a boundary, the one it moves into) and gives its bounds. Until the next call the derivative
+    /// is that piece's smooth formula at every state, beyond its bounds too. `None`, the
+    /// default: the derivative is smooth everywhere.
+    fn enter(&self, _y: &SVector<f64, N>) -> Option<Piece> {
+        None
+    }
+}
+
+/// The bounds of the piece a [`System`] entered: a step that ends outside them is cut where the
+/// component reached the bound (located on its dense output), and the integration goes on from
+/// there in the next piece, so that no step spans a kink of the derivative.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    /// The component the pieces divide.
+    pub component: usize,
+    /// Its lowest value in the piece.
+    pub below: f64,
+    /// Its highest value in the piece.
+    pub above: f64,
+}
+
+impl Piece {
+    /// The bound that a step ending at `y` left the piece by, and whether the component rose to
+    /// it; none for a lower bound at or under the level the integration ends at (that comes
+    /// first).
+    fn exit<const N: usize>(&self, y: &SVector<f64, N>, end: &End) -> Option<(f64, bool)> {
+        let value = y[self.component];
+        if value > self.above {
+            Some((self.above, true))
+        } else if value < self.below && !(self.component == end.watch && self.below <= end.level) {
+            Some((self.below, false))
+        } else {
+            None
+        }
+    }
 }
 
 /// Error tolerances and the work limit of one integration.
@@ -349,6 +387,7 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
     }
     let watch = end.watch;
     let mut step = Step::new();
+    let mut piece = system.enter(&y);
     step.k[0] = system.derivative(t, &y);
     let mut h = initial_step(system, t, &y, &step.k[0], tolerances);
     stats.evaluations += 2;
@@ -382,30 +421,8 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
             h /= MAX_SHRINK.min((ALPHA * ln_error).exp() / SAFETY);
             continue;
         }
-        stats.steps += 1;
         step.finish(system, t, h);
         stats.evaluations += 1;
-        let crossed = step.y1[watch] <= end.level;
-        if crossed || observer.is_some() || contact.is_some() {
-            let dense = step.dense(system, method, t, &y, h);
-            stats.evaluations += DENSE_STAGES - STAGES - 1;
-            if let Some(observe) = observer.as_mut() {
-                observe(&dense);
-            }
-            let touched = contact.as_mut().and_then(|contact| contact(&dense));
-            let level =
-                if crossed { Some(locate_crossing(system, &dense, &y, watch, end.level, stats)?) } else { None };
-            match (touched, level) {
-                (Some(at), level) if level.is_none_or(|level| at < level.t) => {
-                    return contact_ending(&dense, at, stats);
-                }
-                (_, Some(level)) => return Ok(level),
-                _ => {}
-            }
-        }
-        if last {
-            return Ok(Ending { at_level: false, t: end.time, state: step.y1, stats });
-        }
         let factor = ((ALPHA * ln_error - BETA * previous_ln_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
         let mut next = h / factor;
         if rejected_last {
@@ -413,6 +430,60 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
         }
         previous_ln_error = ln_error.max(1e-4_f64.ln());
         rejected_last = false;
+        let exit = piece.and_then(|piece| Some((piece.component, piece.exit(&step.y1, &end)?)));
+        let crossed = step.y1[watch] <= end.level;
+        if crossed || exit.is_some() || observer.is_some() || contact.is_some() {
+            let mut dense = step.dense(system, method, t, &y, h);
+            stats.evaluations += DENSE_STAGES - STAGES - 1;
+            // Where the step left its piece: it is valid only up to there.
+            let (reach, exit) = match exit {
+                Some((component, (bound, rising))) => {
+                    let theta = crossing_fraction(&dense, component, bound, rising, 1.0);
+                    (theta, Some((component, bound, t + theta * h)))
+                }
+                None => (1.0, None),
+            };
+            if let Some((_, _, at)) = exit {
+                if at <= t {
+                    // It turned back to the bound it started on (an apex there): a shorter step.
+                    stats.rejected += 1;
+                    rejected_last = true;
+                    h *= 0.5;
+                    continue;
+                }
+                dense = dense.until(at);
+            }
+            stats.steps += 1;
+            let crossed = if exit.is_some() { dense.component_at_fraction(watch, reach) <= end.level } else { crossed };
+            if let Some(observe) = observer.as_mut() {
+                observe(&dense);
+            }
+            let touched = contact.as_mut().and_then(|contact| contact(&dense));
+            let level =
+                if crossed { Some(locate_crossing(system, &dense, watch, end.level, reach, stats)?) } else { None };
+            match (touched, level) {
+                (Some(at), level) if level.is_none_or(|level| at < level.t) => {
+                    return contact_ending(&dense, at, stats);
+                }
+                (_, Some(level)) => return Ok(level),
+                _ => {}
+            }
+            if let Some((component, bound, at)) = exit {
+                // On to the next piece from the bound, with the step size the controller proposed.
+                let mut state = dense.state_at(at);
+                state[component] = bound;
+                piece = system.enter(&state);
+                step.k[0] = system.derivative(at, &state);
+                stats.evaluations += 1;
+                (t, y, h) = (at, state, next);
+                continue;
+            }
+        } else {
+            stats.steps += 1;
+        }
+        if last {
+            return Ok(Ending { at_level: false, t: end.time, state: step.y1, stats });
+        }
         t += h;
         y = step.y1;
         step.k[0] = step.k[STAGES];
@@ -420,20 +491,12 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
     }
 }
 
-/// Finds where component `watch` equals `level` inside `step` by regula falsi (Illinois) on the
-/// dense output, then refines it with one Newton correction in time from the derivative there. (A
-/// full-order partial step to the root, tried, changed the result by under 1e-12 s: the
-/// extension is as accurate as the steps are.)
-fn locate_crossing<S: System<N>, const N: usize>(
-    system: &S,
-    step: &DenseStep<N>,
-    y: &SVector<f64, N>,
-    watch: usize,
-    level: f64,
-    mut stats: Stats,
-) -> Result<Ending<N>, IntegrationError> {
-    let above = |theta: f64| step.component_at_fraction(watch, theta) - level;
-    let (mut a, mut b) = (0.0_f64, 1.0_f64);
+/// The fraction of `step`, up to `reach`, at which component `watch` falls to `level` (rises to it
+/// when `rising`): regula falsi (Illinois) on the dense output.
+fn crossing_fraction<const N: usize>(step: &DenseStep<N>, watch: usize, level: f64, rising: bool, reach: f64) -> f64 {
+    let sign = if rising { -1.0 } else { 1.0 };
+    let above = |theta: f64| sign * (step.component_at_fraction(watch, theta) - level);
+    let (mut a, mut b) = (0.0_f64, reach);
     let (mut fa, mut fb) = (above(a), above(b));
     let mut side = 0;
     for _ in 0..100 {
@@ -455,11 +518,26 @@ fn locate_crossing<S: System<N>, const N: usize>(
             }
             side = 1;
         }
-        if fc.abs() <= f64::EPSILON * ((y[watch] - level).abs() + 1.0) * 1e-3 {
+        if fc.abs() <= f64::EPSILON * ((step.start[watch] - level).abs() + 1.0) * 1e-3 {
             break;
         }
     }
-    let h = b * step.h;
+    b
+}
+
+/// Finds where component `watch` falls to `level` inside `step`, up to the fraction `reach` of it
+/// ([`crossing_fraction`]), then refines it with one Newton correction in time from the
+/// derivative there. (A full-order partial step to the root, tried, changed the result by under
+/// 1e-12 s: the extension is as accurate as the steps are.)
+fn locate_crossing<S: System<N>, const N: usize>(
+    system: &S,
+    step: &DenseStep<N>,
+    watch: usize,
+    level: f64,
+    reach: f64,
+    mut stats: Stats,
+) -> Result<Ending<N>, IntegrationError> {
+    let h = crossing_fraction(step, watch, level, false, reach) * step.h;
     let state = step.state_at(step.t + h);
     let derivative = system.derivative(step.t + h, &state);
     stats.evaluations += 1;
@@ -505,6 +583,59 @@ mod tests {
     impl System<2> for Decay {
         fn derivative(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
             Vector2::new(-y[0] + t, -1.0)
+        }
+    }
+
+    /// A clock `y0` running at `rate` and `y1' = max(0, 1/2 - y0)`, whose slope jumps at
+    /// `y0 = 1/2`: from 1 down to 0 or from 0 up to 1, `y1` ends at 1/8. With `pieces` the system
+    /// tells the integrator about the kink.
+    struct Kink {
+        rate: f64,
+        pieces: bool,
+        below: std::cell::Cell<bool>,
+    }
+
+    impl System<2> for Kink {
+        fn derivative(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            let below = if self.pieces { self.below.get() } else { y[0] < 0.5 };
+            Vector2::new(self.rate, if below { 0.5 - y[0] } else { 0.0 })
+        }
+
+        fn enter(&self, y: &SVector<f64, 2>) -> Option<Piece> {
+            if !self.pieces {
+                return None;
+            }
+            let below = y[0] < 0.5 || (y[0] == 0.5 && self.rate < 0.0);
+            self.below.set(below);
+            let (below, above) = if below { (f64::NEG_INFINITY, 0.5) } else { (0.5, f64::INFINITY) };
+            Some(Piece { component: 0, below, above })
+        }
+    }
+
+    #[test]
+    fn a_kink_of_a_piecewise_derivative_ends_a_step_instead_of_rejecting_steps_around_it() {
+        for (rate, start, end) in [(-1.0, 1.0, End::at_zero(0)), (1.0, 0.0, End { watch: 0, level: -1.0, time: 1.0 })] {
+            let solve = |pieces: bool| {
+                let system = Kink { rate, pieces, below: std::cell::Cell::new(false) };
+                let mut ends = Vec::new();
+                let ending = integrate(
+                    &system,
+                    0.0,
+                    Vector2::new(start, 0.0),
+                    end,
+                    &Tolerances::default(),
+                    Some(&mut |step: &DenseStep<2>| ends.push(step.end())),
+                )
+                .unwrap();
+                (ending, ends)
+            };
+            let ((pieces, ends), (smooth, _)) = (solve(true), solve(false));
+            // The dense output's weights reach 2e4, so the restart holds to about 1e-12.
+            assert!((pieces.state[1] - 0.125).abs() < 1e-11, "{rate}: {}", pieces.state[1]);
+            assert!((pieces.t - 1.0).abs() < 1e-13, "{rate}: {}", pieces.t);
+            assert_eq!(pieces.stats.rejected, 0, "{rate}");
+            assert!(ends.iter().any(|&t| (t - 0.5).abs() < 1e-13), "{rate}: a step ends at the kink: {ends:?}");
+            assert!(smooth.stats.rejected > 0 && smooth.stats.evaluations > pieces.stats.evaluations, "{rate}");
         }
     }
 
