@@ -70,21 +70,23 @@ impl Surface for FrameSurface {
         let diagonal = rectangle.diagonal();
         // How far the earth's curvature takes the rectangle from an affine image, with room.
         let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
-        let corners = [
-            (rectangle.east.0, rectangle.north.0),
-            (rectangle.east.1, rectangle.north.0),
-            (rectangle.east.0, rectangle.north.1),
-            (rectangle.east.1, rectangle.north.1),
-        ]
-        .map(|(east, north)| self.frame.to_geodetic(east, north));
+        // The rectangle's image in degrees: affine about the centre, by the map's derivatives
+        // there (one metre east and north), within the curvature margin.
         let centre = self.frame.to_geodetic(centre_east, centre_north);
+        let toward_east = self.frame.to_geodetic(centre_east + 1.0, centre_north);
+        let toward_north = self.frame.to_geodetic(centre_east, centre_north + 1.0);
+        let (half_east, half_north) =
+            (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
+        let reach = |along_east: f64, along_north: f64| along_east.abs() * half_east + along_north.abs() * half_north;
+        let reach_lon = reach(toward_east.lon_deg - centre.lon_deg, toward_north.lon_deg - centre.lon_deg);
+        let reach_lat = reach(toward_east.lat_deg - centre.lat_deg, toward_north.lat_deg - centre.lat_deg);
         let (per_lon, per_lat) = metres_per_degree(centre.lat_deg);
         let (margin_lon, margin_lat) = (curvature_m / per_lon.max(1.0), curvature_m / per_lat);
         let bounds = Bounds {
-            west_deg: corners.iter().map(|p| p.lon_deg).fold(f64::INFINITY, f64::min) - margin_lon,
-            east_deg: corners.iter().map(|p| p.lon_deg).fold(f64::NEG_INFINITY, f64::max) + margin_lon,
-            south_deg: corners.iter().map(|p| p.lat_deg).fold(f64::INFINITY, f64::min) - margin_lat,
-            north_deg: corners.iter().map(|p| p.lat_deg).fold(f64::NEG_INFINITY, f64::max) + margin_lat,
+            west_deg: centre.lon_deg - reach_lon - margin_lon,
+            east_deg: centre.lon_deg + reach_lon + margin_lon,
+            south_deg: centre.lat_deg - reach_lat - margin_lat,
+            north_deg: centre.lat_deg + reach_lat + margin_lat,
         };
         let lookup_off = |lookup: Lookup| off(matches!(lookup, Lookup::Void { .. }));
         let piece = self.terrain.piece(centre.lat_deg, centre.lon_deg).map_err(lookup_off)?;
@@ -100,9 +102,8 @@ impl Surface for FrameSurface {
         let (x, y) = self.grid_at(piece.model, centre);
         let (height, per_x, per_y) = bilinear(&piece, x, y);
         // The grid's coordinates per metre east and north, at the centre.
-        let toward = |east: f64, north: f64| self.grid_at(piece.model, self.frame.to_geodetic(east, north));
-        let (xe, ye) = toward(centre_east + 1.0, centre_north);
-        let (xn, yn) = toward(centre_east, centre_north + 1.0);
+        let (xe, ye) = self.grid_at(piece.model, toward_east);
+        let (xn, yn) = self.grid_at(piece.model, toward_north);
         let slope = (per_x * (xe - x) + per_y * (ye - y), per_x * (xn - x) + per_y * (yn - y));
         let [z00, z10, z01, z11] = piece.corners;
         let twist = (z00 - z10 - z01 + z11).abs() * 0.25 * (east - west) * (south - north);
