@@ -14,8 +14,17 @@ use map_3d::Ellipsoid;
 
 use super::error::FieldProblem;
 
-/// Mean earth radius, for the first guess of the ground's drop below the tangent plane, m.
-const MEAN_EARTH_RADIUS_M: f64 = 6_371_000.0;
+/// WGS84's semi-major axis, m, and first eccentricity squared.
+const WGS84_A_M: f64 = 6_378_137.0;
+const WGS84_E2: f64 = 6.694_379_990_14e-3;
+
+/// Below WGS84's smallest radius of curvature (the meridian's at the equator, 6,335,439 m), m:
+/// the angle between the verticals of two ground points `d` apart is at most `d` over it.
+const MIN_CURVATURE_RADIUS_M: f64 = 6_300_000.0;
+
+/// A ground point is solved until the height still unsolved could move it along the ground by
+/// less than this, m.
+const GROUND_POINT_TOLERANCE_M: f64 = 1e-9;
 
 /// A geodetic point on WGS84, degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,12 +58,30 @@ pub struct LocalFrame {
     origin: GeoPoint,
     /// Height of the origin above the ellipsoid, m (the ground elevation).
     elevation_m: f64,
+    /// The origin in ECEF, m.
+    origin_ecef: (f64, f64, f64),
+    /// Sine and cosine of the origin's latitude, then of its longitude.
+    turn: [(f64, f64); 2],
+    /// The ellipsoid's radii of curvature at the origin, north and east (meridian, prime
+    /// vertical), m.
+    curvature_m: (f64, f64),
 }
 
 impl LocalFrame {
     /// The frame whose origin is `origin`, on a ground plane at `elevation_m`.
     pub fn new(origin: GeoPoint, elevation_m: f64) -> Self {
-        Self { origin, elevation_m }
+        let (lat, lon) = (origin.lat_deg.to_radians(), origin.lon_deg.to_radians());
+        let origin_ecef = map_3d::geodetic2ecef(lat, lon, elevation_m, Ellipsoid::WGS84);
+        let w2 = 1.0 - WGS84_E2 * lat.sin().powi(2);
+        let prime_vertical = WGS84_A_M / w2.sqrt();
+        let meridian = prime_vertical * (1.0 - WGS84_E2) / w2;
+        Self {
+            origin,
+            elevation_m,
+            origin_ecef,
+            turn: [lat.sin_cos(), lon.sin_cos()],
+            curvature_m: (meridian, prime_vertical),
+        }
     }
 
     /// The frame's origin.
@@ -82,23 +109,29 @@ impl LocalFrame {
         if east_m == 0.0 && north_m == 0.0 {
             return self.origin;
         }
-        // The ground lies below the tangent plane by about d^2 / 2R; a few Newton steps on the
-        // height (whose derivative along the plane's up axis is about 1) find it exactly.
-        let mut up = -(east_m * east_m + north_m * north_m) / (2.0 * MEAN_EARTH_RADIUS_M);
+        // The ground lies below the tangent plane by about the normal sections' d^2 / 2R; Newton
+        // steps on the height (whose derivative along the plane's up axis is about 1) find it. A
+        // height left unsolved by `excess` moves the point along the ground by at most
+        // `excess d / R` (the angle between its vertical and the frame's), so the steps stop
+        // when that is under the tolerance.
+        let (meridian, prime_vertical) = self.curvature_m;
+        let mut up = -0.5 * (north_m * north_m / meridian + east_m * east_m / prime_vertical);
+        let along_ground = east_m.hypot(north_m) / MIN_CURVATURE_RADIUS_M;
+        let [(sin_lat, cos_lat), (sin_lon, cos_lon)] = self.turn;
+        let (x0, y0, z0) = self.origin_ecef;
         let mut point = (0.0, 0.0);
         for _ in 0..6 {
-            let (lat, lon, height) = map_3d::enu2geodetic(
-                east_m,
-                north_m,
-                up,
-                self.origin.lat_deg.to_radians(),
-                self.origin.lon_deg.to_radians(),
-                self.elevation_m,
-                Ellipsoid::WGS84,
+            // map_3d's enu2ecef, with the origin's ECEF and rotation computed once.
+            let t = cos_lat * up - sin_lat * north_m;
+            let (x, y, z) = (
+                x0 + cos_lon * t - sin_lon * east_m,
+                y0 + sin_lon * t + cos_lon * east_m,
+                z0 + sin_lat * up + cos_lat * north_m,
             );
+            let (lat, lon, height) = map_3d::ecef2geodetic(x, y, z, Ellipsoid::WGS84);
             point = (lat, lon);
             let excess = height - self.elevation_m;
-            if excess.abs() < 1e-7 {
+            if excess.abs() * along_ground < GROUND_POINT_TOLERANCE_M {
                 break;
             }
             up -= excess;
