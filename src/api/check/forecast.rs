@@ -2,10 +2,10 @@
 //! `valid_time` (RFC 3339, optional), each given once and nothing else; otherwise a 400 naming
 //! the parameter.
 
-use axum::http::StatusCode;
 use serde::Deserialize;
 use utoipa::IntoParams;
 
+use super::query::{bad, degrees, pairs};
 use crate::api::error::Problem;
 use crate::forecast::time::{self, Seconds};
 
@@ -37,11 +37,8 @@ pub struct ForecastPoint {
 
 /// The point and valid time of the query string `query`.
 pub fn point(query: Option<&str>) -> Result<ForecastPoint, Problem> {
-    let bad = |detail: String| Problem::new(StatusCode::BAD_REQUEST, detail);
-    let pairs: Vec<(String, String)> = serde_urlencoded::from_str(query.unwrap_or_default())
-        .map_err(|error| bad(format!("invalid query string: {error}")))?;
     let (mut lat, mut lon, mut valid) = (None, None, None);
-    for (name, value) in &pairs {
+    for (name, value) in &pairs(query)? {
         let seen = match name.as_str() {
             "lat_deg" => lat.replace(degrees(name, value, 90.0)?).is_some(),
             "lon_deg" => lon.replace(degrees(name, value, 180.0)?).is_some(),
@@ -73,23 +70,10 @@ pub fn point(query: Option<&str>) -> Result<ForecastPoint, Problem> {
     }
 }
 
-/// The degrees of parameter `name`, within [-`range`, `range`].
-fn degrees(name: &str, value: &str, range: f64) -> Result<f64, Problem> {
-    let bad = |detail: String| Problem::new(StatusCode::BAD_REQUEST, detail);
-    let degrees = value
-        .trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|d| d.is_finite())
-        .ok_or_else(|| bad(format!("{name} must be a number of degrees, not `{value}`")))?;
-    if !(-range..=range).contains(&degrees) {
-        return Err(bad(format!("{name} must be in [-{range}, {range}] degrees, not {degrees}")));
-    }
-    Ok(degrees)
-}
-
 #[cfg(test)]
 mod tests {
+    use axum::http::StatusCode;
+
     use super::*;
 
     #[test]

@@ -12,6 +12,7 @@ pub mod ground;
 pub mod json;
 pub mod plan;
 pub mod position;
+pub mod query;
 pub mod release_point;
 pub mod scenario;
 pub mod terrain;
