@@ -8,6 +8,7 @@ use std::time::Duration;
 
 mod common;
 
+use airdrop_planner::ballistics::ground::Ground;
 use airdrop_planner::ballistics::{
     Aircraft, Approach, Cargo, Model, MonteCarloOptions, PlanRequest, Sigmas, Uncertainty, Work, linearized,
     monte_carlo, optimal_heading,
@@ -68,6 +69,7 @@ fn benches(c: &mut Criterion) {
         environment: environment(),
         model: Model::Numerical,
         current_position: None,
+        ground: Ground::Plane,
     };
     group.bench_function("optimal_heading", |b| {
         b.iter(|| optimal_heading(black_box(&request), &uncertainty, None, &Work::unlimited()).unwrap())

@@ -16,6 +16,9 @@ use crate::terrain::{Bounds, Lookup, Piece, Terrain, metres_per_degree};
 
 /// Mean earth radius, for the curvature margin, m.
 const EARTH_RADIUS_M: f64 = 6_371_000.0;
+/// Most cells each way a rectangle spanning pieces may cover for the surface over it to be
+/// bounded from its own corners and grid lines (else from the samples around it).
+const MAX_SPANNED: f64 = 4.0;
 
 /// The models seen from one frame, heights above its reference plane.
 #[derive(Debug)]
@@ -38,6 +41,42 @@ impl FrameSurface {
             Ok(piece) => Ok((point, piece)),
             Err(lookup) => Err(OffSurface { east_m, north_m, void: matches!(lookup, Lookup::Void { .. }) }),
         }
+    }
+
+    /// The highest the surface of model `index` (the only one there) gets over `bounds`, when
+    /// they span at most [`MAX_SPANNED`] of its cells each way: bilinear on each piece, the
+    /// surface is highest over a piece's part of the bounds at one of that part's corners, so
+    /// the bounds' corners, where their edges cross grid lines and the samples inside them
+    /// hold the maximum. This bound tightens to the surface's height as the bounds shrink, also
+    /// where they straddle a line between pieces (a path along a row of samples), which the
+    /// models' scan of the samples around the bounds does not.
+    fn highest_within(&self, index: usize, bounds: &Bounds) -> Option<Result<f64, Lookup>> {
+        let (west, north) = self.grid_at(index, GeoPoint { lat_deg: bounds.north_deg, lon_deg: bounds.west_deg });
+        let (east, south) = self.grid_at(index, GeoPoint { lat_deg: bounds.south_deg, lon_deg: bounds.east_deg });
+        if east - west > MAX_SPANNED || south - north > MAX_SPANNED {
+            return None;
+        }
+        // The bounds' edges and the grid lines strictly between them.
+        let lines = |from: f64, to: f64| {
+            let inner =
+                (from.floor() as i64 + 1..=to.ceil() as i64 - 1).map(|k| k as f64).filter(move |&k| k > from && k < to);
+            [from, to].into_iter().chain(inner).collect::<Vec<f64>>()
+        };
+        let (columns, rows) = (lines(west, east), lines(north, south));
+        let p = self.terrain.models()[index].placement();
+        let mut highest = f64::NEG_INFINITY;
+        for &row in &rows {
+            for &column in &columns {
+                let (lat, lon) = (p.first_lat_deg - row * p.step_lat_deg, p.first_lon_deg + column * p.step_lon_deg);
+                let piece = match self.terrain.piece(lat, lon) {
+                    Ok(piece) => piece,
+                    Err(lookup) => return Some(Err(lookup)),
+                };
+                let (x, y) = self.grid_at(piece.model, GeoPoint { lat_deg: lat, lon_deg: lon });
+                highest = highest.max(bilinear(&piece, x, y).0);
+            }
+        }
+        Some(Ok(highest))
     }
 
     /// The grid coordinates (column, row) of a geodetic point in model `index`.
@@ -95,8 +134,12 @@ impl Surface for FrameSurface {
         let (east, south) = grid(bounds.south_deg, bounds.east_deg);
         let inside =
             west >= piece.column && east <= piece.column + 1.0 && north >= piece.row && south <= piece.row + 1.0;
-        if !(inside && self.terrain.alone_in(piece.model, &bounds)) {
-            let highest = self.terrain.highest(&bounds).map_err(lookup_off)?;
+        let alone = self.terrain.alone_in(piece.model, &bounds);
+        if !(inside && alone) {
+            let highest = match alone.then(|| self.highest_within(piece.model, &bounds)).flatten() {
+                Some(highest) => highest.map_err(lookup_off)?,
+                None => self.terrain.highest(&bounds).map_err(lookup_off)?,
+            };
             return Ok(Patch::Highest(highest - self.reference_m));
         }
         let (x, y) = self.grid_at(piece.model, centre);

@@ -4,7 +4,7 @@
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
 
-use super::model::ground::{OffSurface, Patch, Rectangle, Surface};
+use super::model::ground::{Ground, OffSurface, Patch, Rectangle, Surface};
 use super::model::parachute::{Stage, StageSpec, Trigger};
 use super::*;
 
@@ -106,6 +106,7 @@ pub fn heading_request(airspeed_mps: f64, wind: Wind) -> PlanRequest {
         environment: isa_environment(wind),
         model: Model::Numerical,
         current_position: None,
+        ground: Ground::Plane,
     }
 }
 

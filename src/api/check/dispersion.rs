@@ -1,6 +1,8 @@
 //! A dispersion request checked whole: its scenario with the uncertainty it needs, its target,
 //! and the method's options.
 
+use std::sync::Arc;
+
 use nalgebra::Vector2;
 
 use super::fields;
@@ -11,6 +13,7 @@ use crate::api::error::FieldProblem;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{DispersionMethodName, DispersionRequest};
 use crate::ballistics::{MonteCarloOptions, Uncertainty};
+use crate::terrain::Terrain;
 
 /// Monte Carlo samples when the request names none.
 pub const DEFAULT_SAMPLES: u64 = 10_000;
@@ -27,11 +30,10 @@ pub struct CheckedDispersion {
     pub options: Option<MonteCarloOptions>,
 }
 
-impl TryFrom<&DispersionRequest> for CheckedDispersion {
-    type Error = Vec<FieldProblem>;
-
-    fn try_from(request: &DispersionRequest) -> Result<Self, Self::Error> {
-        let checked = CheckedScenario::try_from(ScenarioFields::from(request));
+impl CheckedDispersion {
+    /// Checks `request`, landing on `terrain` when it asks for it.
+    pub fn new(request: &DispersionRequest, terrain: &Arc<Terrain>) -> Result<Self, Vec<FieldProblem>> {
+        let checked = CheckedScenario::try_from(ScenarioFields::from(request).on(terrain));
         let target = GroundTarget::try_from(request.target.as_ref());
         let options = match request.method.unwrap_or_default() {
             DispersionMethodName::MonteCarlo => {

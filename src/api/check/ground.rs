@@ -20,12 +20,46 @@ pub struct Reference {
     pub elevation_m: f64,
 }
 
+/// What a request says about its ground: what it lands on, the models the operation can land
+/// on, the plane's elevation it gave, and the frame's origin on the earth (its pointer and
+/// point; `None` when it has no position on the earth, then `needs` says what to give).
+pub struct Asked<'a> {
+    /// The ground asked for.
+    pub ground: Option<GroundName>,
+    /// The elevation models the operation lands on.
+    pub terrain: Option<&'a Arc<Terrain>>,
+    /// The plane's elevation the request gave.
+    pub ground_elevation_m: Option<f64>,
+    /// The frame's origin: its pointer and the point (`None` inside when it is invalid, which
+    /// is reported where positions are checked).
+    pub origin: Option<(&'static str, Option<GeoPoint>)>,
+    /// What to give when there is no origin, in words.
+    pub needs: &'static str,
+}
+
 /// The reference of `fields` when they ask for `"ground": "terrain"`, or why it cannot be had.
 pub fn reference(fields: &ScenarioFields<'_>) -> Result<Option<Reference>, FieldProblems> {
-    if fields.ground.unwrap_or_default() == GroundName::Plane {
+    let position = &fields.release.position;
+    let origin = match (fields.origin, position.lat_deg, position.lon_deg) {
+        (Some(origin), _, _) => Some(("/origin", GeoPoint::new("/origin", origin.lat_deg, origin.lon_deg).ok())),
+        (None, Some(lat), Some(lon)) => Some(("/release/position", GeoPoint::new("/release/position", lat, lon).ok())),
+        (None, _, _) => None,
+    };
+    reference_of(Asked {
+        ground: fields.ground,
+        terrain: fields.terrain,
+        ground_elevation_m: fields.ground_elevation_m,
+        origin,
+        needs: "give the release's lat_deg and lon_deg, or an origin",
+    })
+}
+
+/// The reference `asked` for when it is `"ground": "terrain"`, or why it cannot be had.
+pub fn reference_of(asked: Asked<'_>) -> Result<Option<Reference>, FieldProblems> {
+    if asked.ground.unwrap_or_default() == GroundName::Plane {
         return Ok(None);
     }
-    let Some(terrain) = fields.terrain else {
+    let Some(terrain) = asked.terrain else {
         return Err(vec![FieldProblem::new(
             "/ground",
             "this operation does not land on terrain yet: leave out ground or give \"plane\"",
@@ -39,26 +73,16 @@ pub fn reference(fields: &ScenarioFields<'_>) -> Result<Option<Reference>, Field
              cannot be used",
         ));
     }
-    if fields.ground_elevation_m.is_some() {
+    if asked.ground_elevation_m.is_some() {
         problems.push(FieldProblem::new(
             "/ground_elevation_m",
             "not with \"ground\": \"terrain\": the terrain under the frame's origin gives the reference elevation",
         ));
     }
-    if fields.uncertainty.is_some() {
-        problems.push(FieldProblem::new("/uncertainty", "a dispersion over terrain is not available yet"));
-    }
-    let position = &fields.release.position;
-    let (pointer, origin) = match (fields.origin, position.lat_deg, position.lon_deg) {
-        (Some(origin), _, _) => ("/origin", GeoPoint::new("/origin", origin.lat_deg, origin.lon_deg).ok()),
-        (None, Some(lat), Some(lon)) => ("/release/position", GeoPoint::new("/release/position", lat, lon).ok()),
-        (None, _, _) => {
-            problems.push(FieldProblem::new(
-                "/ground",
-                "\"terrain\" needs a position on the earth: give the release's lat_deg and lon_deg, or an origin",
-            ));
-            ("", None)
-        }
+    let Some((pointer, origin)) = asked.origin else {
+        problems
+            .push(FieldProblem::new("/ground", format!("\"terrain\" needs a position on the earth: {}", asked.needs)));
+        return Err(problems);
     };
     if !problems.is_empty() {
         return Err(problems);
@@ -74,6 +98,11 @@ pub fn reference(fields: &ScenarioFields<'_>) -> Result<Option<Reference>, Field
     Ok(Some(Reference { terrain: terrain.clone(), elevation_m }))
 }
 
+/// The terrain of `reference` as the ground of `frame`.
+pub fn surface(frame: LocalFrame, reference: &Reference) -> Ground {
+    Ground::Terrain(Arc::new(FrameSurface::new(reference.terrain.clone(), frame, reference.elevation_m)))
+}
+
 /// Why `point` has no terrain, in words.
 fn off_terrain(lookup: Lookup, point: GeoPoint) -> String {
     let (lat, lon) = (point.lat_deg, point.lon_deg);
@@ -85,9 +114,8 @@ fn off_terrain(lookup: Lookup, point: GeoPoint) -> String {
 
 /// `scenario` in `frame` falling onto the terrain of `reference`.
 pub fn onto_terrain(scenario: Scenario, frame: LocalFrame, reference: &Reference) -> Result<Scenario, FieldProblems> {
-    let surface = FrameSurface::new(reference.terrain.clone(), frame, reference.elevation_m);
     let release = scenario.position();
-    scenario.on_ground(Ground::Terrain(Arc::new(surface))).map_err(|error| {
+    scenario.on_ground(surface(frame, reference)).map_err(|error| {
         let detail = match error {
             GroundError::Off(off) => {
                 let point = frame.to_geodetic(off.east_m, off.north_m);

@@ -1,16 +1,21 @@
 //! A release-point request's planner inputs checked: the aircraft, the target and the current
 //! position located in one frame.
 
+use std::sync::Arc;
+
 use super::cargo::{cargo, check_height_triggers};
 use super::fields::{FieldProblems, collect};
-use super::position::{frame, ground_point, height, locate};
+use super::ground::{self, Asked, Reference};
+use super::position::{Horizontal, frame, ground_point, height, locate};
 use super::scenario::{aircraft, uncertainty};
 use super::weather::{check_sounding_reach, environment};
 
-use crate::api::geodesy::Placement;
+use crate::api::geodesy::{GeoPoint, Placement};
 use crate::api::wire::ReleasePointRequest;
 use crate::ballistics::apex_up_m;
+use crate::ballistics::ground::Ground;
 use crate::ballistics::{PlanRequest, Uncertainty};
+use crate::terrain::Terrain;
 
 /// A checked release-point request and where its frame lies on the earth.
 pub struct CheckedPlan {
@@ -20,29 +25,50 @@ pub struct CheckedPlan {
     pub uncertainty: Option<Uncertainty>,
     /// The frame's place on the earth.
     pub placement: Placement,
+    /// The elevation models the fall lands on, with `"ground": "terrain"`.
+    pub terrain: Option<Arc<Terrain>>,
 }
 
-impl TryFrom<&ReleasePointRequest> for CheckedPlan {
-    type Error = FieldProblems;
+/// The reference of `request` when it asks for `"ground": "terrain"` on `terrain`: the terrain
+/// under the frame's origin (the `origin`, else a geodetic target).
+fn reference(request: &ReleasePointRequest, terrain: &Arc<Terrain>) -> Result<Option<Reference>, FieldProblems> {
+    let target = &request.target;
+    let origin = match (&request.origin, target.lat_deg, target.lon_deg) {
+        (Some(origin), _, _) => Some(("/origin", GeoPoint::new("/origin", origin.lat_deg, origin.lon_deg).ok())),
+        (None, Some(lat), Some(lon)) => Some(("/target", GeoPoint::new("/target", lat, lon).ok())),
+        (None, _, _) => None,
+    };
+    ground::reference_of(Asked {
+        ground: request.ground,
+        terrain: Some(terrain),
+        ground_elevation_m: request.ground_elevation_m,
+        origin,
+        needs: "give the target's lat_deg and lon_deg, or an origin",
+    })
+}
 
-    fn try_from(request: &ReleasePointRequest) -> Result<Self, FieldProblems> {
+impl CheckedPlan {
+    /// Checks `request`, landing on `terrain` when it asks for it.
+    pub fn new(request: &ReleasePointRequest, terrain: &Arc<Terrain>) -> Result<Self, FieldProblems> {
+        let reference = reference(request, terrain)?;
         let mut problems = Vec::new();
         let cargo = collect(&mut problems, cargo(&request.cargo));
+        let ground_elevation_m =
+            reference.as_ref().map_or(request.ground_elevation_m.unwrap_or(0.0), |r| r.elevation_m);
         let environment = collect(
             &mut problems,
             environment(
                 request.wind.as_ref(),
                 request.atmosphere.as_ref(),
                 request.sounding.as_ref(),
-                request.ground_elevation_m,
+                reference.as_ref().map(|r| r.elevation_m).or(request.ground_elevation_m),
                 request.gravity_mps2,
             ),
         );
-        let ground_elevation_m = request.ground_elevation_m.unwrap_or(0.0);
         let aircraft = &request.aircraft;
         let up_m =
             collect(&mut problems, height("/aircraft", aircraft.up_m, aircraft.altitude_msl_m, ground_elevation_m));
-        let target = collect(&mut problems, ground_point("/target", &request.target));
+        let target: Option<Horizontal> = collect(&mut problems, ground_point("/target", &request.target));
         let current = request
             .current_position
             .as_ref()
@@ -78,9 +104,14 @@ impl TryFrom<&ReleasePointRequest> for CheckedPlan {
                         environment,
                         model: request.model.unwrap_or_default().into(),
                         current_position: current,
+                        ground: match (&reference, frame) {
+                            (Some(reference), Some(frame)) => ground::surface(frame, reference),
+                            _ => Ground::Plane,
+                        },
                     },
                     uncertainty,
                     placement: Placement { frame, ground_elevation_m },
+                    terrain: reference.map(|r| r.terrain),
                 })
             }
             _ => Err(problems),

@@ -1,12 +1,15 @@
 //! A release-point request checked whole: the planner's request, and the heading search and
 //! release window it asks for.
 
+use std::sync::Arc;
+
 use super::fields;
 use super::plan::CheckedPlan;
 
 use crate::api::error::{FieldProblem, Pointer};
 use crate::api::wire::{OptimizeName, ReleasePointRequest};
 use crate::ballistics::{HeadingRange, LandingRadius, Probability};
+use crate::terrain::Terrain;
 
 /// The probability of a release window when the request names none.
 const DEFAULT_PROBABILITY: f64 = 0.9;
@@ -30,11 +33,10 @@ pub struct CheckedRelease {
     pub window: Option<WindowAsked>,
 }
 
-impl TryFrom<&ReleasePointRequest> for CheckedRelease {
-    type Error = Vec<FieldProblem>;
-
-    fn try_from(request: &ReleasePointRequest) -> Result<Self, Self::Error> {
-        let plan = CheckedPlan::try_from(request)?;
+impl CheckedRelease {
+    /// Checks `request`, landing on `terrain` when it asks for it.
+    pub fn new(request: &ReleasePointRequest, terrain: &Arc<Terrain>) -> Result<Self, Vec<FieldProblem>> {
+        let plan = CheckedPlan::new(request, terrain)?;
         let uncertain = plan.uncertainty.is_some();
         let optimize = match (request.optimize, &request.heading_range) {
             (Some(OptimizeName::Dispersion), range) => {

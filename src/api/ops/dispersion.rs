@@ -1,6 +1,6 @@
 //! How big the landing area is when the inputs are uncertain.
 
-use super::extras::{alternatives, alternatives_cost};
+use super::extras::{alternatives, alternatives_cost, fall};
 use super::{Operation, Settings};
 use crate::api::check::dispersion::{CheckedDispersion, DEFAULT_SAMPLES};
 use crate::api::error::Problem;
@@ -14,6 +14,7 @@ use crate::ballistics::{MAX_SAMPLES, linearization_solves, linearized_solves};
 /// A dispersion request checked and its nominal fall probed, with what the rest will cost.
 pub struct Prepared {
     request: CheckedDispersion,
+    ridge_clearance_m: Option<f64>,
     cost: Cost,
 }
 
@@ -35,10 +36,11 @@ impl Operation for Prepared {
 
     /// Checks `request` and solves its nominal fall, whose evaluations every sample or
     /// sensitivity is expected to take.
-    fn prepare(request: &DispersionRequest, _: &Settings, work: &Work) -> Result<Self, Halt> {
-        let request = CheckedDispersion::try_from(request).map_err(Problem::invalid)?;
+    fn prepare(request: &DispersionRequest, settings: &Settings, work: &Work) -> Result<Self, Halt> {
+        let request = CheckedDispersion::new(request, &settings.terrain).map_err(Problem::invalid)?;
         let scenario = &request.checked.scenario;
-        let each = work.simulate(scenario, Model::Numerical)?.stats.evaluations as u64;
+        let (nominal, ridge_clearance_m) = fall(&request.checked, Model::Numerical, work)?;
+        let each = nominal.stats.evaluations as u64;
         let cost = alternatives_cost(scenario, each).solves("", 1, each, "falls");
         let cost = match &request.options {
             Some(options) => cost.solves("/samples", options.samples() as u64, each, "Monte Carlo samples").points(
@@ -50,7 +52,7 @@ impl Operation for Prepared {
                 cost.solves("/uncertainty", linearized_solves(scenario), each, "solves of the linearized dispersion")
             }
         };
-        Ok(Self { request, cost })
+        Ok(Self { request, ridge_clearance_m, cost })
     }
 
     fn cost(&self) -> &Cost {
@@ -65,9 +67,9 @@ impl Operation for Prepared {
             None => linearized(&checked.scenario, &uncertainty, target, work)?,
         };
         let alternatives = alternatives(&checked.scenario, Model::Numerical, work)?;
-        Ok(DispersionResponse {
-            nominal: view::impact::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &alternatives),
-            dispersion: checked.placement.dispersion(&dispersion, &checked.scenario),
-        })
+        let mut nominal =
+            view::impact::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &alternatives);
+        nominal.terrain = view::terrain::fall(&checked, &dispersion.nominal, self.ridge_clearance_m);
+        Ok(DispersionResponse { nominal, dispersion: checked.placement.dispersion(&dispersion, &checked.scenario) })
     }
 }

@@ -15,7 +15,7 @@ pub mod trajectory;
 use std::sync::Arc;
 
 use crate::api::check::fields;
-use crate::api::error::Problem;
+use crate::api::error::{FieldProblem, Problem};
 use crate::api::jobs::{Budgets, Cost, Halt};
 use crate::ballistics::{DispersionError, PlanError, Work};
 use crate::terrain::Terrain;
@@ -70,6 +70,9 @@ impl From<DispersionError> for Halt {
         match error {
             DispersionError::Invalid(errors) => Problem::invalid(fields::dispersion_problems(errors)).into(),
             DispersionError::Solve(error) => error.into(),
+            off @ DispersionError::OffTerrain { .. } => {
+                Problem::invalid(vec![FieldProblem::new("/uncertainty", off.to_string())]).into()
+            }
         }
     }
 }

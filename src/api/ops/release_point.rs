@@ -30,8 +30,8 @@ impl Operation for Prepared {
     type Answer = ReleasePointResponse;
 
     /// Checks `request` and plans its release (two solves).
-    fn prepare(request: &ReleasePointRequest, _: &Settings, work: &Work) -> Result<Self, Halt> {
-        let request = CheckedRelease::try_from(request).map_err(Problem::invalid)?;
+    fn prepare(request: &ReleasePointRequest, settings: &Settings, work: &Work) -> Result<Self, Halt> {
+        let request = CheckedRelease::new(request, &settings.terrain).map_err(Problem::invalid)?;
         let (checked, optimize, window) = (&request.plan, request.optimize, request.window);
         let uncertainty = checked.uncertainty.as_ref();
         let planned = plan(&checked.request, work)?;
@@ -41,10 +41,16 @@ impl Operation for Prepared {
         // One linearization over the uncertain inputs.
         let covariance = linearization_solves(uncertainty.map_or(0, |u| u.uncertain_inputs(stages)), members);
         let falls = planned.impact.stats.evaluations as u64;
-        let mut cost = alternatives_cost(&planned.scenario, falls).solves("", 2, falls, "falls");
+        // A plan's simulations: the plane's first guess and the forward simulations from it (one
+        // on the plane); over terrain one more for the ridge clearance.
+        let plan_solves = 1 + planned.iterations as u64;
+        let terrain_solves = u64::from(checked.terrain.is_some());
+        let mut cost =
+            alternatives_cost(&planned.scenario, falls).solves("", plan_solves + terrain_solves, falls, "falls");
         if let Some(range) = optimize {
             let headings = heading_evaluations(range) as u64;
-            cost = cost.solves("/optimize", headings * (2 + covariance), each, "solves of the heading search");
+            cost =
+                cost.solves("/optimize", headings * (plan_solves + covariance), each, "solves of the heading search");
         }
         if uncertainty.is_some() {
             let solves = linearized_solves(&planned.scenario);
@@ -92,6 +98,12 @@ impl Operation for Prepared {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),
             None => None,
         };
+        if let Some(terrain) = &checked.terrain {
+            let (impact, ridge_clearance_m) = work.ridge_clearance(&plan.scenario, plan.impact.model)?;
+            response.terrain =
+                view::terrain::met(Some(terrain), &checked.placement, &plan.scenario, &impact, ridge_clearance_m);
+            response.iterations = Some(plan.iterations);
+        }
         Ok(response)
     }
 }

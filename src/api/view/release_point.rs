@@ -40,7 +40,7 @@ pub fn release_point(
         drift_m: plan.impact.drift.norm(),
         forward_throw_m: plan.impact.forward_throw.norm(),
         ballistic_wind: ballistic_wind(&plan.impact),
-        air: air(&plan.scenario, 0.0),
+        air: air(&plan.scenario, plan.impact.at.position.z),
         ensemble_impacts: ensemble_impacts(&alternatives.members, &plan.scenario, placement, request.target),
         target: placement.position(Vector3::new(request.target.x, request.target.y, 0.0)),
         current_position: request
@@ -54,6 +54,8 @@ pub fn release_point(
         dispersion: None,
         optimization: None,
         release_window: None,
+        terrain: None,
+        iterations: None,
         height_lost_m: last_open.map(|(open, _)| plan.release_point.z - open.position.z),
         forward_travel_m: last_open.map(|(open, drift)| ((open.position - plan.release_point).xy() - drift).norm()),
         time_under_canopy_s: last_open.map(|(open, _)| plan.impact.time_of_fall_s() - open.t),

@@ -1,11 +1,12 @@
 //! The loaded elevation models and the terrain at a point into their answers.
 
 use crate::api::check::scenario::CheckedScenario;
+use crate::api::geodesy::Placement;
 use crate::api::wire::{
     ElevationResponse, FeatureCollectionType, FeatureType, PolygonType, Rectangle, TerrainModel,
     TerrainModelProperties, TerrainModels, TerrainOutput, TerrainPoint,
 };
-use crate::ballistics::Impact;
+use crate::ballistics::{Impact, Scenario};
 use crate::terrain::{Elevation, Grid, Lookup, Sampling, Terrain};
 
 /// The models as a GeoJSON FeatureCollection, a Polygon each.
@@ -61,15 +62,26 @@ pub fn elevation(terrain: &Terrain, point: TerrainPoint, found: Elevation) -> El
 /// The terrain a fall of `checked` met: under its release and at `impact`, with how close it
 /// passed a ridge (`ridge_clearance_m`); none on the plane.
 pub fn fall(checked: &CheckedScenario, impact: &Impact, ridge_clearance_m: Option<f64>) -> Option<TerrainOutput> {
-    let terrain = checked.terrain.as_ref()?;
-    let frame = checked.placement.frame?;
+    met(checked.terrain.as_deref(), &checked.placement, &checked.scenario, impact, ridge_clearance_m)
+}
+
+/// The terrain of `terrain` a fall of `scenario` placed by `placement` met: under its release
+/// and at `impact`, with how close it passed a ridge; none on the plane or without a frame.
+pub fn met(
+    terrain: Option<&Terrain>,
+    placement: &Placement,
+    scenario: &Scenario,
+    impact: &Impact,
+    ridge_clearance_m: Option<f64>,
+) -> Option<TerrainOutput> {
+    let terrain = terrain?;
+    let frame = placement.frame?;
     let point = frame.to_geodetic(impact.at.position.x, impact.at.position.y);
     let Lookup::Found(found) = terrain.at(point.lat_deg, point.lon_deg) else {
         return None;
     };
     let grid = terrain.models().get(found.model)?;
     let (cell_east_m, cell_north_m) = grid.cell_m();
-    let scenario = &checked.scenario;
     Some(TerrainOutput {
         model: grid.name().to_owned(),
         cell_east_m,

@@ -5,9 +5,10 @@ use utoipa::ToSchema;
 
 use super::cargo::{CargoInput, StageOutput};
 use super::impact::EnsembleImpactOutput;
+use super::impact::TerrainOutput;
 use super::keyed_forms::deserialize_forms;
 use super::position::{FrameOutput, GroundPointInput, OriginInput, PositionOutput};
-use super::scenario::ModelName;
+use super::scenario::{GroundName, ModelName};
 use super::uncertainty::{DispersionOutput, UncertaintyInput};
 use super::velocity::VelocityOutput;
 use super::weather::{AirOutput, AtmosphereInput, SoundingInput, WindInput, WindOutput};
@@ -133,9 +134,15 @@ pub struct ReleasePointRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sounding: Option<SoundingInput>,
     /// Elevation of the ground plane above mean sea level, m (default 0); used by the ISA.
+    /// Not with `"ground": "terrain"` (the terrain at the frame's origin gives it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.0)]
     pub ground_elevation_m: Option<f64>,
+    /// What the cargo lands on (default `plane`). With `terrain` the target's height is the
+    /// terrain's there, and the release point is found by forward simulations until the miss is
+    /// under 1 mm (at most 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundName>,
     /// Gravitational acceleration, m/s^2 (default 9.80665).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 9.80665)]
@@ -258,6 +265,14 @@ pub struct ReleasePointResponse {
     /// The release window, with `target_radius_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub release_window: Option<ReleaseWindowOutput>,
+    /// With `"ground": "terrain"`: the terrain under the release and at the impact (the target).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainOutput>,
+    /// With `"ground": "terrain"`: the forward simulations from candidate release points the
+    /// search took (the last one is `predicted_impact`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 3)]
+    pub iterations: Option<usize>,
     /// Under parachutes: release height minus the height when the last stage is fully open, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 34.0)]

@@ -33,9 +33,10 @@ pub enum GroundName {
     #[default]
     Plane,
     /// The elevation models the server loaded: the reference plane is at the terrain's height
-    /// under the frame's origin, and the fall ends where it first meets the terrain. Needs a
-    /// position on the earth (a geodetic release or an `origin`), and no `ground_elevation_m`.
-    /// Impact, time to target and trajectory only, without an `uncertainty`, for now.
+    /// under the frame's origin (the release's ground point, or a release point's target), and
+    /// the fall ends where it first meets the terrain. Needs a position on the earth (a
+    /// geodetic release or target, or an `origin`), and no `ground_elevation_m`. Every drop of
+    /// a dispersion lands on the terrain too.
     Terrain,
 }
 

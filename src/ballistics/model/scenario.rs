@@ -142,6 +142,24 @@ pub enum GroundError {
     },
 }
 
+impl GroundError {
+    /// The error as one of the release's height (`Position` + `UpM`), in words.
+    pub fn param_error(&self) -> ParamError {
+        let message = match self {
+            Self::Off(off) => format!(
+                "the release at east {:.1} m, north {:.1} m is not over the terrain ({})",
+                off.east_m,
+                off.north_m,
+                if off.void { "a void of its elevation model" } else { "outside every elevation model" }
+            ),
+            Self::NotAbove { terrain_m } => {
+                format!("the release is at or below the terrain under it, {terrain_m:.2} m above the reference plane")
+            }
+        };
+        ParamError::new(Param::UpM, message).within(Part::Position)
+    }
+}
+
 impl Scenario {
     /// A scenario releasing `cargo` at `position` (east, north, up above the ground plane, m).
     /// Errors are within [`Part::Position`] and [`Part::Velocity`].
@@ -201,6 +219,22 @@ impl Scenario {
             return Err(GroundError::NotAbove { terrain_m });
         }
         Ok(Self { ground, ..self })
+    }
+
+    /// A scenario like [`Scenario::new`]'s falling onto this scenario's ground (the same surface),
+    /// its release checked against it.
+    pub fn on_same_ground(
+        &self,
+        cargo: Cargo,
+        position: Vector3<f64>,
+        velocity: ReleaseVelocity,
+        environment: Environment,
+    ) -> Result<Self, Vec<ParamError>> {
+        let scenario = Self::new(cargo, position, velocity, environment)?;
+        match self.ground {
+            Ground::Plane => Ok(scenario),
+            ref ground => scenario.on_ground(ground.clone()).map_err(|error| vec![error.param_error()]),
+        }
     }
 
     /// The height of the ground under the release above the reference plane, m (0 on the plane).

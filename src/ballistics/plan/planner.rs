@@ -3,10 +3,17 @@
 //! With wind and atmosphere uniform horizontally and a flat ground, the displacement of a fall
 //! does not depend on where the release happens. The release point is therefore the target
 //! minus one fall's displacement; a forward simulation from it proves the answer (miss distance).
+//!
+//! Over terrain the displacement depends on where the fall lands (a release toward a rising
+//! slope lands sooner), so the release point is iterated: from the plane's answer, each forward
+//! simulation's miss moves the release by the inverse of a secant (Broyden) estimate of the
+//! impact's derivative with respect to the release, until the miss is under
+//! [`TERRAIN_MISS_M`], in at most [`MAX_TERRAIN_ITERATIONS`] simulations.
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 use crate::ballistics::model::cargo::Cargo;
+use crate::ballistics::model::ground::Ground;
 use crate::ballistics::model::limits::{self, Param, ParamError, Part};
 use crate::ballistics::model::scenario::{Environment, ReleaseVelocity, Scenario};
 use crate::ballistics::model::wind;
@@ -16,6 +23,10 @@ use crate::ballistics::uncertainty::dispersion::DispersionError;
 
 /// Below this wind speed the air counts as calm, and "into the wind" has no direction, m/s.
 const CALM_MPS: f64 = 1e-6;
+/// Over terrain, the miss under which the release point counts as found, m.
+pub const TERRAIN_MISS_M: f64 = 1e-3;
+/// Over terrain, the most forward simulations the release point may take.
+pub const MAX_TERRAIN_ITERATIONS: usize = 20;
 
 /// How the aircraft flies its run-in; a missing direction means into the wind at release height.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,6 +63,8 @@ pub struct PlanRequest {
     pub model: Model,
     /// Where the aircraft is now (east, north), m, for the run-in figures.
     pub current_position: Option<Vector2<f64>>,
+    /// What the cargo lands on; heights are above the plane through the frame's origin.
+    pub ground: Ground,
 }
 
 /// Why no plan came out.
@@ -119,6 +132,8 @@ pub struct ReleasePlan {
     pub run_in: Option<RunIn>,
     /// The scenario of the planned release.
     pub scenario: Scenario,
+    /// The forward simulations from candidate release points it took (1 on the plane).
+    pub iterations: usize,
 }
 
 /// Plans the release of `request.cargo` onto `request.target`.
@@ -150,8 +165,15 @@ pub fn plan(request: &PlanRequest, work: &Work) -> Result<ReleasePlan, PlanError
     };
     let displacement = work.simulate(&scenario, request.model)?.at.position.xy();
     let release = request.target - displacement;
-    let scenario = scenario.moved_to(release.x, release.y);
-    let impact = work.simulate(&scenario, request.model)?;
+    let (scenario, impact, iterations) = match &request.ground {
+        Ground::Plane => {
+            let scenario = scenario.moved_to(release.x, release.y);
+            let impact = work.simulate(&scenario, request.model)?;
+            (scenario, impact, 1)
+        }
+        ground => onto_terrain(&scenario, ground, release, request, work)?,
+    };
+    let release = scenario.position().xy();
     let ground = scenario.velocity();
     let track_deg = match aircraft.approach {
         Approach::Track { track_deg: Some(track), .. } => track,
@@ -173,7 +195,65 @@ pub fn plan(request: &PlanRequest, work: &Work) -> Result<ReleasePlan, PlanError
         impact,
         run_in,
         scenario,
+        iterations,
     })
+}
+
+/// The release of `scenario` (moved horizontally) whose fall onto `ground` lands within
+/// [`TERRAIN_MISS_M`] of the request's target, searched from `first`: the scenario, its impact
+/// and the simulations it took. A release not above the terrain is an error of the aircraft's
+/// height; a search that does not converge (a fall that clips a ridge on one side of the
+/// target and not on the other, say) is an error of the target.
+fn onto_terrain(
+    scenario: &Scenario,
+    ground: &Ground,
+    first: Vector2<f64>,
+    request: &PlanRequest,
+    work: &Work,
+) -> Result<(Scenario, Impact, usize), PlanError> {
+    let target = request.target;
+    // The impact's derivative with respect to the release: the identity on a level ground.
+    let mut derivative = Matrix2::identity();
+    let mut release = first;
+    let mut last: Option<(Vector2<f64>, Vector2<f64>)> = None;
+    let mut miss_m = f64::INFINITY;
+    for iteration in 1..=MAX_TERRAIN_ITERATIONS {
+        if let Some(error) = check_point(release, Part::Aircraft).into_iter().next() {
+            return Err(PlanError::Invalid(vec![error]));
+        }
+        let moved = scenario
+            .moved_to(release.x, release.y)
+            .on_ground(ground.clone())
+            .map_err(|error| PlanError::Invalid(vec![rename_scenario_param(error.param_error())]))?;
+        let impact = work.simulate(&moved, request.model)?;
+        let landed = impact.at.position.xy();
+        miss_m = (landed - target).norm();
+        if miss_m < TERRAIN_MISS_M {
+            return Ok((moved, impact, iteration));
+        }
+        if let Some((release_before, landed_before)) = last {
+            let step = release - release_before;
+            let moved_by = landed - landed_before;
+            let norm = step.norm_squared();
+            if norm > 0.0 {
+                derivative += (moved_by - derivative * step) * step.transpose() / norm;
+            }
+        }
+        last = Some((release, landed));
+        let correction = target - landed;
+        release += derivative.try_inverse().map_or(correction, |inverse| inverse * correction);
+    }
+    Err(PlanError::Invalid(vec![
+        ParamError::new(
+            Param::Whole,
+            format!(
+                "no release point over the terrain lands on the target: after {MAX_TERRAIN_ITERATIONS} forward \
+                 simulations the impact still misses it by {miss_m:.3} m (a fall that clips the terrain on one side \
+                 of the target and not on the other cannot be aimed at it)"
+            ),
+        )
+        .within(Part::Target),
+    ]))
 }
 
 /// The release velocity for `aircraft`, with a missing direction turned into the wind.
@@ -265,6 +345,7 @@ mod tests {
             environment: Environment::new(None, Atmosphere::isa(500.0, 10.0).unwrap(), wind).unwrap(),
             model: Model::Numerical,
             current_position: Some(Vector2::new(0.0, 0.0)),
+            ground: Ground::Plane,
         };
         let plan = plan(&request, &Work::unlimited()).unwrap();
         assert!(plan.miss_distance_m < 1e-3);
@@ -296,6 +377,7 @@ mod tests {
             environment: environment(1.225, Wind::Calm),
             model: Model::Numerical,
             current_position: None,
+            ground: Ground::Plane,
         };
         match plan(&request, &Work::unlimited()) {
             Err(PlanError::Invalid(errors)) => {
@@ -318,6 +400,7 @@ mod tests {
             environment: environment(1.225, Wind::Calm),
             model: Model::Numerical,
             current_position: Some(Vector2::new(30.0, 0.0)),
+            ground: Ground::Plane,
         };
         let plan = plan(&request, &Work::unlimited()).unwrap();
         let run_in = plan.run_in.unwrap();
@@ -345,6 +428,7 @@ mod tests {
                 environment: s.environment().clone(),
                 model: Model::Numerical,
                 current_position: None,
+                ground: Ground::Plane,
             };
             let plan = plan(&request, &Work::unlimited()).unwrap();
             prop_assert!(plan.miss_distance_m < 1e-3, "miss {}", plan.miss_distance_m);

@@ -28,7 +28,7 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 
 use super::planner::ReleasePlan;
 use crate::ballistics::model::limits::{Limit, Param, ParamError};
-use crate::ballistics::model::scenario::{ReleaseVelocity, Scenario};
+use crate::ballistics::model::scenario::ReleaseVelocity;
 use crate::ballistics::model::wind;
 use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::{self, DispersionError};
@@ -198,7 +198,7 @@ impl<'a> RunIn<'a> {
     fn impact(&self, s: f64) -> Result<Option<Vector2<f64>>, DispersionError> {
         let planned = &self.plan.scenario;
         let position = planned.position() + Vector3::new(self.along.x * s, self.along.y * s, self.climb_per_m * s);
-        let moved = Scenario::new(
+        let moved = planned.on_same_ground(
             planned.cargo().clone(),
             position,
             ReleaseVelocity::Vector(planned.velocity()),

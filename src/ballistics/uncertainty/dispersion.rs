@@ -31,6 +31,7 @@ use rayon::prelude::*;
 
 use super::inputs::{Errors, Input, Uncertainty, perturb};
 use super::normal2d::{self, Ellipse, Principal};
+use crate::ballistics::model::ground::OffSurface;
 use crate::ballistics::model::limits::{self, Param, ParamError, Part};
 use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::solve::outcome::{Impact, Model, SolveError};
@@ -62,6 +63,17 @@ pub enum DispersionError {
     Invalid(Vec<ParamError>),
     /// The numerical model could not solve one of the falls.
     Solve(SolveError),
+    /// Draws of a Monte Carlo run left the terrain surface before landing.
+    OffTerrain {
+        /// How many of the draws did.
+        draws: usize,
+        /// Of how many.
+        samples: usize,
+        /// The point farthest from the nominal impact where one left it.
+        farthest: OffSurface,
+        /// Its distance from the nominal impact, m.
+        distance_m: f64,
+    },
 }
 
 impl fmt::Display for DispersionError {
@@ -72,6 +84,15 @@ impl fmt::Display for DispersionError {
                 f.write_str(&parts.join("; "))
             }
             Self::Solve(error) => error.fmt(f),
+            Self::OffTerrain { draws, samples, farthest, distance_m } => write!(
+                f,
+                "{draws} of {samples} draws leave the loaded terrain before they land; the spread reaches {distance_m:.0} \
+                 m from the nominal impact, to east {:.1} m, north {:.1} m ({}): load terrain that covers it, or \
+                 narrow the uncertainty",
+                farthest.east_m,
+                farthest.north_m,
+                if farthest.void { "a void of its elevation model" } else { "outside every elevation model" }
+            ),
         }
     }
 }
@@ -291,8 +312,24 @@ pub fn monte_carlo(
         })
         .collect();
     let mut deviations = Vec::with_capacity(results.len());
+    // Draws off the terrain: how many, and the farthest point from the nominal impact.
+    let mut off: Option<(usize, OffSurface, f64)> = None;
     for result in results {
-        deviations.push(result?);
+        match result {
+            Ok(deviation) => deviations.push(deviation),
+            Err(DispersionError::Solve(SolveError::OffTerrain(point))) => {
+                let distance_m = (Vector2::new(point.east_m, point.north_m) - origin).norm();
+                off = Some(match off {
+                    Some((draws, farthest, far_m)) if far_m >= distance_m => (draws + 1, farthest, far_m),
+                    Some((draws, _, _)) => (draws + 1, point, distance_m),
+                    None => (1, point, distance_m),
+                });
+            }
+            Err(error) => return Err(error),
+        }
+    }
+    if let Some((draws, farthest, distance_m)) = off {
+        return Err(DispersionError::OffTerrain { draws, samples: options.samples, farthest, distance_m });
     }
     let n = deviations.len() as f64;
     let mean_deviation = deviations.iter().fold(Vector2::zeros(), |sum, d| sum + d) / n;

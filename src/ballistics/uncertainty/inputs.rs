@@ -418,7 +418,7 @@ pub fn perturb(scenario: &Scenario, errors: &Errors) -> Result<Scenario, Vec<Par
         .map(|(stage, i)| stage.perturbed(e(Input::DeploymentDelay(i)), 1.0 + e(Input::StageDragArea(i))))
         .collect();
     let cargo = perturb_cargo(cargo, e(Input::Mass), e(Input::DragCoefficient))?.with_stages_unchecked(stages);
-    Scenario::new(cargo, position, ReleaseVelocity::Vector(velocity), environment)
+    scenario.on_same_ground(cargo, position, ReleaseVelocity::Vector(velocity), environment)
 }
 
 /// `scenario` with the wind of its forecast ensemble's member `member` in place of the

@@ -15,19 +15,19 @@ use crate::support::router::{num, send_with, with};
 use crate::support::{Config, Reply, terrain};
 
 /// The model's north-west corner and its cell, degrees: 200 x 200 cells of 0.0005 degrees.
-const WEST: f64 = 40.4;
-const NORTH: f64 = 39.6;
-const CELL: f64 = 0.0005;
+pub(super) const WEST: f64 = 40.4;
+pub(super) const NORTH: f64 = 39.6;
+pub(super) const CELL: f64 = 0.0005;
 /// Where the drops are released: inside the model, at a cell's centre.
-const LAT: f64 = 39.55025;
-const LON: f64 = 40.45025;
+pub(super) const LAT: f64 = 39.55025;
+pub(super) const LON: f64 = 40.45025;
 
-fn config(paths: &[PathBuf]) -> Config {
+pub(super) fn config(paths: &[PathBuf]) -> Config {
     Config { terrain: Arc::new(terrain::load(paths, 256 << 20).expect("the models load")), ..Config::default() }
 }
 
 /// A model rising `per_column` metres a column east from 1000 m.
-fn tilted(name: &str, per_column: f32) -> PathBuf {
+pub(super) fn tilted(name: &str, per_column: f32) -> PathBuf {
     let dir = dem::directory(name);
     GeoTiff::area((200, 200), CELL, (WEST, NORTH), |_, column| 1000.0 + per_column * column as f32)
         .write(&dir, "plane.tif")
@@ -48,12 +48,12 @@ fn drop(model: &str) -> Value {
 }
 
 /// `body` with its member `key` set to `value`.
-fn set(mut body: Value, key: &str, value: Value) -> Value {
+pub(super) fn set(mut body: Value, key: &str, value: Value) -> Value {
     body[key] = value;
     body
 }
 
-async fn post(config: &Config, uri: &str, body: &Value) -> Reply {
+pub(super) async fn post(config: &Config, uri: &str, body: &Value) -> Reply {
     let request = Request::post(uri)
         .header(header::CONTENT_TYPE, "application/json")
         .body(Body::from(body.to_string()))
@@ -61,7 +61,7 @@ async fn post(config: &Config, uri: &str, body: &Value) -> Reply {
     send_with(config, request).await
 }
 
-async fn ok(config: &Config, uri: &str, body: &Value) -> Value {
+pub(super) async fn ok(config: &Config, uri: &str, body: &Value) -> Value {
     let reply = post(config, uri, body).await;
     assert_eq!(reply.status, StatusCode::OK, "{}", reply.text);
     reply.json()
@@ -70,7 +70,7 @@ async fn ok(config: &Config, uri: &str, body: &Value) -> Value {
 /// Metres per degree of longitude at `lat`, `height_m` above the ellipsoid (where the frame's
 /// ground points are), from a geodesic on it (not the crate's formula) scaled by the radius of
 /// the parallel at that height.
-fn metres_per_degree_east(lat: f64, height_m: f64) -> f64 {
+pub(super) fn metres_per_degree_east(lat: f64, height_m: f64) -> f64 {
     let east: f64 = Geodesic::wgs84().inverse(lat, 0.0, lat, 1e-4);
     let prime_vertical = 6_378_137.0 / (1.0 - 6.694_379_990_14e-3 * lat.to_radians().sin().powi(2)).sqrt();
     east / 1e-4 * (prime_vertical + height_m) / prime_vertical
@@ -174,9 +174,4 @@ async fn terrain_is_refused_where_it_cannot_be_had_with_the_pointer_concerned() 
         assert!(reply.pointers().contains(&pointer.to_owned()), "{pointer}: {problem}");
         assert!(problem.to_string().contains(words), "{words}: {problem}");
     }
-    // The dispersion does not land on terrain yet.
-    let dispersion = set(drop("numerical"), "uncertainty", json!({"wind_mps": 1.0}));
-    let reply = post(&loaded, "/v1/dispersion", &dispersion).await;
-    reply.problem(422);
-    assert_eq!(reply.pointers(), ["/ground"]);
 }
