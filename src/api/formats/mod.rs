@@ -5,6 +5,7 @@ pub mod batch;
 pub mod csv;
 pub mod geojson;
 pub mod json;
+pub mod relief;
 pub mod svg;
 pub mod wyoming;
 

@@ -15,6 +15,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
+use super::relief::Relief;
 use crate::api::error::Problem;
 use crate::api::wire::{
     DispersionResponse, EllipseOutput, PositionOutput, ReleasePointResponse, TrajectoryResponse, WindOutput,
@@ -38,6 +39,7 @@ const TARGET: RGBColor = RGBColor(0, 0, 0);
 const STAGE: RGBColor = RGBColor(148, 103, 189);
 const WIND: RGBColor = RGBColor(127, 127, 127);
 const SPREAD: RGBColor = RGBColor(255, 127, 14);
+const TERRAIN: RGBColor = RGBColor(140, 86, 75);
 
 /// A plot as a response.
 pub fn response(svg: String) -> Response {
@@ -276,10 +278,49 @@ fn wind_arrows(
     Ok(())
 }
 
+/// The terrain's profile under the side view's path: each run filled down to `bottom`, with
+/// its outline.
+fn profile(chart: &mut Chart<'_, '_>, runs: &[Vec<(f64, f64)>], bottom: f64) -> Result<(), Problem> {
+    let fill = TERRAIN.mix(0.25).filled();
+    let areas = runs.iter().filter_map(|run| {
+        let (first, last) = (run.first()?, run.last()?);
+        let mut outline = Vec::with_capacity(run.len() + 2);
+        outline.push((first.0, bottom));
+        outline.extend_from_slice(run);
+        outline.push((last.0, bottom));
+        Some(Polygon::new(outline, fill))
+    });
+    chart.draw_series(areas).map_err(fault)?;
+    let style = TERRAIN.stroke_width(2);
+    chart
+        .draw_series(runs.iter().map(|run| PathElement::new(run.clone(), style)))
+        .map_err(fault)?
+        .label("terrain")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    Ok(())
+}
+
+/// The terrain's contour lines over the plan view's extent, the interval in the legend.
+fn contour_lines(chart: &mut Chart<'_, '_>, relief: &Relief) -> Result<(), Problem> {
+    let (east, north) = (chart.x_range(), chart.y_range());
+    let Some(contours) = relief.contours((east.start, east.end), (north.start, north.end)) else {
+        return Ok(());
+    };
+    let style = TERRAIN.mix(0.55).stroke_width(1);
+    let (low, high) = contours.range_msl_m;
+    chart
+        .draw_series(contours.lines.into_iter().map(|(_, points)| PathElement::new(points, style)))
+        .map_err(fault)?
+        .label(format!("terrain contours every {} m ({low:.0} to {high:.0} m MSL)", contours.interval_m))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    Ok(())
+}
+
 /// The trajectory: a side view (height over the distance along the ground track, the stages'
-/// deployment and full-open points marked) above a plan view (the ground track, release,
-/// impact, and the wind at the heights of `bands`).
-pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<String, Problem> {
+/// deployment and full-open points marked, and the terrain's profile under it) above a plan view
+/// (the ground track, release, impact, the wind at the heights of `bands`, and the terrain's
+/// contour lines). `relief` is the terrain the path fell over, none on the plane.
+pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand], relief: Option<&Relief>) -> Result<String, Problem> {
     let samples = &answer.samples;
     // Distance along the ground track, sample by sample.
     let mut along = Vec::with_capacity(samples.len());
@@ -298,12 +339,26 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<Str
             .map(|(s, d)| (*d, s.up_m))
     };
     let top = samples.iter().map(|s| s.up_m).fold(0.0, f64::max);
+    let track: Vec<(f64, f64)> = samples.iter().map(|s| (s.east_m, s.north_m)).collect();
+    let terrain = relief.map(|relief| relief.profile(&track)).unwrap_or_default();
     svg(|root| {
         let (upper, lower) = root.split_vertically(SIZE.1 / 2);
         // Side view.
         let upper = upper.titled("Side view", (FONT, 17)).map_err(fault)?;
-        let (x, y) = (padded(0.0, total, 10.0), (0.0, top * 1.12 + 1.0));
-        let mut side = chart(&upper, x, y, "distance along the ground track (m)", "height above the ground (m)")?;
+        let x = padded(0.0, total, 10.0);
+        let (y, y_desc) = match relief {
+            None => ((0.0, top * 1.12 + 1.0), "height above the ground (m)"),
+            Some(_) => {
+                let lowest =
+                    samples.iter().map(|s| s.up_m).chain(terrain.iter().flatten().map(|p| p.1)).fold(top, f64::min);
+                let span = top - lowest;
+                ((lowest - 0.12 * span - 1.0, top + 0.12 * span + 1.0), "height above the reference plane (m)")
+            }
+        };
+        let mut side = chart(&upper, x, y, "distance along the ground track (m)", y_desc)?;
+        if !terrain.is_empty() {
+            profile(&mut side, &terrain, y.0)?;
+        }
         let path: Vec<(f64, f64)> = along.iter().zip(samples).map(|(d, s)| (*d, s.up_m)).collect();
         line(&mut side, path.clone(), TRACK.stroke_width(2), "trajectory")?;
         ends(&mut side, &path)?;
@@ -324,8 +379,10 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand]) -> Result<Str
         legend(&mut side, &path)?;
         // Plan view.
         let lower = lower.titled("Plan view (north up)", (FONT, 17)).map_err(fault)?;
-        let track: Vec<(f64, f64)> = samples.iter().map(|s| (s.east_m, s.north_m)).collect();
         let (mut plan, span) = plan_chart(&lower, &track)?;
+        if let Some(relief) = relief {
+            contour_lines(&mut plan, relief)?;
+        }
         line(&mut plan, track.clone(), TRACK.stroke_width(2), "ground track")?;
         ends(&mut plan, &track)?;
         // Each band's arrow where the cargo passes its height.

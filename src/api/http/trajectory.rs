@@ -51,12 +51,12 @@ pub async fn trajectory(
     JsonBody(request): JsonBody<TrajectoryRequest>,
 ) -> Result<Response, Problem> {
     let format = Format::negotiate(query.as_deref(), &headers, &FORMATS)?;
-    let trajectory::Answer { response, geodetic, bands } =
+    let trajectory::Answer { response, geodetic, bands, relief } =
         state.answer::<trajectory::Prepared>(&charge, request).await?;
     Ok(match format {
         // NDJSON is not offered here.
         Format::Json | Format::Ndjson => Json(response).into_response(),
-        Format::Svg => svg::response(svg::trajectory(&response, &bands)?),
+        Format::Svg => svg::response(svg::trajectory(&response, &bands, relief.as_ref())?),
         Format::Csv => csv::trajectory(&response, geodetic),
         Format::Geojson => geojson::response(geojson::trajectory(&response.samples, &response.impact)?),
     })

@@ -4,12 +4,14 @@ use super::extras::{alternatives, extra_cost, fall, linearized_dispersion};
 use super::{Operation, Settings};
 use crate::api::check::trajectory::CheckedTrajectory;
 use crate::api::error::Problem;
+use crate::api::formats::relief::Relief;
 use crate::api::formats::svg::WindBand;
 use crate::api::jobs::{Cost, Halt};
 use crate::api::view;
 use crate::api::wire::TrajectoryRequest;
 use crate::api::wire::TrajectoryResponse;
-use crate::ballistics::{Work, trajectory as sample_path};
+use crate::ballistics::ground::Ground;
+use crate::ballistics::{Sample, Work, trajectory as sample_path};
 
 /// Height bands of a plot's wind arrows.
 const WIND_BANDS: usize = 4;
@@ -31,6 +33,8 @@ pub struct Answer {
     pub geodetic: bool,
     /// The wind at the middle of each of `WIND_BANDS` bands from the ground to the release.
     pub bands: Vec<WindBand>,
+    /// The terrain the path fell over, for a plot; none on the plane.
+    pub relief: Option<Relief>,
 }
 
 impl Operation for Prepared {
@@ -82,11 +86,26 @@ impl Operation for Prepared {
             .filter_map(|(stage, outcome)| outcome.opening.as_ref().map(|o| (o.deploy.t, stage.name())))
             .collect();
         let stage_at = |t: f64| deployed.iter().rev().find(|(deploy_t, _)| *deploy_t <= t).map(|(_, name)| *name);
+        // The terrain under each sample; a sample where it has no height (which the fall's
+        // contact check refuses before) gets none rather than failing the answer.
+        let ground = scenario.ground();
+        let terrain_at =
+            |s: &Sample| ground.surface().and_then(|surface| surface.height_m(s.position.x, s.position.y).ok());
         let response = TrajectoryResponse {
             model: checked.model.into(),
             impact,
-            samples: path.samples.iter().map(|s| placement.sample(s, stage_at(s.t))).collect(),
+            samples: path.samples.iter().map(|s| placement.sample(s, stage_at(s.t), terrain_at(s))).collect(),
         };
-        Ok(Answer { response, geodetic: placement.frame.is_some(), bands })
+        let relief = match ground {
+            Ground::Plane => None,
+            Ground::Terrain(surface) => {
+                let surface = surface.clone();
+                Some(Relief {
+                    height_m: Box::new(move |east_m, north_m| surface.height_m(east_m, north_m).ok()),
+                    reference_msl_m: placement.ground_elevation_m,
+                })
+            }
+        };
+        Ok(Answer { response, geodetic: placement.frame.is_some(), bands, relief })
     }
 }

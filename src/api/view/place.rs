@@ -86,8 +86,10 @@ impl Placement {
         }
     }
 
-    /// One trajectory sample, under the stage named `stage` (none in free fall).
-    pub fn sample(&self, s: &Sample, stage: Option<&str>) -> SampleOutput {
+    /// One trajectory sample, under the stage named `stage` (none in free fall), over terrain
+    /// `terrain_m` above the reference plane (none on the plane, or where the terrain has no
+    /// height).
+    pub fn sample(&self, s: &Sample, stage: Option<&str>, terrain_m: Option<f64>) -> SampleOutput {
         let position = self.position(s.position);
         SampleOutput {
             t_s: s.t,
@@ -95,6 +97,8 @@ impl Placement {
             north_m: s.position.y,
             up_m: s.position.z,
             altitude_msl_m: position.altitude_msl_m,
+            terrain_msl_m: terrain_m.map(|h| self.ground_elevation_m + h),
+            height_above_terrain_m: terrain_m.map(|h| s.position.z - h),
             east_mps: s.velocity.x,
             north_mps: s.velocity.y,
             up_mps: s.velocity.z,

@@ -67,12 +67,22 @@ pub struct SampleOutput {
     /// Metres north.
     #[schema(example = 0.0)]
     pub north_m: f64,
-    /// Height above the ground plane, m.
+    /// Height above the ground plane (with terrain, the reference plane), m.
     #[schema(example = 200.0)]
     pub up_m: f64,
     /// Altitude above mean sea level (ground elevation + height), m.
     #[schema(example = 200.0)]
     pub altitude_msl_m: f64,
+    /// The terrain's height above mean sea level under the sample (at its east and north), m;
+    /// present with `"ground": "terrain"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 2710.5)]
+    pub terrain_msl_m: Option<f64>,
+    /// Height above the terrain under the sample (`altitude_msl_m - terrain_msl_m`), m; present
+    /// with `"ground": "terrain"`, zero at the impact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 189.5)]
+    pub height_above_terrain_m: Option<f64>,
     /// East ground velocity, m/s.
     #[schema(example = 50.0)]
     pub east_mps: f64,

@@ -7,3 +7,4 @@ mod files;
 mod real;
 mod start;
 mod surface;
+mod trajectory;
