@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # The planner page (GET /) in a real browser: Debian's chromium and chromium-driver, headless,
 # driven by selenium from PyPI (pinned, in a venv under target/), against the release binary on a
-# free port of 127.0.0.1 and a second one that requires an access key (--api-keys-file). Runs
-# tests/browser/test_planner.py with pytest (pinned) and saves a screenshot of the first view to
-# target/ci-browser/planner.png (a CI artifact). Needs root for apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
+# free port of 127.0.0.1 with an elevation model (tests/data/terrain/srtm_ref.tif) and a second
+# one without any that requires an access key (--api-keys-file). Runs
+# tests/browser/test_planner.py with pytest (pinned), which also runs axe-core (npm, pinned,
+# installed under target/ with --no-save) on the page, and saves a screenshot of the first view
+# to target/ci-browser/planner.png (a CI artifact). Needs root for apt-get when chromium is missing. Set AIRDROP_BIN to test a binary already built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 START=$SECONDS
 
 SELENIUM_VERSION=4.51.0
 PYTEST_VERSION=9.2.0
+AXE_VERSION=4.14.1
 OUT=target/ci-browser
 VENV=target/browser-venv
+AXE_DIR=target/browser-axe
+AXE_JS=$AXE_DIR/node_modules/axe-core/axe.min.js
 mkdir -p "$OUT"
 rm -f "$OUT/planner.png"
 
@@ -31,6 +36,13 @@ EOF
     PIP_ROOT_USER_ACTION=ignore "$VENV/bin/pip" install -q --disable-pip-version-check \
         "selenium==$SELENIUM_VERSION" "pytest==$PYTEST_VERSION"
 fi
+echo "== axe-core $AXE_VERSION (npm)"
+if [ "$(node -p "require('./$AXE_DIR/node_modules/axe-core/package.json').version" 2>/dev/null)" != "$AXE_VERSION" ]; then
+    rm -rf "$AXE_DIR"
+    mkdir -p "$AXE_DIR"
+    npm install --no-save --no-audit --no-fund --silent --prefix "$AXE_DIR" "axe-core@$AXE_VERSION"
+fi
+test -s "$AXE_JS"
 chromium --version 2>/dev/null | head -1
 chromedriver --version | head -1
 # .ci/run fetches every step's tools in the background first (CI_TOOLS_ONLY=1 stops here).
@@ -56,12 +68,12 @@ wait_healthy() {
     "$BIN" healthcheck --bind "$1"
 }
 
-echo "== start the release binary, open and with an access key"
+echo "== start the release binary, open (with an elevation model) and with an access key (without)"
 ADDR=127.0.0.1:$(free_port)
 KEYED_ADDR=127.0.0.1:$(free_port)
 KEY=browser-test-$RANDOM$RANDOM$RANDOM
 printf '# the browser test'"'"'s key\nbrowser:%s\n' "$KEY" >"$OUT/keys"
-"$BIN" --bind "$ADDR" --log-level warn >"$OUT/server.log" 2>&1 &
+"$BIN" --bind "$ADDR" --terrain tests/data/terrain/srtm_ref.tif --log-level warn >"$OUT/server.log" 2>&1 &
 PID=$!
 "$BIN" --bind "$KEYED_ADDR" --api-keys-file "$OUT/keys" --log-level warn >"$OUT/keyed-server.log" 2>&1 &
 KEYED_PID=$!
@@ -72,6 +84,7 @@ echo "serving at http://$ADDR/ and, with a key, at http://$KEYED_ADDR/"
 
 echo "== browser test: tests/browser/test_planner.py"
 AIRDROP_URL="http://$ADDR" AIRDROP_KEYED_URL="http://$KEYED_ADDR" AIRDROP_KEY="$KEY" AIRDROP_SCREENSHOT="$OUT/planner.png" \
+    AXE_JS="$AXE_JS" \
     "$VENV/bin/python" -m pytest -p no:cacheprovider -rs -q tests/browser/test_planner.py
 
 echo "== stop the servers"

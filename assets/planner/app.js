@@ -189,6 +189,7 @@
     rowSerial: 0, // makes the ids of list rows unique
     pendingAction: null, // what to send again once an access key is given
     sounding: null, // {text, levels} of the sounding last read
+    terrainModels: undefined, // the file names of the server's elevation models, once known
     plotUrls: [], // blob: URLs to revoke on the next run
     downloadUrls: [],
     errors: new Map(), // input -> its error message element
@@ -219,6 +220,8 @@
     for (const section of $$("[data-variant-group]")) {
       section.hidden = variantValue(section.dataset.variantGroup) !== section.dataset.variant;
     }
+    // The models give the ground elevation with terrain: the field would be refused beside it.
+    $("#ground-elev").disabled = $("#ground").value === "terrain";
     const sounding = variantValue("wind-form") === "sounding";
     $("#fs-atmosphere").disabled = sounding;
     $("#atm-sounding-note").hidden = !sounding;
@@ -675,6 +678,21 @@
     });
   }
 
+  /** The lines of the terrain a fall met (`"ground": "terrain"`). */
+  function terrainLines(t) {
+    const aspect = t.impact_aspect_deg !== undefined ? `, downhill toward ${fmt(t.impact_aspect_deg, 0)}°` : ", level";
+    return [
+      `release ${fmt(t.release_height_above_terrain_m)} m above the terrain under it`,
+      `impact on terrain at ${fmt(t.impact_terrain_msl_m)} m MSL, slope ${fmt(t.impact_slope_deg, 1)}°${aspect}`,
+      t.ridge_clearance_m !== undefined
+        ? `ridge clearance ${fmt(t.ridge_clearance_m)} m (the closest pass above the terrain before the impact)`
+        : "ridge clearance: none (the height above the terrain only decreases)",
+      `model ${t.model} (cells ${fmt(t.cell_east_m, 0)} × ${fmt(t.cell_north_m, 0)} m)`,
+    ];
+  }
+
+  const terrainRow = (t) => t && ["Terrain", list(terrainLines(t)), "terrain"];
+
   const notesRow = (notes) => ["Notes", notes && notes.length ? list(notes) : "none", "notes"];
 
   /** The rows every impact-type answer has. */
@@ -690,6 +708,7 @@
       ["Ballistic wind", wind(a.ballistic_wind), "ballistic_wind"],
       ["Air at release", air(a.air && a.air.release), "air.release"],
       ["Air at the ground", air(a.air && a.air.ground), "air.ground"],
+      terrainRow(a.terrain),
       ...stageRows(a.stages),
       a.ensemble_impacts && ["Ensemble members", list(a.ensemble_impacts.map((m) => `member ${m.member} (weight ${fmt(m.weight, 2)}): ${fmt(m.offset_m)} m off, ${position(m.impact)}`)), "ensemble_impacts"],
       a.frame && ["Frame origin", `${fmt(a.frame.lat_deg, 6)}° N, ${fmt(a.frame.lon_deg, 6)}° E, ground at ${fmt(a.frame.ground_elevation_m)} m MSL`, "frame"],
@@ -733,6 +752,7 @@
       ["Ballistic wind", wind(a.ballistic_wind), "ballistic_wind"],
       ["Air at release", air(a.air.release), "air.release"],
       ["Air at the ground", air(a.air.ground), "air.ground"],
+      terrainRow(a.terrain),
       a.optimization && ["Best heading", `${fmt(a.optimization.heading_deg, 1)}°, CEP90 ${fmt(a.optimization.cep90_m)} m (into the wind ${fmt(a.optimization.into_wind_heading_deg, 1)}°: ${fmt(a.optimization.into_wind_cep90_m)} m; ${a.optimization.headings_evaluated} headings tried)`, "optimization"],
       a.release_window && ["Release window", list(windowLines(a.release_window)), "release_window"],
       ...stageRows(a.stages),
@@ -975,6 +995,40 @@
     $("#plots").replaceChildren();
   }
 
+  /**
+   * Learns which elevation models the server loaded (GET /v1/terrain, a GeoJSON
+   * FeatureCollection) and says so under the ground option; without any, "terrain" is disabled.
+   * Left for a later run when the server does not answer it.
+   */
+  async function checkTerrain() {
+    const headers = {};
+    const key = storedKey();
+    if (key) headers.authorization = `Bearer ${key}`;
+    let features;
+    try {
+      const response = await fetch("/v1/terrain", { headers });
+      if (!response.ok) return;
+      features = (await response.json()).features;
+    } catch {
+      return;
+    }
+    if (!Array.isArray(features)) return;
+    state.terrainModels = features.map((feature) => (feature.properties && feature.properties.file) || "a model");
+    const option = $('#ground option[value="terrain"]');
+    const note = $("#terrain-note");
+    if (!state.terrainModels.length) {
+      option.disabled = true;
+      note.textContent = "No elevation model is loaded on this server (its --terrain option loads them): the ground is the plane.";
+      note.dataset.terrain = "none";
+    } else {
+      option.disabled = false;
+      const count = state.terrainModels.length;
+      note.textContent = `Terrain: ${count} elevation model${count === 1 ? "" : "s"} loaded (${state.terrainModels.join(", ")}). `
+        + "It needs a latitude/longitude release or an origin, and takes the ground elevation from the models.";
+      note.dataset.terrain = "loaded";
+    }
+  }
+
   /** Builds the body, sends it, and shows the answer, its plots and downloads. */
   async function run(action) {
     const spec = ACTIONS[action];
@@ -1005,6 +1059,9 @@
         $("#key-input").focus();
         return;
       }
+      // The server took the request (and its key, if it asks for one): learn its terrain once.
+      if (state.terrainModels === undefined) await checkTerrain();
+      if (runId !== state.runId) return;
       if (!reply.ok) {
         showProblem(reply);
         clearAnswer("No answer: the request was refused.");

@@ -1,8 +1,9 @@
 """The planner page (GET /) in headless Chromium, through selenium and Debian's chromedriver.
 
 Run by .ci/browser.sh, which starts the release binary twice and sets AIRDROP_URL (the server's base
-URL), AIRDROP_KEYED_URL and AIRDROP_KEY (a second server that requires that access key) and
-AIRDROP_SCREENSHOT (where to save the first view). Every number the page shows is checked
+URL, with the SRTM elevation model of tests/data/terrain loaded), AIRDROP_KEYED_URL and AIRDROP_KEY
+(a second server, without elevation models, that requires that access key), AIRDROP_SCREENSHOT
+(where to save the first view) and AXE_JS (axe-core's axe.min.js, injected to check the page). Every number the page shows is checked
 against what the API answers for the very body the page sent, read back from its "copy as curl"
 command; requests of the test itself go through urllib.
 """
@@ -28,6 +29,7 @@ KEY = os.environ.get("AIRDROP_KEY", "")
 SCREENSHOT = os.environ.get("AIRDROP_SCREENSHOT")
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 CHROMEDRIVER = os.environ.get("CHROMEDRIVER", "/usr/bin/chromedriver")
+AXE_JS = os.environ.get("AXE_JS")
 TIMEOUT_S = 30
 
 
@@ -98,6 +100,23 @@ def plot_images(driver):
 
 def loaded(driver, image):
     return driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth", image) > 0
+
+
+def axe_violations(driver):
+    """axe-core's violations on the page as it is now (every rule axe runs by default)."""
+    with open(AXE_JS, encoding="utf-8") as script:
+        driver.execute_script(script.read())
+    driver.set_script_timeout(60)
+    result = driver.execute_async_script(
+        "const done = arguments[arguments.length - 1];"
+        "axe.run(document).then((r) => done({violations: r.violations}), (e) => done({error: String(e)}));"
+    )
+    assert "error" not in result, result
+    return [
+        f"{v['impact']} {v['id']}: {v['help']} at {[n['target'] for n in v['nodes']]}: "
+        f"{[n.get('failureSummary') for n in v['nodes']]}"
+        for v in result["violations"]
+    ]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -316,6 +335,46 @@ def test_copy_as_curl_shows_the_command_and_says_what_happened(page):
     assert severe_entries(page) == []
 
 
+@pytest.mark.skipif(not AXE_JS, reason="AXE_JS is not set (.ci/browser.sh sets it)")
+def test_axe_finds_no_violation_on_the_first_view(page):
+    # The GeoJSON link is disabled here (the example's frame is local): the case axe once flagged.
+    assert page.find_element(By.ID, "dl-geojson").get_attribute("aria-disabled") == "true"
+    assert axe_violations(page) == []
+
+
+def terrain_drop(page):
+    """Asks for the example's drop released over the SRTM model (39.5 N, 40.4 E) onto the terrain."""
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: d.find_element(By.ID, "terrain-note").get_attribute("data-terrain"))
+    assert page.find_element(By.ID, "terrain-note").get_attribute("data-terrain") == "loaded"
+    assert "srtm_ref.tif" in page.find_element(By.ID, "terrain-note").text
+    page.find_element(By.ID, "rel-pos-geo").click()
+    set_number(page, "rel-lat", 39.5)
+    set_number(page, "rel-lon", 40.4)
+    Select(page.find_element(By.ID, "ground")).select_by_value("terrain")
+    assert not page.find_element(By.ID, "ground-elev").is_enabled(), "the models give the ground elevation"
+    press(page, "btn-impact")
+
+
+def test_terrain_ground_shows_the_terrain_figures_the_api_answers(page):
+    terrain_drop(page)
+    path, body = sent_request(page)
+    assert path == "/v1/impact" and body["ground"] == "terrain" and "ground_elevation_m" not in body, body
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    terrain = json.loads(answer)["terrain"]
+    assert abs(shown_number(page, "terrain") - terrain["release_height_above_terrain_m"]) < 0.06
+    text = page.find_element(By.CSS_SELECTOR, '#answer-table td[data-field="terrain"]').text
+    assert f"{terrain['impact_terrain_msl_m']:.1f} m MSL" in text, text
+    assert f"slope {terrain['impact_slope_deg']:.1f}°" in text, text
+    assert "ridge clearance" in text and "srtm_ref.tif" in text, text
+    # The trajectory's plot (terrain profile and contours) loads; the downloads are ready.
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: plot_images(d) and all(loaded(d, image) for image in plot_images(d)))
+    assert page.find_element(By.ID, "dl-geojson").get_attribute("href").startswith("blob:")
+    assert severe_entries(page) == []
+    if AXE_JS:
+        assert axe_violations(page) == []
+
+
 @pytest.mark.skipif(not KEYED, reason="AIRDROP_KEYED_URL is not set (.ci/browser.sh sets it)")
 def test_a_401_asks_for_the_key_keeps_it_in_this_tab_and_never_writes_it_out(browser):
     browser.get_log("browser")
@@ -334,3 +393,7 @@ def test_a_401_asks_for_the_key_keeps_it_in_this_tab_and_never_writes_it_out(bro
     assert '-H "Authorization: Bearer $AIRDROP_KEY"' in curl and KEY not in curl
     assert plot_images(browser)
     assert severe_entries(browser, (r"/v1/impact - Failed to load resource: the server responded with a status of 401",)) == []
+    # This server has no elevation model: the page says so and offers the plane only.
+    note = browser.find_element(By.ID, "terrain-note")
+    assert note.get_attribute("data-terrain") == "none" and "No elevation model" in note.text, note.text
+    assert not browser.find_element(By.CSS_SELECTOR, '#ground option[value="terrain"]').is_enabled()
