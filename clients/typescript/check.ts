@@ -457,7 +457,9 @@ export function readGeoJson(r: ReleasePointGeoJson | TrajectoryGeoJson): [number
 export function readTrajectory(r: TrajectoryOk): string {
     const first = r.samples[0];
     const last = r.samples[r.samples.length - 1];
-    return `${r.samples.length} samples from t=${first.t_s} s (${first.up_m} m up) to t=${last.t_s} s; impact ${r.impact.time_of_fall_s} s; ${r.model}`;
+    // Over terrain only: the terrain under the impact and the height left above it.
+    const terrain = last.terrain_msl_m !== undefined ? `; lands on terrain at ${last.terrain_msl_m} m (${last.height_above_terrain_m ?? 0} m above)` : "";
+    return `${r.samples.length} samples from t=${first.t_s} s (${first.up_m} m up) to t=${last.t_s} s; impact ${r.impact.time_of_fall_s} s; ${r.model}${terrain}`;
 }
 
 export function readTrajectoryCsv(csv: TrajectoryCsv): string[] {
@@ -626,6 +628,8 @@ export function wrongReads(impact: ImpactOk, plan: ReleasePointOk, path: Traject
     impact.frame.lat_deg.toFixed();
     // @ts-expect-error TS2339: a sample's time is a number
     path.samples[0].t_s.toUpperCase();
+    // @ts-expect-error TS2532: a sample's terrain height is there only over terrain
+    path.samples[0].terrain_msl_m.toFixed();
     // @ts-expect-error TS2339: a batch result is one of four answers: narrow it before reading
     batchAnswer.results[0].result?.time_of_fall_s.toFixed();
 }
