@@ -1,15 +1,15 @@
 //! The terrain under a trajectory's plot: its profile along the ground track (side view) and
 //! its contour lines over a plan view, traced by the `contour` crate's marching squares on a
-//! grid of at most [`GRID`] x [`GRID`] samples.
+//! grid of at most 100 x 100 samples.
 
 use contour::ContourBuilder;
 
 /// Samples of the grid along the longer side of a plan view (at most this many on each side).
-pub const GRID: usize = 100;
+const GRID: usize = 100;
 /// The profile samples the terrain at least this many times along the ground track (more when
 /// the path has more samples: at each of them).
 const PROFILE_POINTS: usize = 400;
-/// The most contour lines a plan view draws ([`interval_m`] gives about 6 to 15).
+/// The most contour lines a plan view draws (`interval_m` gives about 6 to 15).
 const MOST_LINES: f64 = 15.0;
 /// The smallest contour interval, m.
 const SMALLEST_INTERVAL_M: f64 = 1.0;
@@ -37,8 +37,7 @@ pub struct Contours {
 impl Relief {
     /// The terrain's profile under `track` (east, north points, m) against the distance along
     /// it: runs of (distance, height above the reference plane), split where it has no height.
-    /// It is sampled at each point of `track` and between them, at least [`PROFILE_POINTS`]
-    /// times in all.
+    /// It is sampled at each point of `track` and between them, at least 400 times in all.
     pub fn profile(&self, track: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
         let segments = track.len().saturating_sub(1).max(1);
         let per_segment = PROFILE_POINTS.div_ceil(segments);
@@ -150,7 +149,7 @@ impl Grid<'_> {
 /// A round contour interval for terrain spanning `range_m` (1, 2 or 5 times a power of ten, at
 /// least [`SMALLEST_INTERVAL_M`]) that gives at most [`MOST_LINES`] lines and, over a range
 /// wide enough, at least 6; none when the range is not positive.
-pub fn interval_m(range_m: f64) -> Option<f64> {
+fn interval_m(range_m: f64) -> Option<f64> {
     if !(range_m.is_finite() && range_m > 0.0) {
         return None;
     }
