@@ -57,7 +57,7 @@ fn count(svg: &str, tag: &str) -> usize {
 /// AVX code paths at run time). A coordinate rounded to a whole pixel near a half then flips by
 /// one on another machine. Anything else (an element, an attribute, a label's wording, a pixel
 /// moved by two) is a difference.
-fn snapshot(name: &str, svg: &str) {
+pub(crate) fn snapshot(name: &str, svg: &str) {
     let path = format!("{}/docs/plots/{name}.svg", env!("CARGO_MANIFEST_DIR"));
     if std::env::var_os("UPDATE_PLOTS").is_some() {
         std::fs::write(&path, svg).expect("write the snapshot");

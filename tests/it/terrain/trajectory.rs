@@ -1,7 +1,8 @@
 //! `POST /v1/trajectory` with `"ground": "terrain"` through the router: each sample's terrain
 //! height against `GET /v1/terrain/elevation` at its latitude and longitude (a real model) and
 //! against a tilted plane's closed form, its height above the terrain, the CSV's columns, and the
-//! SVG's terrain profile and contour lines; on the plane none of them.
+//! SVG's terrain profile and contour lines (its plot kept as `docs/plots/trajectory_terrain.svg`,
+//! which README shows); on the plane none of them.
 
 use std::sync::Arc;
 
@@ -142,6 +143,7 @@ async fn the_plot_draws_the_terrain_profile_and_its_contour_lines() {
     let config = srtm();
     let body = drop(39.5, 40.4, "numerical");
     let svg = post(&config, "/v1/trajectory?format=svg", &body).await.text;
+    crate::plots::snapshot("trajectory_terrain", &svg);
     let document = roxmltree::Document::parse(&svg).expect("well-formed SVG");
     let texts: Vec<&str> =
         document.descendants().filter(|n| n.has_tag_name("text")).filter_map(|n| n.text()).map(str::trim).collect();
