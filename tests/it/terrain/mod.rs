@@ -8,3 +8,4 @@ mod planning;
 mod real;
 mod start;
 mod surface;
+mod trajectory;
