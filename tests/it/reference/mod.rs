@@ -3,3 +3,4 @@
 mod forecasts;
 mod parachutes;
 mod soundings;
+mod terrain;
