@@ -59,13 +59,11 @@ async fn a_drop_onto_a_slope_matches_an_independent_integration() {
 }
 
 #[tokio::test]
-#[ignore = "the service does not answer this request (a core spins for minutes): tests/reference/README.md"]
 async fn a_drop_onto_a_ridges_flank_matches_an_independent_integration() {
     matches_the_reference("ridge_flank").await;
 }
 
 #[tokio::test]
-#[ignore = "the service does not answer this request (a core spins for minutes): tests/reference/README.md"]
 async fn a_canopy_drifting_onto_terrain_matches_an_independent_integration() {
     matches_the_reference("canopy_drift").await;
 }
