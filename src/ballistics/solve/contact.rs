@@ -9,10 +9,11 @@
 //! offset and the remainder: a bound that tightens quadratically as the interval shrinks, even
 //! where the path grazes the surface. Where the rectangle spans pieces, the highest the surface
 //! gets there serves. An interval whose bound excludes a contact is dropped; any other is
-//! halved, earliest half first, until the bound is within [`TOUCH_M`] of the clearance at its
-//! middle: then either the clearance there is above [`TOUCH_M`] (no contact: the bound proves
-//! it positive) or there is a contact, located exactly on the path (a crossing by regula falsi
-//! on the clearance, a touch at the point nearest the surface). Touching counts as contact.
+//! halved, earliest half first, until the bound is within [`TOUCH_M`] (plus the remainder the
+//! patch states, which the earth's curvature keeps from vanishing) of the clearance at its
+//! middle: then either the clearance there is above that (no contact: the bound proves it
+//! positive) or there is a contact, located exactly on the path (a crossing by regula falsi on
+//! the clearance, a touch at the point nearest the surface). Touching counts as contact.
 
 use nalgebra::{SVector, Vector3};
 
@@ -138,15 +139,19 @@ impl<'a> Search<'a> {
             let rectangle = Rectangle { east, north };
             self.checks += 1;
             let divisible = count + 2 <= DEPTH && a < 0.5 * (a + b) && 0.5 * (a + b) < b;
-            let lowest = match self.surface.patch(&rectangle) {
+            // The bound, and how near the surface counts as touching: TOUCH_M, plus a remainder
+            // the patch states, which need not shrink with the rectangle (the earth's curvature
+            // times the slope); else a path within it of the surface would be halved to the
+            // last bit of time.
+            let (lowest, touch) = match self.surface.patch(&rectangle) {
                 Err(off) if !divisible => return Err(off),
-                Err(_) => None,
-                Ok(Patch::Highest(highest)) => Some(up.0 - highest),
+                Err(_) => (None, TOUCH_M),
+                Ok(Patch::Highest(highest)) => (Some(up.0 - highest), TOUCH_M),
                 Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
                     let (centre_east, centre_north) = rectangle.centre();
                     let offset = height_m - slope.0 * centre_east - slope.1 * centre_north;
                     let above_plane = curve.combination([-slope.0, -slope.1, 1.0]);
-                    Some(range(&above_plane, fraction, a, b).0 - offset - remainder_m)
+                    (Some(range(&above_plane, fraction, a, b).0 - offset - remainder_m), TOUCH_M + remainder_m)
                 }
             };
             let verdict = match lowest {
@@ -155,13 +160,13 @@ impl<'a> Search<'a> {
                 Some(lowest) => {
                     let middle = 0.5 * (a + b);
                     let at_middle = self.clearance(curve, middle)?;
-                    if at_middle - lowest > TOUCH_M && divisible {
+                    if at_middle - lowest > touch && divisible {
                         Verdict::Halve
-                    } else if at_middle > TOUCH_M {
-                        // The bound is within TOUCH_M of the clearance, which is above it.
+                    } else if at_middle > touch {
+                        // The bound is within `touch` of the clearance, which is above it.
                         Verdict::Clear
                     } else {
-                        return self.locate(curve, (a, middle, b), at_middle, t1).map(Some);
+                        return self.locate(curve, (a, middle, b), at_middle, (t1, touch)).map(Some);
                     }
                 }
             };
@@ -175,10 +180,16 @@ impl<'a> Search<'a> {
         Ok(None)
     }
 
-    /// From `t`, with a clearance `at_t` within [`TOUCH_M`] above the surface, steps of growing
+    /// From `t`, with a clearance `at_t` within `touch` above the surface, steps of growing
     /// size (from `step`, not beyond `end`) along the path: the crossing they find while the
     /// clearance falls, or a touch at the lowest point where it rises again.
-    fn ahead(&mut self, curve: &impl Curve, t: f64, at_t: f64, step: f64, end: f64) -> Result<Ahead, OffSurface> {
+    fn ahead(
+        &mut self,
+        curve: &impl Curve,
+        (t, at_t): (f64, f64),
+        step: f64,
+        (end, touch): (f64, f64),
+    ) -> Result<Ahead, OffSurface> {
         let (mut low, mut f_low, mut step) = (t, at_t, step);
         for _ in 0..64 {
             let high = (low + step).min(end);
@@ -189,7 +200,7 @@ impl<'a> Search<'a> {
             if f <= 0.0 {
                 return Ok(Ahead::Crossing(low, high, f_low, f));
             }
-            if f >= f_low || f > TOUCH_M {
+            if f >= f_low || f > touch {
                 break;
             }
             (low, f_low, step) = (high, f, 2.0 * step);
@@ -197,14 +208,14 @@ impl<'a> Search<'a> {
         Ok(Ahead::Touch(low))
     }
 
-    /// The contact in `[a, b]`, whose clearance at `middle` is `at_middle` (at most
-    /// [`TOUCH_M`]): the first crossing of zero, or where it touches.
+    /// The contact in `[a, b]`, whose clearance at `middle` is `at_middle` (at most `touch`):
+    /// the first crossing of zero, or where it touches; the search ends at `end`.
     fn locate(
         &mut self,
         curve: &impl Curve,
         (a, middle, b): (f64, f64, f64),
         at_middle: f64,
-        end: f64,
+        (end, touch): (f64, f64),
     ) -> Result<f64, OffSurface> {
         let at_a = self.clearance(curve, a)?;
         if at_a <= 0.0 {
@@ -213,7 +224,7 @@ impl<'a> Search<'a> {
         let (mut low, mut high, mut f_low, mut f_high) = if at_middle <= 0.0 {
             (a, middle, at_a, at_middle)
         } else {
-            match self.ahead(curve, middle, at_middle, b - a, end)? {
+            match self.ahead(curve, (middle, at_middle), b - a, (end, touch))? {
                 Ahead::Touch(t) => return Ok(t),
                 Ahead::Crossing(low, high, f_low, f_high) => (low, high, f_low, f_high),
             }

@@ -1,10 +1,14 @@
 //! `"ground": "terrain"` on the release point and the dispersion through the router: the
 //! release point iterated onto a target on a slope against the vacuum closed form, checked by a
-//! forward simulation; dispersions whose draws land on a slope, and a spread beyond the terrain.
+//! forward simulation, refused in a ridge's shadow; dispersions whose draws land on a slope, and a
+//! spread beyond the terrain.
+
+use std::path::PathBuf;
 
 use serde_json::{Value, json};
 
-use super::drops::{CELL, LAT, LON, WEST, config, metres_per_degree_east, ok, post, set, tilted};
+use super::drops::{CELL, LAT, LON, NORTH, WEST, config, metres_per_degree_east, ok, post, set, tilted};
+use crate::support::dem::{self, GeoTiff};
 use crate::support::router::{num, with};
 
 /// The model's height at the centre of `column` (a PixelIsArea raster rising `per_column`).
@@ -89,6 +93,45 @@ async fn a_numerical_release_point_lands_on_the_target_with_its_window_and_dispe
     assert!((num(&landed, "/impact/east_m") - 800.0).abs() < 2e-3, "{landed}");
     assert!(num(&landed, "/impact/north_m").abs() < 2e-3, "{landed}");
     assert!((num(&landed, "/time_of_fall_s") - num(&answer, "/time_of_fall_s")).abs() < 1e-6);
+}
+
+/// A level model at 1000 m with a ridge 150 m high one column west of `target_column`.
+fn ridge(name: &str, target_column: u32) -> PathBuf {
+    GeoTiff::area(
+        (200, 200),
+        CELL,
+        (WEST, NORTH),
+        |_, column| {
+            if column + 1 == target_column { 1150.0 } else { 1000.0 }
+        },
+    )
+    .write(&dem::directory(name), "ridge.tif")
+}
+
+#[tokio::test]
+async fn a_target_in_a_ridges_shadow_has_no_release_point_and_says_so() {
+    // The target at the centre of column 130, 43 m behind the ridge's crest (a slope of 3.5): a
+    // fall from 300 m at 40 m/s descends 1.9 m a metre there, so it meets the ridge before it
+    // reaches the target or clears the crest and lands beyond it.
+    let target_column = 130;
+    let config = config(&[ridge("plan-ridge", target_column)]);
+    let target_lon = WEST + (f64::from(target_column) + 0.5) * CELL;
+    let body = json!({
+        "target": {"lat_deg": LAT, "lon_deg": target_lon},
+        "aircraft": {"up_m": 300, "velocity": {"ground_speed_mps": 40, "track_deg": 90}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "atmosphere": {"density_kg_m3": 1.225},
+        "model": "vacuum",
+        "ground": "terrain"
+    });
+    let reply = post(&config, "/v1/release-point", &body).await;
+    let problem = reply.problem(422);
+    assert_eq!(reply.pointers(), ["/target"], "{problem}");
+    assert!(problem.to_string().contains("no release point over the terrain lands on the target"), "{problem}");
+    // Flying west, the ridge is behind the target: the release point is found.
+    let west = with(body, "/aircraft/velocity/track_deg", json!(270));
+    let answer = ok(&config, "/v1/release-point", &west).await;
+    assert!(num(&answer, "/miss_distance_m") < 1e-3, "{answer}");
 }
 
 #[tokio::test]
