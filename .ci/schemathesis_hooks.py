@@ -66,9 +66,10 @@ POSITIVE_EXCLUSIONS = [
     ("a heading search needs a heading left free; the window needs a release that reaches the target", (
         "POST /v1/release-point",), r"^/(aircraft|heading_range|target_radius_m|probability)", r""),
     ("a sounding table's grammar (a text/plain body)", ("POST /v1/soundings",), r"^$", r""),
-    ("\"ground\": \"terrain\" needs the server's loaded models, a position on the earth (the release's or an "
-     "origin) and no ground_elevation_m, a release above the terrain and a path over it (fields together, and the "
-     "models)", SCENARIO, r"^/(ground|ground_elevation_m|uncertainty|origin|release/position)$",
+    ("\"ground\": \"terrain\" needs the server's loaded models, a position on the earth (the release's, the "
+     "target's or an origin) and no ground_elevation_m, a release above the terrain, a path over it and a release "
+     "point that reaches the target (fields together, and the models)", PLANNING,
+     r"^/(ground|ground_elevation_m|uncertainty|origin|release/position|target|aircraft/up_m)$",
      r"terrain|elevation model|position on the earth"),
 ]
 
