@@ -195,7 +195,9 @@ impl From<SolveError> for Problem {
                 Problem::new(StatusCode::REQUEST_TIMEOUT, detail)
             }
             SolveError::Stopped(Stop::OverBudget { .. }) => Problem::new(StatusCode::UNPROCESSABLE_ENTITY, detail),
-            SolveError::OffTerrain(_) => Problem::invalid(vec![FieldProblem::new("/ground", detail)]),
+            SolveError::OffTerrain(_) | SolveError::TooManyChecks { .. } => {
+                Problem::invalid(vec![FieldProblem::new("/ground", detail)])
+            }
         }
     }
 }

@@ -19,6 +19,7 @@ use nalgebra::{SVector, Vector3};
 
 use super::dynamics::{STATE_LEN, UP};
 use super::integrator::{DENSE_DEGREE, DenseStep};
+use super::outcome::SolveError;
 use crate::ballistics::model::ground::{OffSurface, Patch, Rectangle, Surface};
 
 /// A clearance within this of the surface counts as contact, m.
@@ -95,34 +96,62 @@ fn range(powers: &Powers, (origin, scale): (f64, f64), a: f64, b: f64) -> (f64, 
     (low - rounding, high + rounding)
 }
 
+/// Why a search gave no contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactError {
+    /// The path left the surface before any contact.
+    Off(OffSurface),
+    /// The search made all the surface checks it may (`limit`) without deciding.
+    TooManyChecks {
+        /// The checks it may make.
+        limit: usize,
+    },
+}
+
+impl From<ContactError> for SolveError {
+    fn from(error: ContactError) -> Self {
+        match error {
+            ContactError::Off(off) => Self::OffTerrain(off),
+            ContactError::TooManyChecks { limit } => Self::TooManyChecks { limit },
+        }
+    }
+}
+
 /// The search for a path's first contact with one surface, counting its surface checks.
 #[derive(Debug)]
 pub struct Search<'a> {
     surface: &'a dyn Surface,
     /// Surface checks made so far (a height or a patch each).
     pub checks: usize,
+    limit: usize,
 }
 
 /// Most intervals pending at once: a halving depth no step reaches (2^-60 of a step).
 const DEPTH: usize = 60;
 
 impl<'a> Search<'a> {
-    /// A search over `surface`.
-    pub fn new(surface: &'a dyn Surface) -> Self {
-        Self { surface, checks: 0 }
+    /// A search over `surface` that makes at most `limit` surface checks.
+    pub fn new(surface: &'a dyn Surface, limit: usize) -> Self {
+        Self { surface, checks: 0, limit }
+    }
+
+    /// Counts one surface check; an error once the limit is passed.
+    fn count(&mut self) -> Result<(), ContactError> {
+        self.checks += 1;
+        if self.checks > self.limit { Err(ContactError::TooManyChecks { limit: self.limit }) } else { Ok(()) }
     }
 
     /// The clearance of `curve` at `t`: its height above the surface, m.
-    fn clearance(&mut self, curve: &impl Curve, t: f64) -> Result<f64, OffSurface> {
+    fn clearance(&mut self, curve: &impl Curve, t: f64) -> Result<f64, ContactError> {
         let p = curve.position(t);
-        self.checks += 1;
-        Ok(p.z - self.surface.height_m(p.x, p.y)?)
+        self.count()?;
+        Ok(p.z - self.surface.height_m(p.x, p.y).map_err(ContactError::Off)?)
     }
 
     /// The first time in `[t0, t1]` at which `curve` meets the surface (from above; its
     /// clearance at `t0` must be positive), or none; an error where the path, before any
-    /// contact, leaves the surface.
-    pub(crate) fn first_contact(&mut self, curve: &impl Curve, t0: f64, t1: f64) -> Result<Option<f64>, OffSurface> {
+    /// contact, leaves the surface, or when the search makes more checks than it may.
+    pub(crate) fn first_contact(&mut self, curve: &impl Curve, t0: f64, t1: f64) -> Result<Option<f64>, ContactError> {
         let fraction = curve.fraction();
         let polynomials = [
             curve.combination([1.0, 0.0, 0.0]),
@@ -137,14 +166,14 @@ impl<'a> Search<'a> {
             let (a, b) = pending[count];
             let [east, north, up] = polynomials.map(|p| range(&p, fraction, a, b));
             let rectangle = Rectangle { east, north };
-            self.checks += 1;
+            self.count()?;
             let divisible = count + 2 <= DEPTH && a < 0.5 * (a + b) && 0.5 * (a + b) < b;
             // The bound, and how near the surface counts as touching: TOUCH_M, plus a remainder
             // the patch states, which need not shrink with the rectangle (the earth's curvature
             // times the slope); else a path within it of the surface would be halved to the
             // last bit of time.
             let (lowest, touch) = match self.surface.patch(&rectangle) {
-                Err(off) if !divisible => return Err(off),
+                Err(off) if !divisible => return Err(ContactError::Off(off)),
                 Err(_) => (None, TOUCH_M),
                 Ok(Patch::Highest(highest)) => (Some(up.0 - highest), TOUCH_M),
                 Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
@@ -189,7 +218,7 @@ impl<'a> Search<'a> {
         (t, at_t): (f64, f64),
         step: f64,
         (end, touch): (f64, f64),
-    ) -> Result<Ahead, OffSurface> {
+    ) -> Result<Ahead, ContactError> {
         let (mut low, mut f_low, mut step) = (t, at_t, step);
         for _ in 0..64 {
             let high = (low + step).min(end);
@@ -216,7 +245,7 @@ impl<'a> Search<'a> {
         (a, middle, b): (f64, f64, f64),
         at_middle: f64,
         (end, touch): (f64, f64),
-    ) -> Result<f64, OffSurface> {
+    ) -> Result<f64, ContactError> {
         let at_a = self.clearance(curve, a)?;
         if at_a <= 0.0 {
             return Ok(a);
@@ -454,6 +483,35 @@ mod tests {
         let s = onto(Ridge { at_east_m, peak_m: height, half_width_m: 0.5 }, 0.0);
         let impact = simulate(&s, Model::Vacuum).unwrap();
         assert!((impact.time_of_fall_s() - crossing).abs() < 1e-6, "{} vs {crossing}", impact.time_of_fall_s());
+    }
+
+    /// Flat ground at 0 whose patches never bound it: each says the surface may reach 1 km.
+    #[derive(Debug)]
+    struct Unbounded;
+
+    impl Surface for Unbounded {
+        fn height_m(&self, _: f64, _: f64) -> Result<f64, OffSurface> {
+            Ok(0.0)
+        }
+
+        fn patch(&self, _: &Rectangle) -> Result<Patch, OffSurface> {
+            Ok(Patch::Highest(1000.0))
+        }
+    }
+
+    #[test]
+    fn a_search_the_surface_never_decides_stops_at_its_limit_and_at_the_budget() {
+        // Every interval stays undecided down to 2^-60 of a step: without a limit, 2^60 checks.
+        let s = onto(Unbounded, 1.225);
+        for model in [Model::Vacuum, Model::Numerical] {
+            let tolerances = Tolerances { max_checks: 20_000, ..Tolerances::default() };
+            let stopped = simulate_path(&s, model, &tolerances).map(|_| ());
+            assert_eq!(stopped, Err(SolveError::TooManyChecks { limit: 20_000 }), "{model:?}");
+            let work = Work::new(50_000, None, None);
+            let over = work.simulate(&s, model).map(|_| ());
+            assert_eq!(over, Err(SolveError::Stopped(Stop::OverBudget { limit: 50_000 })), "{model:?}");
+            assert!(work.spent() <= 50_001, "{model:?}: {}", work.spent());
+        }
     }
 
     #[test]

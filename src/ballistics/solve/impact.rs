@@ -90,7 +90,7 @@ fn solve<S>(
             let fall = vacuum::Fall::new(scenario);
             let impact = match scenario.ground().surface() {
                 None => fall.impact(),
-                Some(surface) => fall.impact_on(surface)?,
+                Some(surface) => fall.impact_on(surface, tolerances.max_checks)?,
             };
             (impact, Path::Vacuum(fall))
         }

@@ -70,11 +70,14 @@ pub struct Tolerances {
     pub absolute: f64,
     /// Accepted plus rejected steps before the integration gives up.
     pub max_steps: usize,
+    /// Surface checks a search for the terrain contact may make over the whole fall before it
+    /// gives up (no bound holds a search that the surface's patches keep undecided).
+    pub max_checks: usize,
 }
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Self { relative: 1e-9, absolute: 1e-9, max_steps: 100_000 }
+        Self { relative: 1e-9, absolute: 1e-9, max_steps: 100_000, max_checks: 10_000_000 }
     }
 }
 

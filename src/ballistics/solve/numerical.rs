@@ -8,11 +8,10 @@
 
 use nalgebra::Vector2;
 
-use super::contact::Search;
+use super::contact::{ContactError, Search};
 use super::dynamics::{self, DragLaw, Dynamics, STATE_LEN, State, UP};
 use super::integrator::{self, Contact, DenseStep, End, Ending, IntegrationError, Stats, Tolerances};
 use super::outcome::{Impact, Inflation, Model, Opening, Sample, SolveError, StageOutcome};
-use crate::ballistics::model::ground::OffSurface;
 use crate::ballistics::model::parachute::{Stage, Trigger};
 use crate::ballistics::model::scenario::Scenario;
 
@@ -39,7 +38,7 @@ fn integrate(
 ) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
     let system = Dynamics::new(scenario);
     let start = system.initial_state();
-    let mut watch = GroundWatch::new(scenario);
+    let mut watch = GroundWatch::new(scenario, tolerances.max_checks);
     if scenario.cargo().stages().is_empty() {
         if watch.search.is_none() {
             let ending = integrator::integrate(&system, 0.0, start, End::at_zero(UP), tolerances, observer)?;
@@ -60,21 +59,22 @@ fn integrate(
 }
 
 /// The terrain contact of a fall, when it falls onto terrain: the search over each step, the
-/// first contact found, and where the path left the surface, if it did.
+/// first contact found, and why the search stopped without one, if it did (the path left the
+/// surface, or the search made all its checks).
 struct GroundWatch<'a> {
     search: Option<Search<'a>>,
     /// The level the height is watched for: the plane's 0, or none (`-inf`) over terrain.
     level: f64,
     /// The last contact found in a step.
     contact: Option<f64>,
-    off: Option<OffSurface>,
+    stopped: Option<ContactError>,
 }
 
 impl<'a> GroundWatch<'a> {
-    fn new(scenario: &'a Scenario) -> Self {
-        let search = scenario.ground().surface().map(Search::new);
+    fn new(scenario: &'a Scenario, max_checks: usize) -> Self {
+        let search = scenario.ground().surface().map(|surface| Search::new(surface, max_checks));
         let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
-        Self { search, level, contact: None, off: None }
+        Self { search, level, contact: None, stopped: None }
     }
 
     fn on_step(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
@@ -84,8 +84,8 @@ impl<'a> GroundWatch<'a> {
                 self.contact = found;
                 found
             }
-            Err(off) => {
-                self.off = Some(off);
+            Err(stopped) => {
+                self.stopped = Some(stopped);
                 Some(step.start())
             }
         }
@@ -93,17 +93,17 @@ impl<'a> GroundWatch<'a> {
 
     /// Whether `ending` is on the ground: at the plane's level, or at the contact found.
     fn landed(&self, end: &End, ending: &Ending<STATE_LEN>) -> bool {
-        ending.at_level && (end.level == self.level || self.contact == Some(ending.t) || self.off.is_some())
+        ending.at_level && (end.level == self.level || self.contact == Some(ending.t) || self.stopped.is_some())
     }
 
     /// The result of the integration, with the surface checks counted as evaluations, or
-    /// where the path left the surface.
+    /// why the search stopped.
     fn finish(
         self,
         result: Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError>,
     ) -> Result<(Ending<STATE_LEN>, Vec<StageOutcome>), SolveError> {
-        if let Some(off) = self.off {
-            return Err(SolveError::OffTerrain(off));
+        if let Some(stopped) = self.stopped {
+            return Err(stopped.into());
         }
         let checks = self.search.map_or(0, |search| search.checks);
         result.map(|(mut ending, stages)| {

@@ -41,6 +41,11 @@ pub enum SolveError {
     Stopped(Stop),
     /// The path left the terrain surface (over a void, or beyond every model) before landing.
     OffTerrain(OffSurface),
+    /// The search for the terrain contact made all the surface checks it may (`limit`).
+    TooManyChecks {
+        /// The checks it may make.
+        limit: usize,
+    },
 }
 
 impl fmt::Display for SolveError {
@@ -70,6 +75,10 @@ impl fmt::Display for SolveError {
                 off.east_m,
                 off.north_m,
                 if off.void { "a void in the elevation model" } else { "beyond every elevation model loaded" }
+            ),
+            Self::TooManyChecks { limit } => write!(
+                f,
+                "the search for where the path meets the terrain made {limit} surface checks without deciding"
             ),
             Self::Stopped(Stop::OverBudget { limit }) => {
                 write!(f, "the request needed more than the {limit} evaluations of the equations of motion it may do")

@@ -66,14 +66,14 @@ impl Fall {
 
     /// The impact on `surface`: the parabola's first contact with it, found on windows of the
     /// fall (each the time to fall to the reference plane, or 10 s) until the contact; its
-    /// surface checks counted as evaluations.
-    pub fn impact_on(&self, surface: &dyn Surface) -> Result<Impact, SolveError> {
+    /// surface checks counted as evaluations, at most `max_checks` of them.
+    pub fn impact_on(&self, surface: &dyn Surface, max_checks: usize) -> Result<Impact, SolveError> {
         let window = if self.position.z > 0.0 { self.time_of_fall_s() } else { 10.0 };
-        let mut search = Search::new(surface);
+        let mut search = Search::new(surface, max_checks);
         let mut start = 0.0;
         for _ in 0..MAX_WINDOWS {
             let end = start + window;
-            if let Some(t) = search.first_contact(self, start, end).map_err(SolveError::OffTerrain)? {
+            if let Some(t) = search.first_contact(self, start, end)? {
                 let stats = Stats { evaluations: search.checks, ..Stats::default() };
                 return Ok(self.impact_at(self.sample(t), stats));
             }

@@ -81,20 +81,24 @@ impl Work {
         Ok(())
     }
 
-    /// The default tolerances, with no more steps than the budget has left (each step takes at
-    /// least [`MIN_EVALUATIONS_PER_STEP`] evaluations); an error when no more work may be done.
+    /// The default tolerances, with no more steps and surface checks than the budget has left
+    /// (each step takes at least [`MIN_EVALUATIONS_PER_STEP`] evaluations, each check counts as
+    /// one); an error when no more work may be done.
     fn tolerances(&self) -> Result<Tolerances, Stop> {
         self.check()?;
         let tolerances = Tolerances::default();
-        let left = (self.limit - self.spent()) / MIN_EVALUATIONS_PER_STEP + 1;
+        let left = self.limit - self.spent();
+        let fit = |most: usize, each: u64| most.min(usize::try_from(left / each + 1).unwrap_or(usize::MAX));
         Ok(Tolerances {
-            max_steps: tolerances.max_steps.min(usize::try_from(left).unwrap_or(usize::MAX)),
+            max_steps: fit(tolerances.max_steps, MIN_EVALUATIONS_PER_STEP),
+            max_checks: fit(tolerances.max_checks, 1),
             ..tolerances
         })
     }
 
     /// Counts the `evaluations` of a solve done with `tolerances` (from [`Work::tolerances`]),
-    /// and turns a step limit that was the budget's, not the model's, into [`Stop::OverBudget`].
+    /// and turns a step or check limit that was the budget's, not the model's, into
+    /// [`Stop::OverBudget`].
     fn charge<T>(
         &self,
         tolerances: &Tolerances,
@@ -109,6 +113,14 @@ impl Work {
                     SolveError::Integration(IntegrationError::StepLimit { steps, t })
                 };
                 (steps as u64 * MIN_EVALUATIONS_PER_STEP, Err(stop))
+            }
+            Err(SolveError::TooManyChecks { limit }) => {
+                let stop = if limit < Tolerances::default().max_checks {
+                    SolveError::Stopped(Stop::OverBudget { limit: self.limit })
+                } else {
+                    SolveError::TooManyChecks { limit }
+                };
+                (limit as u64, Err(stop))
             }
             other => (evaluations as u64, other),
         };
