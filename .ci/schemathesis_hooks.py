@@ -39,7 +39,7 @@ POSITIVE_EXCLUSIONS = [
      r"", r"needs a geodetic frame"),
     ("two forms of one point must agree (local and geodetic, up_m and altitude_msl_m)", PLANNING,
      r"", r"disagree"),
-    ("a height trigger below the release height", PLANNING, r"/cargo/parachutes/\d+", r"below the release height"),
+    ("a height trigger below the release height (above the reference plane, or above the ground under it)", PLANNING, r"/cargo/parachutes/\d+", r"below the release height"),
     ("a dewpoint at most its temperature", PLANNING, r"dewpoint_c$", r"temperature_c\] C"),
     ("a constant wind vector's speed (two components) at most 50 m/s", PLANNING, r"/wind", r"exceeds the 50 m/s"),
     ("layers at distinct heights", PLANNING, r"/wind", r"share the height"),

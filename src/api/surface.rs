@@ -19,6 +19,8 @@ const EARTH_RADIUS_M: f64 = 6_371_000.0;
 /// Most cells each way a rectangle spanning pieces may cover for the surface over it to be
 /// bounded from its own corners and grid lines (else from the samples around it).
 const MAX_SPANNED: f64 = 4.0;
+/// Lines each way of such a rectangle: its two edges and the grid lines strictly between them.
+const MAX_LINES: usize = MAX_SPANNED as usize + 2;
 
 /// The models seen from one frame, heights above its reference plane.
 #[derive(Debug)]
@@ -56,17 +58,25 @@ impl FrameSurface {
         if east - west > MAX_SPANNED || south - north > MAX_SPANNED {
             return None;
         }
-        // The bounds' edges and the grid lines strictly between them.
+        // The bounds' edges and the grid lines strictly between them (at most MAX_SPANNED).
         let lines = |from: f64, to: f64| {
-            let inner =
-                (from.floor() as i64 + 1..=to.ceil() as i64 - 1).map(|k| k as f64).filter(move |&k| k > from && k < to);
-            [from, to].into_iter().chain(inner).collect::<Vec<f64>>()
+            let mut lines = [from; MAX_LINES];
+            lines[1] = to;
+            let mut count = 2;
+            for k in from.floor() as i64 + 1..=to.ceil() as i64 - 1 {
+                let k = k as f64;
+                if k > from && k < to && count < MAX_LINES {
+                    lines[count] = k;
+                    count += 1;
+                }
+            }
+            (lines, count)
         };
-        let (columns, rows) = (lines(west, east), lines(north, south));
+        let ((columns, across), (rows, down)) = (lines(west, east), lines(north, south));
         let p = self.terrain.models()[index].placement();
         let mut highest = f64::NEG_INFINITY;
-        for &row in &rows {
-            for &column in &columns {
+        for &row in &rows[..down] {
+            for &column in &columns[..across] {
                 let (lat, lon) = (p.first_lat_deg - row * p.step_lat_deg, p.first_lon_deg + column * p.step_lon_deg);
                 let piece = match self.terrain.piece(lat, lon) {
                     Ok(piece) => piece,

@@ -53,6 +53,8 @@ import scipy
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
+from common import to_builtin
+
 G = 9.80665  # gravity, m/s^2 (also the ISA's g0)
 
 # ---------------------------------------------------------------------------------------------
@@ -506,16 +508,6 @@ def main():
     sys.stdout.write("\n")
     if args.check and not check(results, args.rtol, args.atol):
         sys.exit(1)
-
-
-def to_builtin(node):
-    if isinstance(node, dict):
-        return {k: to_builtin(v) for k, v in node.items()}
-    if isinstance(node, (list, tuple)):
-        return [to_builtin(v) for v in node]
-    if isinstance(node, (np.floating, np.integer)):
-        return node.item()
-    return node
 
 
 if __name__ == "__main__":

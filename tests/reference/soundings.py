@@ -108,6 +108,8 @@ import scipy
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
+from common import to_builtin
+
 G0 = 9.80665  # m/s^2: standard gravity, the geopotential's and the fall's
 R_D = 287.05  # J/(kg K), dry air
 EPSILON = 0.622  # ratio of the gas constants of dry air and water vapour
@@ -773,16 +775,6 @@ def main():
     sys.stdout.write("\n")
     if args.check and not check(results, details, args.rtol, args.atol, settings):
         sys.exit(1)
-
-
-def to_builtin(node):
-    if isinstance(node, dict):
-        return {k: to_builtin(v) for k, v in node.items()}
-    if isinstance(node, (list, tuple)):
-        return [to_builtin(v) for v in node]
-    if isinstance(node, (np.floating, np.integer)):
-        return node.item()
-    return node
 
 
 if __name__ == "__main__":

@@ -62,6 +62,8 @@ import pymap3d
 import scipy
 from scipy.integrate import solve_ivp
 
+from common import to_builtin
+
 G = 9.80665
 RHO = 1.225
 MODEL = Path(__file__).resolve().parents[1] / "data" / "terrain" / "srtm_ref.tif"
@@ -372,16 +374,6 @@ def main():
     sys.stdout.write("\n")
     if args.check and not check(results):
         sys.exit(1)
-
-
-def to_builtin(node):
-    if isinstance(node, dict):
-        return {k: to_builtin(v) for k, v in node.items()}
-    if isinstance(node, (list, tuple)):
-        return [to_builtin(v) for v in node]
-    if isinstance(node, (np.floating, np.integer)):
-        return node.item()
-    return node
 
 
 if __name__ == "__main__":

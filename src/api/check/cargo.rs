@@ -82,17 +82,22 @@ fn stage(index: usize, input: &ParachuteInput, mass_kg: f64) -> Result<Stage, Fi
         )]),
     };
     let drag_area_m2 = collect(&mut problems, drag_area_m2);
-    let trigger = match (input.deploy_after_s, input.deploy_at_up_m) {
-        (Some(seconds), None) => Some(Trigger::AfterRelease(seconds)),
-        (None, Some(up_m)) => Some(Trigger::AtHeight(up_m)),
-        (None, None) => {
-            problems.push(FieldProblem::new(pointer.clone(), "needs a trigger: deploy_after_s or deploy_at_up_m"));
+    const TRIGGERS: &str = "deploy_after_s, deploy_at_up_m or deploy_at_height_above_terrain_m";
+    let triggers = [
+        input.deploy_after_s.map(Trigger::AfterRelease),
+        input.deploy_at_up_m.map(Trigger::AtHeight),
+        input.deploy_at_height_above_terrain_m.map(Trigger::AboveGround),
+    ];
+    let trigger = match triggers.into_iter().flatten().collect::<Vec<_>>()[..] {
+        [one] => Some(one),
+        [] => {
+            problems.push(FieldProblem::new(pointer.clone(), format!("needs a trigger: {TRIGGERS}")));
             None
         }
-        (Some(_), Some(_)) => {
+        _ => {
             problems.push(FieldProblem::new(
                 pointer.clone(),
-                "gives two triggers, deploy_after_s and deploy_at_up_m: give one",
+                format!("gives more than one trigger of {TRIGGERS}: give one"),
             ));
             None
         }
@@ -141,8 +146,14 @@ fn stage(index: usize, input: &ParachuteInput, mass_kg: f64) -> Result<Stage, Fi
     }
 }
 
-/// The height triggers of `cargo` must be below its release height `up_m`.
-pub(super) fn check_height_triggers(cargo: &Cargo, up_m: f64) -> Result<(), FieldProblems> {
+/// The height triggers of `cargo` must be below its release: `up_m` above the reference plane,
+/// and `above_ground_m` above the ground under it (when known: the release point over terrain
+/// does not know it before it is found).
+pub(super) fn check_height_triggers(
+    cargo: &Cargo,
+    up_m: f64,
+    above_ground_m: Option<f64>,
+) -> Result<(), FieldProblems> {
     let problems: FieldProblems = cargo
         .stages()
         .iter()
@@ -152,6 +163,15 @@ pub(super) fn check_height_triggers(cargo: &Cargo, up_m: f64) -> Result<(), Fiel
                 format!("/cargo/parachutes/{i}/deploy_at_up_m"),
                 format!("must be below the release height of {up_m} m, got {height}"),
             )),
+            Trigger::AboveGround(height) if above_ground_m.is_some_and(|above| height >= above) => {
+                Some(FieldProblem::new(
+                    format!("/cargo/parachutes/{i}/deploy_at_height_above_terrain_m"),
+                    format!(
+                        "must be below the release height above the ground under it, {:.2} m, got {height}",
+                        above_ground_m.unwrap_or_default()
+                    ),
+                ))
+            }
             _ => None,
         })
         .collect();

@@ -29,6 +29,7 @@ pub fn name(param: Param) -> &'static str {
         Param::ClusterEfficiency => "cluster_efficiency",
         Param::DeployAfterS => "deploy_after_s",
         Param::DeployAtUpM => "deploy_at_up_m",
+        Param::DeployAtHeightAboveTerrainM => "deploy_at_height_above_terrain_m",
         Param::LineStretchS => "line_stretch_s",
         Param::InflationTimeS => "inflation_time_s",
         Param::FillConstant => "fill_constant",

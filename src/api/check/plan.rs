@@ -80,7 +80,7 @@ impl CheckedPlan {
         let current =
             current.and_then(|current| collect(&mut problems, locate("/current_position", &current, frame.as_ref())));
         if let (Some(cargo), Some(up_m)) = (&cargo, up_m) {
-            collect(&mut problems, check_height_triggers(cargo, up_m));
+            collect(&mut problems, check_height_triggers(cargo, up_m, reference.is_none().then_some(up_m)));
         }
         let plane = match (&environment, up_m) {
             (Some(environment), Some(up_m)) => {

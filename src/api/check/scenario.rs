@@ -110,7 +110,6 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
         else {
             return Err(problems);
         };
-        check_height_triggers(&cargo, position.z)?;
 
         let density_kg_m3 = environment.atmosphere().density(position.z);
         let velocity = release_velocity(&fields.release.velocity, density_kg_m3)?;
@@ -123,6 +122,7 @@ impl TryFrom<ScenarioFields<'_>> for CheckedScenario {
             }
             _ => (scenario, None),
         };
+        check_height_triggers(scenario.cargo(), position.z, Some(position.z - scenario.ground_under_release_m()))?;
         Ok(Self {
             scenario,
             model: fields.model.unwrap_or_default().into(),

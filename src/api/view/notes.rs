@@ -36,7 +36,7 @@ pub fn notes(scenario: &Scenario, model: Model) -> Vec<String> {
         notes.push(
             "ground: the terrain of the elevation models; up_m, wind layers, shear laws (calm at and below the \
              reference plane, so a valley below it is calm) and deploy_at_up_m stay relative to the reference plane at \
-             the terrain under the frame's origin"
+             the terrain under the frame's origin; deploy_at_height_above_terrain_m reads the terrain under the cargo"
                 .to_owned(),
         );
         if model == Model::Analytic {

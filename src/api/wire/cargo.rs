@@ -15,8 +15,8 @@ use super::velocity::VelocityOutput;
 /// `rated_mass_kg`, default this cargo's, and `rated_density_kg_m3` or the ISA's at
 /// `rated_altitude_msl_m`, default 1.225 kg/m^3: 2 m_r g0 / (rho_r v^2)); or none, with a
 /// `canopy` of the catalogue (`GET /v1/parachutes`) whose entry has a rate of descent. A `canopy`
-/// gives its figures to every field the stage leaves out. Its trigger, exactly one of `deploy_after_s` and
-/// `deploy_at_up_m`. Its filling, at most one of `inflation_time_s` and `fill_constant`
+/// gives its figures to every field the stage leaves out. Its trigger, exactly one of
+/// `deploy_after_s`, `deploy_at_up_m` and `deploy_at_height_above_terrain_m`. Its filling, at most one of `inflation_time_s` and `fill_constant`
 /// (neither: instant). Stages open in their list order, each never before the one before it is
 /// fully open (a trigger met earlier fires at that instant).
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
@@ -84,6 +84,13 @@ pub struct ParachuteInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 400.0)]
     pub deploy_at_up_m: Option<f64>,
+    /// Trigger: when the cargo descends through this height above the ground under it, m (a
+    /// radar or laser altimeter on the load): the terrain with `"ground": "terrain"`, else the
+    /// ground plane; above 0 and below the release's height above the ground (on the release
+    /// point over terrain, a release that low deploys at once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 150.0)]
+    pub deploy_at_height_above_terrain_m: Option<f64>,
     /// From the trigger to the start of inflation, s, [0, 60] (default 0); the drag area stays
     /// what it was.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -49,6 +49,8 @@ pub enum Param {
     DeployAfterS,
     /// A stage's height trigger.
     DeployAtUpM,
+    /// A height trigger above the terrain under the cargo.
+    DeployAtHeightAboveTerrainM,
     /// A stage's line stretch.
     LineStretchS,
     /// A stage's given filling time.

@@ -54,6 +54,9 @@ pub const CLUSTER_EFFICIENCY: Limit =
 pub const DEPLOY_AFTER_S: Limit = Limit { param: Param::DeployAfterS, min: 0.0, min_inclusive: true, max: 3_600.0 };
 /// A height trigger above the ground plane (also below the release height, checked with it).
 pub const DEPLOY_AT_UP_M: Limit = Limit { param: Param::DeployAtUpM, min: 0.0, min_inclusive: false, max: 11_000.0 };
+/// A height trigger above the terrain under the cargo (also below the release's height above it).
+pub const DEPLOY_AT_HEIGHT_ABOVE_TERRAIN_M: Limit =
+    Limit { param: Param::DeployAtHeightAboveTerrainM, min: 0.0, min_inclusive: false, max: 11_000.0 };
 /// Line stretch: from the trigger to the start of inflation.
 pub const LINE_STRETCH_S: Limit = Limit { param: Param::LineStretchS, min: 0.0, min_inclusive: true, max: 60.0 };
 /// A given filling time.
@@ -74,8 +77,13 @@ pub const MAX_NAME_CHARS: usize = 64;
 pub enum Trigger {
     /// This many seconds after release (static line, timer; 0 = at release).
     AfterRelease(f64),
-    /// When the cargo descends through this height above the ground plane, m (altimeter).
+    /// When the cargo descends through this height above the ground plane, m (a barometric
+    /// altimeter zeroed at the reference elevation).
     AtHeight(f64),
+    /// When the cargo descends through this height above the ground under it, m (a radar or
+    /// laser altimeter): the terrain, or the reference plane without terrain. Met at release when
+    /// the release is this low already.
+    AboveGround(f64),
 }
 
 /// How long a stage takes to fill once its lines are stretched.
@@ -171,6 +179,7 @@ impl Stage {
             match spec.trigger {
                 Trigger::AfterRelease(s) => DEPLOY_AFTER_S.check(s),
                 Trigger::AtHeight(up_m) => DEPLOY_AT_UP_M.check(up_m),
+                Trigger::AboveGround(height_m) => DEPLOY_AT_HEIGHT_ABOVE_TERRAIN_M.check(height_m),
             }
             .err(),
         );

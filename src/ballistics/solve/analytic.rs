@@ -184,6 +184,11 @@ impl Fall {
                 Trigger::AfterRelease(seconds) => seconds.max(armed_at),
                 Trigger::AtHeight(up_m) if phase.position.z <= up_m => armed_at,
                 Trigger::AtHeight(up_m) => armed_at + phase.time_to_descend(phase.position.z - up_m),
+                // The ground is level at `ground_up_m`.
+                Trigger::AboveGround(height_m) if phase.position.z <= ground_up_m + height_m => armed_at,
+                Trigger::AboveGround(height_m) => {
+                    armed_at + phase.time_to_descend(phase.position.z - ground_up_m - height_m)
+                }
             };
             if deploy_s >= ground_s {
                 break;

@@ -124,6 +124,8 @@ pub struct Search<'a> {
     /// Surface checks made so far (a height or a patch each).
     pub checks: usize,
     limit: usize,
+    /// The height above the surface the current search looks for (0: the surface itself), m.
+    above_m: f64,
 }
 
 /// Most intervals pending at once: a halving depth no step reaches (2^-60 of a step).
@@ -132,7 +134,7 @@ const DEPTH: usize = 60;
 impl<'a> Search<'a> {
     /// A search over `surface` that makes at most `limit` surface checks.
     pub fn new(surface: &'a dyn Surface, limit: usize) -> Self {
-        Self { surface, checks: 0, limit }
+        Self { surface, checks: 0, limit, above_m: 0.0 }
     }
 
     /// Counts one surface check; an error once the limit is passed.
@@ -141,17 +143,24 @@ impl<'a> Search<'a> {
         if self.checks > self.limit { Err(ContactError::TooManyChecks { limit: self.limit }) } else { Ok(()) }
     }
 
-    /// The clearance of `curve` at `t`: its height above the surface, m.
+    /// The clearance of `curve` at `t`: its height above the surface, less the height the
+    /// search looks for, m.
     fn clearance(&mut self, curve: &impl Curve, t: f64) -> Result<f64, ContactError> {
         let p = curve.position(t);
         self.count()?;
-        Ok(p.z - self.surface.height_m(p.x, p.y).map_err(ContactError::Off)?)
+        Ok(p.z - self.surface.height_m(p.x, p.y).map_err(ContactError::Off)? - self.above_m)
     }
 
-    /// The first time in `[t0, t1]` at which `curve` meets the surface (from above; its
-    /// clearance at `t0` must be positive), or none; an error where the path, before any
-    /// contact, leaves the surface, or when the search makes more checks than it may.
-    pub(crate) fn first_contact(&mut self, curve: &impl Curve, t0: f64, t1: f64) -> Result<Option<f64>, ContactError> {
+    /// The first time in `[t0, t1]` at which `curve` comes down to `above_m` above the surface
+    /// (0: meets it), or none; at `t0` when it is that low already. An error where the path,
+    /// before that, leaves the surface, or when the search makes more checks than it may.
+    pub(crate) fn first_contact(
+        &mut self,
+        curve: &impl Curve,
+        (t0, t1): (f64, f64),
+        above_m: f64,
+    ) -> Result<Option<f64>, ContactError> {
+        self.above_m = above_m;
         let fraction = curve.fraction();
         let polynomials = [
             curve.combination([1.0, 0.0, 0.0]),
@@ -175,10 +184,10 @@ impl<'a> Search<'a> {
             let (lowest, touch) = match self.surface.patch(&rectangle) {
                 Err(off) if !divisible => return Err(ContactError::Off(off)),
                 Err(_) => (None, TOUCH_M),
-                Ok(Patch::Highest(highest)) => (Some(up.0 - highest), TOUCH_M),
+                Ok(Patch::Highest(highest)) => (Some(up.0 - highest - above_m), TOUCH_M),
                 Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
                     let (centre_east, centre_north) = rectangle.centre();
-                    let offset = height_m - slope.0 * centre_east - slope.1 * centre_north;
+                    let offset = height_m + above_m - slope.0 * centre_east - slope.1 * centre_north;
                     let above_plane = curve.combination([-slope.0, -slope.1, 1.0]);
                     (Some(range(&above_plane, fraction, a, b).0 - offset - remainder_m), TOUCH_M + remainder_m)
                 }
@@ -415,6 +424,43 @@ mod tests {
         let on_slope = simulate(&slope, Model::Numerical).unwrap();
         assert!(on_slope.at.position.z > 10.0 && on_slope.stages[0].opening.is_some());
         assert!((on_slope.at.position.z - 0.5 * on_slope.at.position.x).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_trigger_above_the_ground_reads_the_terrain_under_the_cargo() {
+        let staged = |trigger, delay_s| {
+            let main = parachute::Stage::new(stage("main", 30.0, trigger)).unwrap().perturbed(delay_s, 1.0);
+            let cargo = Cargo::new(100.0, 1.05, 0.09).unwrap().with_stages(vec![main]).unwrap();
+            calm(cargo, 300.0, Vector3::new(40.0, 0.0, 0.0))
+        };
+        let above = |delay_s| staged(parachute::Trigger::AboveGround(120.0), delay_s);
+        let at = |delay_s| staged(parachute::Trigger::AtHeight(120.0), delay_s);
+        let deploy = |impact: &Impact| impact.stages[0].opening.as_ref().unwrap().deploy;
+        // On the plane, and on a flat surface at it, the ground under the cargo is the plane.
+        let flat = || Ground::Terrain(Arc::new(TiltedPlane { slope: (0.0, 0.0), offset: 0.0 }));
+        for model in [Model::Numerical, Model::Analytic] {
+            let reference = simulate(&at(0.0), model).unwrap();
+            for s in [above(0.0), above(0.0).on_ground(flat()).unwrap()] {
+                let impact = simulate(&s, model).unwrap();
+                assert!(relative(impact.time_of_fall_s(), reference.time_of_fall_s()) < 1e-9, "{model:?}");
+                assert!((deploy(&impact).position - deploy(&reference).position).norm() < 1e-6, "{model:?}");
+            }
+        }
+        // On a slope rising under it the altimeter reads the slope: it fires 120 m above it,
+        // earlier than the barometric trigger, and a delay counts from there.
+        let slope = || Ground::Terrain(Arc::new(TiltedPlane { slope: (0.5, 0.0), offset: 0.0 }));
+        let on_slope = simulate(&above(0.0).on_ground(slope()).unwrap(), Model::Numerical).unwrap();
+        let fired = deploy(&on_slope);
+        assert!((fired.position.z - 0.5 * fired.position.x - 120.0).abs() < 1e-6, "{fired:?}");
+        let barometric = simulate(&at(0.0).on_ground(slope()).unwrap(), Model::Numerical).unwrap();
+        assert!(fired.t < deploy(&barometric).t - 1.0, "{fired:?} vs {:?}", deploy(&barometric));
+        let delayed = simulate(&above(1.5).on_ground(slope()).unwrap(), Model::Numerical).unwrap();
+        assert!((deploy(&delayed).t - fired.t - 1.5).abs() < 1e-6, "{:?}", deploy(&delayed));
+        // A release that low already deploys at once.
+        let raised = Ground::Terrain(Arc::new(TiltedPlane { slope: (0.5, 0.0), offset: 20.0 }));
+        let low = staged(parachute::Trigger::AboveGround(290.0), 0.0).on_ground(raised).unwrap();
+        let low = simulate(&low, Model::Numerical).unwrap();
+        assert!(deploy(&low).t < 1e-9, "{:?}", deploy(&low));
     }
 
     #[test]

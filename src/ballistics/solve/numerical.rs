@@ -65,7 +65,10 @@ struct GroundWatch<'a> {
     search: Option<Search<'a>>,
     /// The level the height is watched for: the plane's 0, or none (`-inf`) over terrain.
     level: f64,
-    /// The last contact found in a step.
+    /// The height above the surface the search looks for: 0, the ground, or a stage's
+    /// [`Trigger::AboveGround`] while it is armed, m.
+    above_m: f64,
+    /// The last contact found in a step (with the surface raised by `above_m`).
     contact: Option<f64>,
     stopped: Option<ContactError>,
 }
@@ -74,12 +77,12 @@ impl<'a> GroundWatch<'a> {
     fn new(scenario: &'a Scenario, max_checks: usize) -> Self {
         let search = scenario.ground().surface().map(|surface| Search::new(surface, max_checks));
         let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
-        Self { search, level, contact: None, stopped: None }
+        Self { search, level, above_m: 0.0, contact: None, stopped: None }
     }
 
     fn on_step(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
         let search = self.search.as_mut()?;
-        match search.first_contact(step, step.start(), step.end()) {
+        match search.first_contact(step, (step.start(), step.end()), self.above_m) {
             Ok(found) => {
                 self.contact = found;
                 found
@@ -93,7 +96,11 @@ impl<'a> GroundWatch<'a> {
 
     /// Whether `ending` is on the ground: at the plane's level, or at the contact found.
     fn landed(&self, end: &End, ending: &Ending<STATE_LEN>) -> bool {
-        ending.at_level && (end.level == self.level || self.contact == Some(ending.t) || self.stopped.is_some())
+        ending.at_level
+            && match self.search {
+                None => end.level == self.level,
+                Some(_) => self.stopped.is_some() || (self.above_m == 0.0 && self.contact == Some(ending.t)),
+            }
     }
 
     /// The result of the integration, with the surface checks counted as evaluations, or
@@ -144,6 +151,13 @@ impl Descent<'_, '_> {
         let mut phase = Phase::Armed { k: 0, armed_at: 0.0 };
         loop {
             let (end, rewind) = self.end_of(phase, t, &y);
+            self.watch.above_m = match phase {
+                Phase::Armed { k, .. } if self.watch.search.is_some() => match self.stages[k].trigger() {
+                    Trigger::AboveGround(height_m) => height_m,
+                    _ => 0.0,
+                },
+                _ => 0.0,
+            };
             let ending = if end.time <= t || (end.level > 0.0 && y[UP] <= end.level) {
                 // The event is due now: nothing to integrate.
                 Ending { at_level: end.level > 0.0, t, state: y, stats: Stats::default() }
@@ -172,6 +186,15 @@ impl Descent<'_, '_> {
                     Trigger::AtHeight(up_m) if y[UP] <= up_m => (to_ground(t), 0.0),
                     Trigger::AtHeight(up_m) => {
                         (End { watch: UP, level: up_m, time: f64::INFINITY }, stage.delay_s().min(0.0))
+                    }
+                    // On the plane a height; over terrain the search's contact with the surface
+                    // raised this much (at once when the cargo is that low already).
+                    Trigger::AboveGround(height_m) if self.watch.search.is_none() && y[UP] <= height_m => {
+                        (to_ground(t), 0.0)
+                    }
+                    Trigger::AboveGround(height_m) => {
+                        let level = if self.watch.search.is_none() { height_m } else { self.watch.level };
+                        (End { watch: UP, level, time: f64::INFINITY }, stage.delay_s().min(0.0))
                     }
                 }
             }
@@ -247,7 +270,7 @@ impl Descent<'_, '_> {
     fn event(&mut self, phase: Phase, t: f64, y: &State, outcomes: &mut [StageOutcome]) -> Phase {
         match phase {
             Phase::Armed { k, .. } => match self.stages[k].trigger() {
-                Trigger::AtHeight(_) if self.stages[k].delay_s() > 0.0 => {
+                Trigger::AtHeight(_) | Trigger::AboveGround(_) if self.stages[k].delay_s() > 0.0 => {
                     Phase::Delayed { k, at: t + self.stages[k].delay_s() }
                 }
                 _ => self.deploy(k, t, y, outcomes),

@@ -73,7 +73,7 @@ impl Fall {
         let mut start = 0.0;
         for _ in 0..MAX_WINDOWS {
             let end = start + window;
-            if let Some(t) = search.first_contact(self, start, end)? {
+            if let Some(t) = search.first_contact(self, (start, end), 0.0)? {
                 let stats = Stats { evaluations: search.checks, ..Stats::default() };
                 return Ok(self.impact_at(self.sample(t), stats));
             }

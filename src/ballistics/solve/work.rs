@@ -88,7 +88,8 @@ impl Work {
         self.check()?;
         let tolerances = Tolerances::default();
         let left = self.limit - self.spent();
-        let fit = |most: usize, each: u64| most.min(usize::try_from(left / each + 1).unwrap_or(usize::MAX));
+        let fit =
+            |most: usize, each: u64| most.min(usize::try_from((left / each).saturating_add(1)).unwrap_or(usize::MAX));
         Ok(Tolerances {
             max_steps: fit(tolerances.max_steps, MIN_EVALUATIONS_PER_STEP),
             max_checks: fit(tolerances.max_checks, 1),

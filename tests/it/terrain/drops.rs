@@ -175,3 +175,52 @@ async fn terrain_is_refused_where_it_cannot_be_had_with_the_pointer_concerned() 
         assert!(problem.to_string().contains(words), "{words}: {problem}");
     }
 }
+
+#[tokio::test]
+async fn a_radar_altimeter_trigger_fires_at_its_height_above_the_terrain_under_the_cargo() {
+    let config = config(&[tilted("drop-radar", 2.0)]);
+    let canopy = |trigger: &str, height: f64| {
+        let parachute = json!({"name": "main", "rate_of_descent_mps": 6, "line_stretch_s": 0.5, trigger: height});
+        with(
+            drop("numerical"),
+            "/cargo",
+            json!({"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09, "parachutes": [parachute]}),
+        )
+    };
+    let radar = ok(&config, "/v1/impact", &canopy("deploy_at_height_above_terrain_m", 150.0)).await;
+    let fired = num(&radar, "/stages/0/deploy_time_s");
+    // The path sampled at the deploy time: 150 m above the terrain under it.
+    let sampled = set(canopy("deploy_at_height_above_terrain_m", 150.0), "sampling", json!({"interval_s": fired}));
+    let path = ok(&config, "/v1/trajectory", &sampled).await;
+    let at = &path["samples"][1];
+    assert!((num(at, "/t_s") - fired).abs() < 1e-9, "{at}");
+    assert!((num(at, "/height_above_terrain_m") - 150.0).abs() < 1e-6, "{at}");
+    // The terrain rises east under the drift: the radar fires before the barometric altimeter.
+    let barometric = ok(&config, "/v1/impact", &canopy("deploy_at_up_m", 150.0)).await;
+    assert!(fired < num(&barometric, "/stages/0/deploy_time_s") - 0.1, "{fired} vs {barometric}");
+    // On the plane the two read the same ground.
+    let plane = |trigger: &str| {
+        let mut body = canopy(trigger, 150.0);
+        body.as_object_mut().expect("an object").remove("ground");
+        body
+    };
+    let (a, b) = (
+        ok(&config, "/v1/impact", &plane("deploy_at_height_above_terrain_m")).await,
+        ok(&config, "/v1/impact", &plane("deploy_at_up_m")).await,
+    );
+    assert_eq!(a["stages"], b["stages"]);
+    assert_eq!(a["impact"], b["impact"]);
+    // At or above the release's height above the terrain, and beside another trigger: refused.
+    let high = post(&config, "/v1/impact", &canopy("deploy_at_height_above_terrain_m", 300.0)).await;
+    assert!(
+        high.problem(422).to_string().contains("below the release height above the ground under it"),
+        "{}",
+        high.text
+    );
+    assert_eq!(high.pointers(), ["/cargo/parachutes/0/deploy_at_height_above_terrain_m"]);
+    let both = with(canopy("deploy_at_up_m", 150.0), "/cargo/parachutes/0/deploy_at_up_m", json!(150));
+    let mut both = both;
+    both["cargo"]["parachutes"][0]["deploy_at_height_above_terrain_m"] = json!(150);
+    let two = post(&config, "/v1/impact", &both).await;
+    assert!(two.problem(422).to_string().contains("more than one trigger"), "{}", two.text);
+}
