@@ -1,17 +1,21 @@
 //! Benchmarks of the elevation models: a lookup on the real SRTM model, loading a 1 arc-second
 //! `.hgt` tile (3601 x 3601 samples, 25.9 MB), and the seed's reference fall onto the SRTM
-//! model's terrain against the same fall onto the plane, in one run: `cargo bench --bench
-//! terrain`.
+//! model's terrain against the same fall onto the plane, once and as a Monte Carlo of 10,000
+//! draws, in one run: `cargo bench --bench terrain`.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use std::sync::Arc;
 
 use airdrop_planner::api::geodesy::{GeoPoint, LocalFrame};
 use airdrop_planner::api::surface::FrameSurface;
 use airdrop_planner::ballistics::ground::Ground;
-use airdrop_planner::ballistics::{Atmosphere, Cargo, Environment, Model, ReleaseVelocity, Scenario, Wind, simulate};
+use airdrop_planner::ballistics::{
+    Atmosphere, Cargo, Environment, Model, MonteCarloOptions, ReleaseVelocity, Scenario, Sigmas, Uncertainty, Wind,
+    Work, monte_carlo, simulate,
+};
 use airdrop_planner::terrain::{self, Lookup};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -76,6 +80,29 @@ fn benches(c: &mut Criterion) {
     group.bench_function("on_terrain", |b| {
         b.iter(|| simulate(black_box(&on_terrain), Model::Numerical).expect("lands"))
     });
+    group.finish();
+    let uncertainty = Uncertainty::new(Sigmas {
+        wind_mps: 1.0,
+        wind_direction_deg: 5.0,
+        release_timing_s: 0.3,
+        release_horizontal_m: 5.0,
+        release_vertical_m: 3.0,
+        release_velocity_mps: 1.0,
+        drag_coefficient_relative: 0.05,
+        mass_relative: 0.02,
+        ..Sigmas::default()
+    })
+    .expect("an uncertainty");
+    let options = MonteCarloOptions::new(10_000, 42, 0).expect("options");
+    let mut group = c.benchmark_group("terrain/monte_carlo_10000");
+    group.sample_size(10).measurement_time(Duration::from_secs(10));
+    for (name, scenario) in [("on_plane", &plane), ("on_terrain", &on_terrain)] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                monte_carlo(black_box(scenario), &uncertainty, &options, None, &Work::unlimited()).expect("lands")
+            })
+        });
+    }
     group.finish();
     let tile = tile();
     let mut group = c.benchmark_group("terrain/load");

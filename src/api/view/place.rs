@@ -33,9 +33,13 @@ impl Placement {
     }
 
     /// A landing dispersion of `scenario` (its budget's stage inputs named by their stages), its
-    /// points placed like every other position.
+    /// points placed like every other position, its mean and target on the ground under them.
     pub fn dispersion(&self, d: &Dispersion, scenario: &Scenario) -> DispersionOutput {
         let stages = scenario.cargo().stages();
+        // On the ground under a point: the plane, or the terrain (the plane's 0 over a void).
+        let on_ground = |east_m: f64, north_m: f64| {
+            Vector3::new(east_m, north_m, scenario.ground().height_m(east_m, north_m).unwrap_or(0.0))
+        };
         let (method, samples, seed) = match d.method {
             Method::MonteCarlo { samples, seed } => (DispersionMethodName::MonteCarlo, Some(samples), Some(seed)),
             Method::Linearized => (DispersionMethodName::Linearized, None, None),
@@ -60,8 +64,8 @@ impl Placement {
             method,
             samples,
             seed,
-            mean_impact: self.position(Vector3::new(d.mean.x, d.mean.y, 0.0)),
-            target: self.position(Vector3::new(d.target.x, d.target.y, 0.0)),
+            mean_impact: self.position(on_ground(d.mean.x, d.mean.y)),
+            target: self.position(on_ground(d.target.x, d.target.y)),
             covariance: CovarianceOutput {
                 east_east_m2: d.covariance[(0, 0)],
                 east_north_m2: d.covariance[(0, 1)],

@@ -224,3 +224,35 @@ async fn a_radar_altimeter_trigger_fires_at_its_height_above_the_terrain_under_t
     let two = post(&config, "/v1/impact", &both).await;
     assert!(two.problem(422).to_string().contains("more than one trigger"), "{}", two.text);
 }
+
+#[tokio::test]
+async fn batch_items_over_terrain_are_answered_as_their_endpoints_answer() {
+    let config = config(&[tilted("drop-batch", 2.0)]);
+    let trajectory = set(drop("numerical"), "sampling", json!({"points": 5}));
+    let release_point = json!({
+        "origin": {"lat_deg": LAT, "lon_deg": LON},
+        "target": {"east_m": 500, "north_m": 0},
+        "aircraft": {"up_m": 300, "velocity": {"ground_speed_mps": 40, "track_deg": 90}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "atmosphere": {"density_kg_m3": 1.225},
+        "ground": "terrain"
+    });
+    let outside = with(drop("numerical"), "/release/position/lat_deg", json!(38.0));
+    let body = json!({"items": [
+        {"kind": "impact", "request": drop("numerical")},
+        {"kind": "time_to_target", "request": drop("vacuum")},
+        {"kind": "release_point", "request": release_point},
+        {"kind": "trajectory", "request": trajectory},
+        {"kind": "impact", "request": outside},
+    ]});
+    let batch = ok(&config, "/v1/batch", &body).await;
+    assert_eq!((batch["succeeded"].as_u64(), batch["failed"].as_u64()), (Some(4), Some(1)), "{batch}");
+    let results = batch["results"].as_array().expect("results");
+    assert_eq!(results[0]["result"], ok(&config, "/v1/impact", &drop("numerical")).await);
+    assert_eq!(results[1]["result"], ok(&config, "/v1/time-to-target", &drop("vacuum")).await);
+    assert_eq!(results[2]["result"], ok(&config, "/v1/release-point", &release_point).await);
+    assert_eq!(results[3]["result"], ok(&config, "/v1/trajectory", &trajectory).await);
+    assert!(results[0]["result"]["terrain"]["model"] == "plane.tif", "{}", results[0]);
+    assert_eq!(results[4]["status"], 422);
+    assert_eq!(results[4]["problem"]["errors"][0]["pointer"], "/items/4/request/release/position");
+}

@@ -195,6 +195,12 @@ async fn a_dispersion_onto_a_rising_slope_is_shorter_along_it() {
     assert!(slope_east < 0.9 * flat_east, "east {slope_east} vs {flat_east}");
     assert!(slope_north < flat_north, "north {slope_north} vs {flat_north}");
     assert_eq!(on_slope["nominal"]["terrain"]["model"], "plane.tif", "{}", on_slope["nominal"]);
+    // The mean and the target are on the slope under them.
+    for pointer in ["/dispersion/mean_impact", "/dispersion/target"] {
+        let point = on_slope.pointer(pointer).expect("a point");
+        let expected = column_height(20.0, column_of(num(point, "/lon_deg")));
+        assert!((num(point, "/altitude_msl_m") - expected).abs() < 1e-6, "{pointer}: {point} vs {expected}");
+    }
     // The linearized method's sensitivities land on the slope too: it agrees with the sampled
     // spread to within 4 standard errors of a standard deviation from 800 samples (2.5 %).
     let linearized = ok(&slope, "/v1/dispersion", &dispersion("linearized")).await;
