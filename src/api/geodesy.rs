@@ -139,6 +139,39 @@ impl LocalFrame {
         let lon_deg = point.1.to_degrees();
         GeoPoint { lat_deg: point.0.to_degrees(), lon_deg: if lon_deg > 180.0 { lon_deg - 360.0 } else { lon_deg } }
     }
+    /// The derivatives of the ground point's latitude and longitude with respect to east and
+    /// north, at the ground point `at` of this frame: `[[dlat/de, dlat/dn], [dlon/de, dlon/dn]]`,
+    /// degrees per metre. Exact for the map [`LocalFrame::to_geodetic`] solves: a step along the
+    /// plane moves the ground point along the plane plus the frame's up axis, so that its height
+    /// stays the elevation (the height's gradient is the ellipsoid's normal there); latitude and
+    /// longitude follow through the radii of curvature at `at`.
+    pub fn ground_jacobian(&self, at: GeoPoint) -> [[f64; 2]; 2] {
+        let [(sin_lat0, cos_lat0), (sin_lon0, cos_lon0)] = self.turn;
+        let east0 = [-sin_lon0, cos_lon0, 0.0];
+        let north0 = [-sin_lat0 * cos_lon0, -sin_lat0 * sin_lon0, cos_lat0];
+        let up0 = [cos_lat0 * cos_lon0, cos_lat0 * sin_lon0, sin_lat0];
+        let ((sin_lat, cos_lat), (sin_lon, cos_lon)) =
+            (at.lat_deg.to_radians().sin_cos(), at.lon_deg.to_radians().sin_cos());
+        let up = [cos_lat * cos_lon, cos_lat * sin_lon, sin_lat];
+        let north = [-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat];
+        let east = [-sin_lon, cos_lon, 0.0];
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let w2 = 1.0 - WGS84_E2 * sin_lat * sin_lat;
+        let prime_vertical = WGS84_A_M / w2.sqrt();
+        let meridian = prime_vertical * (1.0 - WGS84_E2) / w2;
+        let per_lat = (meridian + self.elevation_m).recip().to_degrees();
+        let per_lon = ((prime_vertical + self.elevation_m) * cos_lat).recip().to_degrees();
+        // The ground point's motion for a metre along `axis` of the plane.
+        let moved = |axis: [f64; 3]| {
+            let rise = -dot(up, axis) / dot(up, up0);
+            [axis[0] + rise * up0[0], axis[1] + rise * up0[1], axis[2] + rise * up0[2]]
+        };
+        let (along_east, along_north) = (moved(east0), moved(north0));
+        [
+            [per_lat * dot(north, along_east), per_lat * dot(north, along_north)],
+            [per_lon * dot(east, along_east), per_lon * dot(east, along_north)],
+        ]
+    }
 }
 
 /// Where a request's local frame lies: its geodetic origin, when the request gave one, and the
@@ -192,6 +225,31 @@ mod tests {
                 let (e2, n2, u2) = map_3d::geodetic2enu(lat, lon, h, lat0, lon0, 350.0, Ellipsoid::WGS84);
                 let error = ((e2 - e).powi(2) + (n2 - n).powi(2) + (u2 - u).powi(2)).sqrt();
                 assert!(error < 1e-3, "{error} m at ({lat0}, {lon0}) ({e}, {n}, {u})");
+            }
+        }
+    }
+
+    #[test]
+    fn the_ground_jacobian_is_the_maps_derivative() {
+        for (lat0, lon0) in PLACES {
+            let frame = LocalFrame::new(GeoPoint { lat_deg: lat0, lon_deg: lon0 }, 350.0);
+            for (e, n, _) in OFFSETS {
+                let at = frame.to_geodetic(e, n);
+                let jacobian = frame.ground_jacobian(at);
+                // Central differences of 1 m: their error is about 1 m^2 / R^2 of the derivative.
+                let step = |de: f64, dn: f64| {
+                    let (plus, minus) = (frame.to_geodetic(e + de, n + dn), frame.to_geodetic(e - de, n - dn));
+                    let lon = (plus.lon_deg - minus.lon_deg + 540.0).rem_euclid(360.0) - 180.0;
+                    [(plus.lat_deg - minus.lat_deg) / 2.0, lon / 2.0]
+                };
+                let (by_east, by_north) = (step(1.0, 0.0), step(0.0, 1.0));
+                let scale = 1.0 / 111_000.0 / at.lat_deg.to_radians().cos();
+                for (row, differences) in [(0, [by_east[0], by_north[0]]), (1, [by_east[1], by_north[1]])] {
+                    for column in 0..2 {
+                        let error = (jacobian[row][column] - differences[column]).abs();
+                        assert!(error < 1e-6 * scale, "({lat0}, {lon0}) ({e}, {n}) [{row}][{column}]: {error}");
+                    }
+                }
             }
         }
     }

@@ -120,15 +120,13 @@ impl Surface for FrameSurface {
         // How far the earth's curvature takes the rectangle from an affine image, with room.
         let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
         // The rectangle's image in degrees: affine about the centre, by the map's derivatives
-        // there (one metre east and north), within the curvature margin.
+        // there, within the curvature margin.
         let centre = self.frame.to_geodetic(centre_east, centre_north);
-        let toward_east = self.frame.to_geodetic(centre_east + 1.0, centre_north);
-        let toward_north = self.frame.to_geodetic(centre_east, centre_north + 1.0);
+        let [lat_per, lon_per] = self.frame.ground_jacobian(centre);
         let (half_east, half_north) =
             (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
-        let reach = |along_east: f64, along_north: f64| along_east.abs() * half_east + along_north.abs() * half_north;
-        let reach_lon = reach(toward_east.lon_deg - centre.lon_deg, toward_north.lon_deg - centre.lon_deg);
-        let reach_lat = reach(toward_east.lat_deg - centre.lat_deg, toward_north.lat_deg - centre.lat_deg);
+        let reach = |[along_east, along_north]: [f64; 2]| along_east.abs() * half_east + along_north.abs() * half_north;
+        let (reach_lon, reach_lat) = (reach(lon_per), reach(lat_per));
         let (per_lon, per_lat) = metres_per_degree(centre.lat_deg);
         let (margin_lon, margin_lat) = (curvature_m / per_lon.max(1.0), curvature_m / per_lat);
         let bounds = Bounds {
@@ -154,10 +152,11 @@ impl Surface for FrameSurface {
         }
         let (x, y) = self.grid_at(piece.model, centre);
         let (height, per_x, per_y) = bilinear(&piece, x, y);
-        // The grid's coordinates per metre east and north, at the centre.
-        let (xe, ye) = self.grid_at(piece.model, toward_east);
-        let (xn, yn) = self.grid_at(piece.model, toward_north);
-        let slope = (per_x * (xe - x) + per_y * (ye - y), per_x * (xn - x) + per_y * (yn - y));
+        // The grid's coordinates per metre east and north, at the centre (rows run south).
+        let p = self.terrain.models()[piece.model].placement();
+        let (xe, xn) = (lon_per[0] / p.step_lon_deg, lon_per[1] / p.step_lon_deg);
+        let (ye, yn) = (-lat_per[0] / p.step_lat_deg, -lat_per[1] / p.step_lat_deg);
+        let slope = (per_x * xe + per_y * ye, per_x * xn + per_y * yn);
         let [z00, z10, z01, z11] = piece.corners;
         let twist = (z00 - z10 - z01 + z11).abs() * 0.25 * (east - west) * (south - north);
         let remainder_m = twist + slope.0.hypot(slope.1) * curvature_m;

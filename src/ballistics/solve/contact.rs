@@ -59,41 +59,98 @@ impl Curve for DenseStep<STATE_LEN> {
     }
 }
 
-/// Bounds of the polynomial `powers` (in the fraction of `curve`) over `[a, b]` in time, from
-/// its Bernstein coefficients there, widened by the rounding of their sums.
-fn range(powers: &Powers, (origin, scale): (f64, f64), a: f64, b: f64) -> (f64, f64) {
-    let (from, width) = ((a - origin) / scale, (b - a) / scale);
-    // Taylor shift to the fraction's value at `a`, then scale to s in [0, 1].
-    let mut shifted = *powers;
-    for i in 0..DENSE_DEGREE {
-        for j in (i..DENSE_DEGREE).rev() {
-            shifted[j] += from * shifted[j + 1];
-        }
-    }
-    let mut scaled = 1.0;
-    for coefficient in shifted.iter_mut() {
-        *coefficient *= scaled;
-        scaled *= width;
-    }
-    // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j.
+/// `C(k, j) / C(n, j)` for the dense output's degree `n`: the weight of the power coefficient `j`
+/// in the Bernstein coefficient `k`.
+const BERNSTEIN: [[f64; DENSE_DEGREE + 1]; DENSE_DEGREE + 1] = {
     let n = DENSE_DEGREE;
-    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut magnitude = 0.0_f64;
-    for k in 0..=n {
-        let mut sum = 0.0;
-        let mut ratio = 1.0; // C(k, j) / C(n, j) for j = 0
-        for (j, coefficient) in shifted.iter().enumerate().take(k + 1) {
+    let mut table = [[0.0; DENSE_DEGREE + 1]; DENSE_DEGREE + 1];
+    let mut k = 0;
+    while k <= n {
+        let mut ratio = 1.0;
+        let mut j = 0;
+        while j <= k {
             if j > 0 {
                 ratio *= (k + 1 - j) as f64 / (n + 1 - j) as f64;
             }
-            sum += ratio * coefficient;
-            magnitude = magnitude.max((ratio * coefficient).abs());
+            table[k][j] = ratio;
+            j += 1;
         }
-        low = low.min(sum);
-        high = high.max(sum);
+        k += 1;
     }
-    let rounding = 64.0 * f64::EPSILON * magnitude;
-    (low - rounding, high + rounding)
+    table
+};
+
+/// The Bernstein coefficients of a polynomial over an interval, which bound it there (and, being
+/// linear in it, bound any combination of such polynomials through the same combination of
+/// theirs), with the rounding their sums may carry.
+#[derive(Debug, Clone, Copy)]
+struct Bernstein {
+    coefficients: Powers,
+    rounding: f64,
+}
+
+impl Bernstein {
+    /// The coefficients of `powers` (in the fraction of a curve, `(origin, scale)`) over `[a, b]`
+    /// in time.
+    fn new(powers: &Powers, (origin, scale): (f64, f64), a: f64, b: f64) -> Self {
+        let (from, width) = ((a - origin) / scale, (b - a) / scale);
+        // Taylor shift to the fraction's value at `a`, then scale to s in [0, 1].
+        let mut shifted = *powers;
+        for i in 0..DENSE_DEGREE {
+            for j in (i..DENSE_DEGREE).rev() {
+                shifted[j] += from * shifted[j + 1];
+            }
+        }
+        let mut scaled = 1.0;
+        for coefficient in shifted.iter_mut() {
+            *coefficient *= scaled;
+            scaled *= width;
+        }
+        // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j.
+        let mut coefficients = [0.0; DENSE_DEGREE + 1];
+        let mut magnitude = 0.0_f64;
+        for (k, (coefficient, weights)) in coefficients.iter_mut().zip(&BERNSTEIN).enumerate() {
+            for (weight, term) in weights.iter().zip(&shifted).take(k + 1) {
+                *coefficient += weight * term;
+                magnitude = magnitude.max((weight * term).abs());
+            }
+        }
+        Self { coefficients, rounding: 64.0 * f64::EPSILON * magnitude }
+    }
+
+    /// Bounds of the polynomial over the interval.
+    fn range(&self) -> (f64, f64) {
+        let (low, high) = self
+            .coefficients
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &c| (low.min(c), high.max(c)));
+        (low - self.rounding, high + self.rounding)
+    }
+
+    /// A lower bound of `self - slope . (east, north)` over the interval.
+    fn lowest_above(&self, slope: (f64, f64), east: &Self, north: &Self) -> f64 {
+        let lowest = (0..=DENSE_DEGREE)
+            .map(|k| self.coefficients[k] - slope.0 * east.coefficients[k] - slope.1 * north.coefficients[k])
+            .fold(f64::INFINITY, f64::min);
+        let magnitude = (0..=DENSE_DEGREE)
+            .map(|k| {
+                self.coefficients[k].abs()
+                    + (slope.0 * east.coefficients[k]).abs()
+                    + (slope.1 * north.coefficients[k]).abs()
+            })
+            .fold(0.0, f64::max);
+        lowest
+            - self.rounding
+            - slope.0.abs() * east.rounding
+            - slope.1.abs() * north.rounding
+            - 4.0 * f64::EPSILON * magnitude
+    }
+}
+
+/// Bounds of the polynomial `powers` (in the fraction `(origin, scale)`) over `[a, b]` in time.
+#[cfg(test)]
+fn range(powers: &Powers, fraction: (f64, f64), a: f64, b: f64) -> (f64, f64) {
+    Bernstein::new(powers, fraction, a, b).range()
 }
 
 /// Why a search gave no contact.
@@ -173,8 +230,8 @@ impl<'a> Search<'a> {
         while count > 0 {
             count -= 1;
             let (a, b) = pending[count];
-            let [east, north, up] = polynomials.map(|p| range(&p, fraction, a, b));
-            let rectangle = Rectangle { east, north };
+            let [east, north, up] = polynomials.map(|p| Bernstein::new(&p, fraction, a, b));
+            let rectangle = Rectangle { east: east.range(), north: north.range() };
             self.count()?;
             let divisible = count + 2 <= DEPTH && a < 0.5 * (a + b) && 0.5 * (a + b) < b;
             // The bound, and how near the surface counts as touching: TOUCH_M, plus a remainder
@@ -184,12 +241,11 @@ impl<'a> Search<'a> {
             let (lowest, touch) = match self.surface.patch(&rectangle) {
                 Err(off) if !divisible => return Err(ContactError::Off(off)),
                 Err(_) => (None, TOUCH_M),
-                Ok(Patch::Highest(highest)) => (Some(up.0 - highest - above_m), TOUCH_M),
+                Ok(Patch::Highest(highest)) => (Some(up.range().0 - highest - above_m), TOUCH_M),
                 Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
                     let (centre_east, centre_north) = rectangle.centre();
                     let offset = height_m + above_m - slope.0 * centre_east - slope.1 * centre_north;
-                    let above_plane = curve.combination([-slope.0, -slope.1, 1.0]);
-                    (Some(range(&above_plane, fraction, a, b).0 - offset - remainder_m), TOUCH_M + remainder_m)
+                    (Some(up.lowest_above(slope, &east, &north) - offset - remainder_m), TOUCH_M + remainder_m)
                 }
             };
             let verdict = match lowest {
