@@ -19,6 +19,8 @@ const EARTH_RADIUS_M: f64 = 6_371_000.0;
 /// Most cells each way a rectangle spanning pieces may cover for the surface over it to be
 /// bounded from its own corners and grid lines (else from the samples around it).
 const MAX_SPANNED: f64 = 4.0;
+/// The relative margin on a cell's steepest gradient for the map's variation over a rectangle.
+const STEEPEST_MARGIN: f64 = 1e-3;
 /// Lines each way of such a rectangle: its two edges and the grid lines strictly between them.
 const MAX_LINES: usize = MAX_SPANNED as usize + 2;
 
@@ -160,6 +162,12 @@ impl Surface for FrameSurface {
         let [z00, z10, z01, z11] = piece.corners;
         let twist = (z00 - z10 - z01 + z11).abs() * 0.25 * (east - west) * (south - north);
         let remainder_m = twist + slope.0.hypot(slope.1) * curvature_m;
-        Ok(Patch::Smooth { height_m: height - self.reference_m, slope, remainder_m })
+        // The gradient in the grid is bilinear's: its parts lie between their values on the
+        // cell's edges; the map's derivatives vary over the rectangle by about its size over the
+        // earth's radius (a margin of STEEPEST_MARGIN covers that for rectangles of kilometres).
+        let (most_x, most_y) = ((z10 - z00).abs().max((z11 - z01).abs()), (z01 - z00).abs().max((z11 - z10).abs()));
+        let steepest = (most_x * xe.abs() + most_y * ye.abs()).hypot(most_x * xn.abs() + most_y * yn.abs())
+            * (1.0 + STEEPEST_MARGIN);
+        Ok(Patch::Smooth { height_m: height - self.reference_m, slope, remainder_m, steepest })
     }
 }

@@ -156,7 +156,12 @@ impl Surface for TiltedPlane {
 
     fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
         let (east, north) = rectangle.centre();
-        Ok(Patch::Smooth { height_m: self.height_m(east, north)?, slope: self.slope, remainder_m: 0.0 })
+        Ok(Patch::Smooth {
+            height_m: self.height_m(east, north)?,
+            slope: self.slope,
+            remainder_m: 0.0,
+            steepest: self.slope.0.hypot(self.slope.1),
+        })
     }
 }
 
@@ -200,6 +205,7 @@ impl Surface for Ridge {
                 height_m: self.height_m(centre, 0.0)?,
                 slope: (gradient, 0.0),
                 remainder_m: 0.0,
+                steepest: gradient.abs(),
             });
         }
         let crest = self.at_east_m.clamp(west, east);

@@ -52,6 +52,8 @@ pub enum Patch {
         slope: (f64, f64),
         /// A bound of the departure from that plane over the rectangle, m.
         remainder_m: f64,
+        /// A bound of the gradient's length over the rectangle (m per m).
+        steepest: f64,
     },
     /// The rectangle spans pieces: a bound of the height over it, m.
     Highest(f64),

@@ -153,6 +153,19 @@ fn range(powers: &Powers, fraction: (f64, f64), a: f64, b: f64) -> (f64, f64) {
     Bernstein::new(powers, fraction, a, b).range()
 }
 
+/// Whether a path whose rates (east, north, up) are `rates` surely descends, over `[a, b]`,
+/// faster than a surface of gradient at most `steepest` can rise under it: then its clearance
+/// only decreases there.
+fn falls_through(rates: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, f64), steepest: f64) -> bool {
+    let [east, north, up] = rates.map(|rate| Bernstein::new(&rate, fraction, a, b).range());
+    let sinking = up.1;
+    if sinking >= 0.0 {
+        return false;
+    }
+    let widest = |(low, high): (f64, f64)| low.abs().max(high.abs());
+    sinking + steepest * widest(east).hypot(widest(north)) < 0.0
+}
+
 /// Why a search gave no contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactError {
@@ -224,6 +237,14 @@ impl<'a> Search<'a> {
             curve.combination([0.0, 1.0, 0.0]),
             curve.combination([0.0, 0.0, 1.0]),
         ];
+        // Their rates, d/dt, in the same fraction.
+        let rates = polynomials.map(|p| {
+            let mut rate = [0.0; DENSE_DEGREE + 1];
+            for j in 0..DENSE_DEGREE {
+                rate[j] = (j + 1) as f64 * p[j + 1] / fraction.1;
+            }
+            rate
+        });
         let mut pending = [(0.0, 0.0); DEPTH + 1];
         pending[0] = (t0, t1);
         let mut count = 1;
@@ -238,19 +259,34 @@ impl<'a> Search<'a> {
             // the patch states, which need not shrink with the rectangle (the earth's curvature
             // times the slope); else a path within it of the surface would be halved to the
             // last bit of time.
-            let (lowest, touch) = match self.surface.patch(&rectangle) {
+            let (lowest, touch, steepest) = match self.surface.patch(&rectangle) {
                 Err(off) if !divisible => return Err(ContactError::Off(off)),
-                Err(_) => (None, TOUCH_M),
-                Ok(Patch::Highest(highest)) => (Some(up.range().0 - highest - above_m), TOUCH_M),
-                Ok(Patch::Smooth { height_m, slope, remainder_m }) => {
+                Err(_) => (None, TOUCH_M, None),
+                Ok(Patch::Highest(highest)) => (Some(up.range().0 - highest - above_m), TOUCH_M, None),
+                Ok(Patch::Smooth { height_m, slope, remainder_m, steepest }) => {
                     let (centre_east, centre_north) = rectangle.centre();
                     let offset = height_m + above_m - slope.0 * centre_east - slope.1 * centre_north;
-                    (Some(up.lowest_above(slope, &east, &north) - offset - remainder_m), TOUCH_M + remainder_m)
+                    let lowest = up.lowest_above(slope, &east, &north) - offset - remainder_m;
+                    (Some(lowest), TOUCH_M + remainder_m, Some(steepest))
                 }
             };
             let verdict = match lowest {
                 None => Verdict::Halve,
                 Some(lowest) if lowest > 0.0 => Verdict::Clear,
+                Some(_) if steepest.is_some_and(|steepest| falls_through(&rates, fraction, (a, b), steepest)) => {
+                    // The clearance only decreases here: a contact is the one crossing of zero.
+                    let at_b = self.clearance(curve, b)?;
+                    if at_b > 0.0 {
+                        Verdict::Clear
+                    } else {
+                        let at_a = self.clearance(curve, a)?;
+                        return if at_a <= 0.0 {
+                            Ok(Some(a))
+                        } else {
+                            self.falsi(curve, (a, at_a), (b, at_b)).map(Some)
+                        };
+                    }
+                }
                 Some(lowest) => {
                     let middle = 0.5 * (a + b);
                     let at_middle = self.clearance(curve, middle)?;
@@ -315,7 +351,7 @@ impl<'a> Search<'a> {
         if at_a <= 0.0 {
             return Ok(a);
         }
-        let (mut low, mut high, mut f_low, mut f_high) = if at_middle <= 0.0 {
+        let (low, high, f_low, f_high) = if at_middle <= 0.0 {
             (a, middle, at_a, at_middle)
         } else {
             match self.ahead(curve, (middle, at_middle), b - a, (end, touch))? {
@@ -323,7 +359,18 @@ impl<'a> Search<'a> {
                 Ahead::Crossing(low, high, f_low, f_high) => (low, high, f_low, f_high),
             }
         };
-        // Regula falsi (Illinois) on the clearance, to the time's precision.
+        self.falsi(curve, (low, f_low), (high, f_high))
+    }
+
+    /// The crossing of zero between `low`, where the clearance is positive, and `high`, where it
+    /// is not (with the clearances there), when it is the only one: regula falsi (Illinois) on
+    /// the clearance, to the time's precision.
+    fn falsi(
+        &mut self,
+        curve: &impl Curve,
+        (mut low, mut f_low): (f64, f64),
+        (mut high, mut f_high): (f64, f64),
+    ) -> Result<f64, ContactError> {
         let mut side = 0;
         for _ in 0..100 {
             if high - low <= 4.0 * f64::EPSILON * high.abs().max(1.0) {
