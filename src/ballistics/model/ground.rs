@@ -38,6 +38,22 @@ impl Rectangle {
     pub fn diagonal(&self) -> f64 {
         (self.east.1 - self.east.0).hypot(self.north.1 - self.north.0)
     }
+
+    /// This rectangle widened by `margin_m` on every side.
+    pub fn widened(&self, margin_m: f64) -> Self {
+        Self {
+            east: (self.east.0 - margin_m, self.east.1 + margin_m),
+            north: (self.north.0 - margin_m, self.north.1 + margin_m),
+        }
+    }
+
+    /// Whether `other` lies within this rectangle.
+    pub fn holds(&self, other: &Self) -> bool {
+        self.east.0 <= other.east.0
+            && other.east.1 <= self.east.1
+            && self.north.0 <= other.north.0
+            && other.north.1 <= self.north.1
+    }
 }
 
 /// What a surface says about a rectangle.

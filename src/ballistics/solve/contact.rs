@@ -196,7 +196,15 @@ pub struct Search<'a> {
     limit: usize,
     /// The height above the surface the current search looks for (0: the surface itself), m.
     above_m: f64,
+    /// A rectangle around the path and a bound of the surface's height over it (infinite where
+    /// the surface gave none): an interval inside it and above that height is clear without a
+    /// patch of its own.
+    ceiling: Option<(Rectangle, f64)>,
 }
+
+/// How far around a path's interval the ceiling reaches, m: a few steps of a fall, a few cells
+/// of a model.
+const CEILING_MARGIN_M: f64 = 300.0;
 
 /// Most intervals pending at once: a halving depth no step reaches (2^-60 of a step).
 const DEPTH: usize = 60;
@@ -204,7 +212,26 @@ const DEPTH: usize = 60;
 impl<'a> Search<'a> {
     /// A search over `surface` that makes at most `limit` surface checks.
     pub fn new(surface: &'a dyn Surface, limit: usize) -> Self {
-        Self { surface, checks: 0, limit, above_m: 0.0 }
+        Self { surface, checks: 0, limit, above_m: 0.0, ceiling: None }
+    }
+
+    /// The ceiling's height when it covers `rectangle`; else a new ceiling, over `rectangle`
+    /// widened by [`CEILING_MARGIN_M`], is taken first (one patch).
+    fn ceiling_over(&mut self, rectangle: &Rectangle) -> Result<f64, ContactError> {
+        match self.ceiling {
+            Some((area, height)) if area.holds(rectangle) => Ok(height),
+            _ => {
+                self.count()?;
+                let area = rectangle.widened(CEILING_MARGIN_M);
+                let height = match self.surface.patch(&area) {
+                    Ok(Patch::Highest(highest)) => highest,
+                    Ok(Patch::Smooth { height_m, steepest, .. }) => height_m + steepest * 0.5 * area.diagonal(),
+                    Err(_) => f64::INFINITY,
+                };
+                self.ceiling = Some((area, height));
+                Ok(height)
+            }
+        }
     }
 
     /// Counts one surface check; an error once the limit is passed.
@@ -254,6 +281,9 @@ impl<'a> Search<'a> {
             let [east, north, up] = polynomials.map(|p| Bernstein::new(&p, fraction, a, b));
             let rectangle = Rectangle { east: east.range(), north: north.range() };
             self.count()?;
+            if up.range().0 - above_m > self.ceiling_over(&rectangle)? {
+                continue;
+            }
             let divisible = count + 2 <= DEPTH && a < 0.5 * (a + b) && 0.5 * (a + b) < b;
             // The bound, and how near the surface counts as touching: TOUCH_M, plus a remainder
             // the patch states, which need not shrink with the rectangle (the earth's curvature
