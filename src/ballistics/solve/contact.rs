@@ -94,17 +94,22 @@ impl Bernstein {
     /// in time.
     fn new(powers: &Powers, (origin, scale): (f64, f64), a: f64, b: f64) -> Self {
         let (from, width) = ((a - origin) / scale, (b - a) / scale);
-        // Taylor shift to the fraction's value at `a`, then scale to s in [0, 1].
+        // Taylor shift to the fraction's value at `a`, then scale to s in [0, 1] (neither needed
+        // over a whole step, the search's first interval).
         let mut shifted = *powers;
-        for i in 0..DENSE_DEGREE {
-            for j in (i..DENSE_DEGREE).rev() {
-                shifted[j] += from * shifted[j + 1];
+        if from != 0.0 {
+            for i in 0..DENSE_DEGREE {
+                for j in (i..DENSE_DEGREE).rev() {
+                    shifted[j] += from * shifted[j + 1];
+                }
             }
         }
-        let mut scaled = 1.0;
-        for coefficient in shifted.iter_mut() {
-            *coefficient *= scaled;
-            scaled *= width;
+        if width != 1.0 {
+            let mut scaled = 1.0;
+            for coefficient in shifted.iter_mut() {
+                *coefficient *= scaled;
+                scaled *= width;
+            }
         }
         // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j.
         let mut coefficients = [0.0; DENSE_DEGREE + 1];
