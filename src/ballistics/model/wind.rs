@@ -152,8 +152,38 @@ fn mean_layers(members: &[Wind], weights: &[f64]) -> Option<Vec<Layer>> {
         heights.push(0.0);
     }
     let at = |up_m: f64| -> Vector2<f64> { members.iter().zip(weights).map(|(m, w)| m.at(up_m) * *w).sum() };
-    Some(heights.into_iter().map(|up_m| Layer { up_m, velocity: at(up_m) }).collect())
+    Some(without_collinear(heights.into_iter().map(|up_m| Layer { up_m, velocity: at(up_m) }).collect()))
 }
+
+/// `layers` (sorted by height) without those on the straight line between the layers kept
+/// either side of them, to rounding: they put no kink in the profile, so the integrator need not
+/// restart a step at them. The wind between the kept layers is the same to rounding.
+fn without_collinear(layers: Vec<Layer>) -> Vec<Layer> {
+    let on_line = |from: &Layer, to: &Layer, between: &[Layer]| {
+        between.iter().all(|layer| {
+            let fraction = (layer.up_m - from.up_m) / (to.up_m - from.up_m);
+            let line = from.velocity + (to.velocity - from.velocity) * fraction;
+            let scale = from.velocity.norm().max(to.velocity.norm()).max(layer.velocity.norm()).max(1.0);
+            (layer.velocity - line).norm() <= COLLINEAR_ROUNDING * scale
+        })
+    };
+    let mut kept: Vec<Layer> = Vec::with_capacity(layers.len());
+    let mut start = 0;
+    for (i, layer) in layers.iter().enumerate() {
+        // The kept run from `start` reaches `i` when every layer between lies on its line.
+        if i >= start + 2 && on_line(&layers[start], layer, &layers[start + 1..i]) {
+            kept.pop();
+        } else if i > 0 {
+            start = i - 1;
+        }
+        kept.push(*layer);
+    }
+    kept
+}
+
+/// How far from the line through its neighbours a layer may be and count as on it, relative to
+/// the wind's speed there (a few roundings of the interpolation).
+const COLLINEAR_ROUNDING: f64 = 8.0 * f64::EPSILON;
 
 impl Wind {
     /// A constant wind given as the vector the air moves along, m/s.
@@ -202,7 +232,7 @@ impl Wind {
                 format!("two layers share the height {} m", pair[0].up_m),
             )]);
         }
-        Ok(Self::Layers(layers))
+        Ok(Self::Layers(without_collinear(layers)))
     }
 
     /// A shear law through a measurement of `speed_mps` from `from_deg` at `reference_up_m`.
@@ -420,7 +450,47 @@ fn between(layers: &[Layer], upper: usize, up_m: f64) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ballistics::testing::named;
+
+    /// Layers every 20 m from 0 to 1,980 m whose wind grows along one line, and a kink at `kink`.
+    fn on_a_line(kink: Option<usize>) -> Vec<Layer> {
+        (0..100)
+            .map(|i| {
+                let (east, north) = (2.0 + 0.1 * f64::from(i), -1.0 + 0.05 * f64::from(i));
+                let bend = if Some(i as usize) == kink { 3.0 } else { 0.0 };
+                Layer { up_m: 20.0 * f64::from(i), velocity: Vector2::new(east + bend, north) }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn collinear_layers_are_merged_and_the_wind_between_them_kept() {
+        let Wind::Layers(merged) = Wind::layers(on_a_line(None)).unwrap() else { panic!("layers") };
+        assert_eq!(merged.len(), 2, "{merged:?}");
+        let Wind::Layers(bent) = Wind::layers(on_a_line(Some(40))).unwrap() else { panic!("layers") };
+        assert_eq!(bent.iter().map(|l| l.up_m).collect::<Vec<_>>(), [0.0, 780.0, 800.0, 820.0, 1980.0]);
+        // A fall through the merged layers is the fall through the two ends, step for step, and
+        // cheaper than through every level (each a restart of the integrator's step).
+        let fall = |wind: Wind| {
+            let atmosphere = Atmosphere::isa(15.0, 0.0).unwrap();
+            let s = drop(reference_cargo(), 1900.0, nalgebra::Vector3::new(40.0, 0.0, 0.0), atmosphere, wind);
+            simulate(&s, Model::Numerical).unwrap()
+        };
+        let line = on_a_line(None);
+        let merged_fall = fall(Wind::layers(line.clone()).unwrap());
+        let ends_fall = fall(Wind::Layers(vec![line[0], line[99]]));
+        assert_eq!((merged_fall.at, merged_fall.stats), (ends_fall.at, ends_fall.stats));
+        let every_level = fall(Wind::Layers(line));
+        assert!(every_level.stats.evaluations > merged_fall.stats.evaluations);
+        assert!((every_level.at.position - merged_fall.at.position).norm() < 1e-6);
+        let given = Wind::Layers(on_a_line(Some(40)));
+        for k in 0..=3960 {
+            let up_m = 0.5 * f64::from(k);
+            let (a, b) = (Wind::Layers(bent.clone()).at(up_m), given.at(up_m));
+            assert!((a - b).norm() < 1e-12, "{up_m}: {a} vs {b}");
+        }
+    }
+    use crate::ballistics::testing::{drop, named, reference_cargo};
+    use crate::ballistics::{Atmosphere, Model, simulate};
 
     fn close(a: Vector2<f64>, b: Vector2<f64>) -> bool {
         (a - b).norm() < 1e-12
