@@ -660,6 +660,41 @@ mod tests {
     }
 
     #[test]
+    fn a_path_that_dips_into_a_slope_and_out_again_within_a_step_stops_at_the_dip() {
+        // Thrown down at 60 m/s and east at 40 m/s, in a wind of 15 m/s east, over ground
+        // falling 1.3 m a metre east: the height above the slope first falls (-60 + 1.3 x 40
+        // m/s), then rises once the drag has braked the fall and the wind carries the load
+        // downhill, then falls again. Its dip is convex: a bound that took a sinking path on
+        // trust would pass it by.
+        let onto = |offset: f64| {
+            let wind = Wind::constant_vector(15.0, 0.0).unwrap();
+            let s = scenario(
+                Cargo::new(10.0, 1.0, 0.4).unwrap(),
+                300.0,
+                Vector3::new(40.0, 0.0, -60.0),
+                environment(1.225, wind),
+            );
+            s.on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (-1.3, 0.0), offset }))).unwrap()
+        };
+        let (_, path) = simulate_path(&onto(-5000.0), Model::Numerical, &Tolerances::default()).unwrap();
+        let times: Vec<f64> = (0..=4000).map(|k| 3.0 * f64::from(k) / 4000.0).collect();
+        let samples = path.sample_at(&times);
+        let (k, lowest) = samples
+            .iter()
+            .map(|sample| sample.position.z + 1.3 * sample.position.x)
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(k > 10 && k < 3900, "a dip inside the first 3 s: {k}, {lowest}");
+        let dip_at = times[k];
+        for (depth, stops) in [(0.01, true), (1e-4, true), (-1e-4, false), (-0.01, false)] {
+            let at_dip = simulate(&onto(lowest + depth), Model::Numerical)
+                .is_ok_and(|impact| (impact.time_of_fall_s() - dip_at).abs() < 0.1);
+            assert_eq!(at_dip, stops, "{depth} m: (the dip at {dip_at} s)");
+        }
+    }
+
+    #[test]
     fn touching_the_crest_counts_as_contact() {
         let at_east_m = 120.0;
         let base = onto(Ridge { at_east_m, peak_m: 1.0, half_width_m: 0.5 }, 0.0);
@@ -695,6 +730,135 @@ mod tests {
             let over = work.simulate(&s, model).map(|_| ());
             assert_eq!(over, Err(SolveError::Stopped(Stop::OverBudget { limit: 50_000 })), "{model:?}");
             assert!(work.spent() <= 50_001, "{model:?}: {}", work.spent());
+        }
+    }
+
+    /// A bilinear surface on a square grid of `cell_m` from the origin, its node heights from a
+    /// seeded generator: one smooth piece a cell, as an elevation model is.
+    #[derive(Debug)]
+    struct Bumpy {
+        cell_m: f64,
+        heights: Vec<f64>,
+    }
+
+    /// Nodes each way of a [`Bumpy`] grid, which starts `HALF_NODES` cells west and south.
+    const NODES: usize = 64;
+    const HALF_NODES: f64 = 16.0;
+
+    impl Bumpy {
+        fn new(seed: u64, cell_m: f64, relief_m: f64) -> Self {
+            let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let heights = (0..NODES * NODES)
+                .map(|_| {
+                    state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                    relief_m * ((state >> 11) as f64 / (1u64 << 53) as f64)
+                })
+                .collect();
+            Self { cell_m, heights }
+        }
+
+        /// The cell holding a point and the fractions within it; none outside the grid.
+        fn cell(&self, east_m: f64, north_m: f64) -> Result<(usize, usize, f64, f64), OffSurface> {
+            let (x, y) = (east_m / self.cell_m + HALF_NODES, north_m / self.cell_m + HALF_NODES);
+            let (i, j) = (x.floor(), y.floor());
+            if !(0.0..(NODES - 1) as f64).contains(&i) || !(0.0..(NODES - 1) as f64).contains(&j) {
+                return Err(OffSurface { east_m, north_m, void: false });
+            }
+            Ok((i as usize, j as usize, x - i, y - j))
+        }
+
+        fn node(&self, i: usize, j: usize) -> f64 {
+            self.heights[j * NODES + i]
+        }
+
+        fn corners(&self, i: usize, j: usize) -> [f64; 4] {
+            [self.node(i, j), self.node(i + 1, j), self.node(i, j + 1), self.node(i + 1, j + 1)]
+        }
+    }
+
+    impl Surface for Bumpy {
+        fn height_m(&self, east_m: f64, north_m: f64) -> Result<f64, OffSurface> {
+            let (i, j, fx, fy) = self.cell(east_m, north_m)?;
+            let [z00, z10, z01, z11] = self.corners(i, j);
+            Ok(z00 * (1.0 - fx) * (1.0 - fy) + z10 * fx * (1.0 - fy) + z01 * (1.0 - fx) * fy + z11 * fx * fy)
+        }
+
+        fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
+            let (low, high) =
+                (self.cell(rectangle.east.0, rectangle.north.0)?, self.cell(rectangle.east.1, rectangle.north.1)?);
+            if (low.0, low.1) == (high.0, high.1) {
+                let (centre_east, centre_north) = rectangle.centre();
+                let (i, j, fx, fy) = self.cell(centre_east, centre_north)?;
+                let [z00, z10, z01, z11] = self.corners(i, j);
+                let per_x = ((z10 - z00) * (1.0 - fy) + (z11 - z01) * fy) / self.cell_m;
+                let per_y = ((z01 - z00) * (1.0 - fx) + (z11 - z10) * fx) / self.cell_m;
+                let (half_x, half_y) =
+                    (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
+                let remainder_m = (z00 - z10 - z01 + z11).abs() * half_x * half_y / (self.cell_m * self.cell_m);
+                let most_x = (z10 - z00).abs().max((z11 - z01).abs()) / self.cell_m;
+                let most_y = (z01 - z00).abs().max((z11 - z10).abs()) / self.cell_m;
+                return Ok(Patch::Smooth {
+                    height_m: self.height_m(centre_east, centre_north)?,
+                    slope: (per_x, per_y),
+                    remainder_m,
+                    steepest: most_x.hypot(most_y),
+                });
+            }
+            let mut highest = f64::NEG_INFINITY;
+            for j in low.1..=high.1 + 1 {
+                for i in low.0..=high.0 + 1 {
+                    highest = highest.max(self.node(i, j));
+                }
+            }
+            Ok(Patch::Highest(highest))
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+        /// No crossing hides: along the whole path, sampled densely, the cargo never goes below
+        /// the bumpy terrain before the contact the search found, and it is on it there.
+        #[test]
+        fn the_contact_found_is_the_first_on_a_bumpy_surface(
+            seed in 0u64..1_000_000,
+            cell_m in 5.0..60.0_f64,
+            relief_m in 1.0..80.0_f64,
+            up_m in 90.0..400.0_f64,
+            east_mps in -40.0..40.0_f64,
+            north_mps in -40.0..40.0_f64,
+            up_mps in -10.0..15.0_f64,
+            density in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.3..1.3_f64],
+        ) {
+            let surface = Bumpy::new(seed, cell_m, relief_m);
+            let s = scenario(
+                Cargo::new(10.0, 1.05, 0.09).unwrap(),
+                up_m,
+                Vector3::new(east_mps, north_mps, up_mps),
+                environment(density, Wind::Calm),
+            )
+            .on_ground(Ground::Terrain(Arc::new(Bumpy { cell_m, heights: surface.heights.clone() })))
+            .unwrap();
+            for model in [Model::Vacuum, Model::Numerical] {
+                let (impact, path) = match simulate_path(&s, model, &Tolerances::default()) {
+                    Ok(found) => found,
+                    Err(SolveError::OffTerrain(_)) => continue,
+                    Err(other) => panic!("{model:?}: {other}"),
+                };
+                let end = impact.time_of_fall_s();
+                let times: Vec<f64> = (0..20_000).map(|k| end * f64::from(k) / 20_000.0).collect();
+                for sample in path.sample_at(&times) {
+                    let ground = surface.height_m(sample.position.x, sample.position.y).unwrap();
+                    proptest::prop_assert!(
+                        sample.position.z - ground > -1e-7,
+                        "{model:?}: below the terrain by {} m at t = {} before the contact at {end}",
+                        ground - sample.position.z,
+                        sample.t
+                    );
+                }
+                let ground = surface.height_m(impact.at.position.x, impact.at.position.y).unwrap();
+                proptest::prop_assert!((impact.at.position.z - ground).abs() < 1e-5, "{model:?}: {} vs {ground}", impact.at.position.z);
+            }
         }
     }
 
