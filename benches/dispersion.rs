@@ -13,25 +13,9 @@ use airdrop_planner::ballistics::{
     Aircraft, Approach, Cargo, Model, MonteCarloOptions, PlanRequest, Sigmas, Uncertainty, Work, linearized,
     monte_carlo, optimal_heading,
 };
-use common::{environment, layered_100, reference, static_line};
+use common::{environment, layered_100, reference, static_line, uncertainty};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
-
-/// Every input uncertain.
-fn uncertainty() -> Uncertainty {
-    Uncertainty::new(Sigmas {
-        wind_mps: 1.0,
-        wind_direction_deg: 5.0,
-        release_timing_s: 0.3,
-        release_horizontal_m: 5.0,
-        release_vertical_m: 3.0,
-        release_velocity_mps: 1.0,
-        drag_coefficient_relative: 0.05,
-        mass_relative: 0.02,
-        ..Sigmas::default()
-    })
-    .unwrap()
-}
 
 fn benches(c: &mut Criterion) {
     let scenario = reference();

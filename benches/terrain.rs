@@ -7,14 +7,16 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+mod common;
+
 use std::sync::Arc;
 
 use airdrop_planner::api::geodesy::{GeoPoint, LocalFrame};
 use airdrop_planner::api::surface::FrameSurface;
 use airdrop_planner::ballistics::ground::Ground;
 use airdrop_planner::ballistics::{
-    Atmosphere, Cargo, Environment, Model, MonteCarloOptions, ReleaseVelocity, Scenario, Sigmas, Uncertainty, Wind,
-    Work, monte_carlo, simulate,
+    Atmosphere, Cargo, Environment, Model, MonteCarloOptions, ReleaseVelocity, Scenario, Wind, Work, monte_carlo,
+    simulate,
 };
 use airdrop_planner::terrain::{self, Lookup};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -81,18 +83,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| simulate(black_box(&on_terrain), Model::Numerical).expect("lands"))
     });
     group.finish();
-    let uncertainty = Uncertainty::new(Sigmas {
-        wind_mps: 1.0,
-        wind_direction_deg: 5.0,
-        release_timing_s: 0.3,
-        release_horizontal_m: 5.0,
-        release_vertical_m: 3.0,
-        release_velocity_mps: 1.0,
-        drag_coefficient_relative: 0.05,
-        mass_relative: 0.02,
-        ..Sigmas::default()
-    })
-    .expect("an uncertainty");
+    let uncertainty = common::uncertainty();
     let options = MonteCarloOptions::new(10_000, 42, 0).expect("options");
     let mut group = c.benchmark_group("terrain/monte_carlo_10000");
     group.sample_size(10).measurement_time(Duration::from_secs(10));

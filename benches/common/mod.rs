@@ -9,7 +9,9 @@ use std::sync::Arc;
 use airdrop_planner::ballistics::air::geometric_m;
 use airdrop_planner::ballistics::constants::ZERO_CELSIUS_K;
 use airdrop_planner::ballistics::sounding::{Humidity, LevelSpec, Sounding};
-use airdrop_planner::ballistics::{Atmosphere, Cargo, Environment, Layer, ReleaseVelocity, Scenario, Wind};
+use airdrop_planner::ballistics::{
+    Atmosphere, Cargo, Environment, Layer, ReleaseVelocity, Scenario, Sigmas, Uncertainty, Wind,
+};
 use nalgebra::Vector3;
 
 /// The lowest 12 levels of the Perth Airport sounding of 00Z 22 March 2010 (University of
@@ -108,4 +110,20 @@ pub fn static_line() -> Scenario {
     let cargo = Cargo::new(100.0, 1.0, 0.5).unwrap().with_stages(vec![stage]).unwrap();
     let velocity = ReleaseVelocity::Vector(Vector3::new(60.0, 0.0, 0.0));
     Scenario::new(cargo, Vector3::new(0.0, 0.0, 300.0), velocity, environment()).unwrap()
+}
+
+/// Every input of a free fall uncertain: the dispersion benchmarks' uncertainty.
+pub fn uncertainty() -> Uncertainty {
+    Uncertainty::new(Sigmas {
+        wind_mps: 1.0,
+        wind_direction_deg: 5.0,
+        release_timing_s: 0.3,
+        release_horizontal_m: 5.0,
+        release_vertical_m: 3.0,
+        release_velocity_mps: 1.0,
+        drag_coefficient_relative: 0.05,
+        mass_relative: 0.02,
+        ..Sigmas::default()
+    })
+    .unwrap()
 }

@@ -139,6 +139,7 @@ impl LocalFrame {
         let lon_deg = point.1.to_degrees();
         GeoPoint { lat_deg: point.0.to_degrees(), lon_deg: if lon_deg > 180.0 { lon_deg - 360.0 } else { lon_deg } }
     }
+
     /// The derivatives of the ground point's latitude and longitude with respect to east and
     /// north, at the ground point `at` of this frame: `[[dlat/de, dlat/dn], [dlon/de, dlon/dn]]`,
     /// degrees per metre. Exact for the map [`LocalFrame::to_geodetic`] solves: a step along the

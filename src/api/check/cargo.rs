@@ -163,15 +163,12 @@ pub(super) fn check_height_triggers(
                 format!("/cargo/parachutes/{i}/deploy_at_up_m"),
                 format!("must be below the release height of {up_m} m, got {height}"),
             )),
-            Trigger::AboveGround(height) if above_ground_m.is_some_and(|above| height >= above) => {
-                Some(FieldProblem::new(
+            Trigger::AboveGround(height) => above_ground_m.filter(|&above| height >= above).map(|above| {
+                FieldProblem::new(
                     format!("/cargo/parachutes/{i}/deploy_at_height_above_terrain_m"),
-                    format!(
-                        "must be below the release height above the ground under it, {:.2} m, got {height}",
-                        above_ground_m.unwrap_or_default()
-                    ),
-                ))
-            }
+                    format!("must be below the release height above the ground under it, {above:.2} m, got {height}"),
+                )
+            }),
             _ => None,
         })
         .collect();

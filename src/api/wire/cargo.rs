@@ -16,8 +16,8 @@ use super::velocity::VelocityOutput;
 /// `rated_altitude_msl_m`, default 1.225 kg/m^3: 2 m_r g0 / (rho_r v^2)); or none, with a
 /// `canopy` of the catalogue (`GET /v1/parachutes`) whose entry has a rate of descent. A `canopy`
 /// gives its figures to every field the stage leaves out. Its trigger, exactly one of
-/// `deploy_after_s`, `deploy_at_up_m` and `deploy_at_height_above_terrain_m`. Its filling, at most one of `inflation_time_s` and `fill_constant`
-/// (neither: instant). Stages open in their list order, each never before the one before it is
+/// `deploy_after_s`, `deploy_at_up_m` and `deploy_at_height_above_terrain_m`. Its filling, at
+/// most one of `inflation_time_s` and `fill_constant` (neither: instant). Stages open in their list order, each never before the one before it is
 /// fully open (a trigger met earlier fires at that instant).
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]

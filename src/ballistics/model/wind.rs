@@ -450,6 +450,8 @@ fn between(layers: &[Layer], upper: usize, up_m: f64) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ballistics::testing::{drop, named, reference_cargo};
+    use crate::ballistics::{Atmosphere, Model, simulate};
 
     /// Layers every 20 m from 0 to 1,980 m whose wind grows along one line, and a kink at `kink`.
     fn on_a_line(kink: Option<usize>) -> Vec<Layer> {
@@ -489,8 +491,6 @@ mod tests {
             assert!((a - b).norm() < 1e-12, "{up_m}: {a} vs {b}");
         }
     }
-    use crate::ballistics::testing::{drop, named, reference_cargo};
-    use crate::ballistics::{Atmosphere, Model, simulate};
 
     fn close(a: Vector2<f64>, b: Vector2<f64>) -> bool {
         (a - b).norm() < 1e-12

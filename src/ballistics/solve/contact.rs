@@ -158,11 +158,19 @@ fn range(powers: &Powers, fraction: (f64, f64), a: f64, b: f64) -> (f64, f64) {
     Bernstein::new(powers, fraction, a, b).range()
 }
 
-/// Whether a path whose rates (east, north, up) are `rates` surely descends, over `[a, b]`,
-/// faster than a surface of gradient at most `steepest` can rise under it: then its clearance
-/// only decreases there.
-fn falls_through(rates: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, f64), steepest: f64) -> bool {
-    let [east, north, up] = rates.map(|rate| Bernstein::new(&rate, fraction, a, b).range());
+/// Whether a path whose coordinates (east, north, up) are `polynomials` (in `fraction`) surely
+/// descends, over `[a, b]`, faster than a surface of gradient at most `steepest` can rise under
+/// it: then its clearance only decreases there.
+fn falls_through(polynomials: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, f64), steepest: f64) -> bool {
+    // Their rates, d/dt, in the same fraction.
+    let rate = |p: &Powers| {
+        let mut rate = [0.0; DENSE_DEGREE + 1];
+        for j in 0..DENSE_DEGREE {
+            rate[j] = (j + 1) as f64 * p[j + 1] / fraction.1;
+        }
+        Bernstein::new(&rate, fraction, a, b).range()
+    };
+    let [east, north, up] = [rate(&polynomials[0]), rate(&polynomials[1]), rate(&polynomials[2])];
     let sinking = up.1;
     if sinking >= 0.0 {
         return false;
@@ -269,14 +277,6 @@ impl<'a> Search<'a> {
             curve.combination([0.0, 1.0, 0.0]),
             curve.combination([0.0, 0.0, 1.0]),
         ];
-        // Their rates, d/dt, in the same fraction.
-        let rates = polynomials.map(|p| {
-            let mut rate = [0.0; DENSE_DEGREE + 1];
-            for j in 0..DENSE_DEGREE {
-                rate[j] = (j + 1) as f64 * p[j + 1] / fraction.1;
-            }
-            rate
-        });
         let mut pending = [(0.0, 0.0); DEPTH + 1];
         pending[0] = (t0, t1);
         let mut count = 1;
@@ -308,7 +308,7 @@ impl<'a> Search<'a> {
             let verdict = match lowest {
                 None => Verdict::Halve,
                 Some(lowest) if lowest > 0.0 => Verdict::Clear,
-                Some(_) if steepest.is_some_and(|steepest| falls_through(&rates, fraction, (a, b), steepest)) => {
+                Some(_) if steepest.is_some_and(|steepest| falls_through(&polynomials, fraction, (a, b), steepest)) => {
                     // The clearance only decreases here: a contact is the one crossing of zero.
                     let at_b = self.clearance(curve, b)?;
                     if at_b > 0.0 {

@@ -152,7 +152,7 @@ impl Descent<'_, '_> {
         loop {
             let (end, rewind) = self.end_of(phase, t, &y);
             self.watch.above_m = match phase {
-                Phase::Armed { k, .. } if self.watch.search.is_some() => match self.stages[k].trigger() {
+                Phase::Armed { k, .. } => match self.trigger(k) {
                     Trigger::AboveGround(height_m) => height_m,
                     _ => 0.0,
                 },
@@ -173,6 +173,15 @@ impl Descent<'_, '_> {
         }
     }
 
+    /// Stage `k`'s trigger as this fall meets it: on the plane, a height above the ground is a
+    /// height above the reference plane.
+    fn trigger(&self, k: usize) -> Trigger {
+        match self.stages[k].trigger() {
+            Trigger::AboveGround(height_m) if self.watch.search.is_none() => Trigger::AtHeight(height_m),
+            trigger => trigger,
+        }
+    }
+
     /// Where the integration of `phase` ends, from `(t, y)`, and the delay to rewind by when a
     /// height trigger is to fire before the height is reached (a negative delay).
     fn end_of(&self, phase: Phase, t: f64, y: &State) -> (End, f64) {
@@ -180,22 +189,16 @@ impl Descent<'_, '_> {
         match phase {
             Phase::Armed { k, armed_at } => {
                 let stage = &self.stages[k];
-                match stage.trigger() {
+                match self.trigger(k) {
                     Trigger::AfterRelease(seconds) => (to_ground((seconds + stage.delay_s()).max(armed_at)), 0.0),
                     // Below the height already (a perturbed release): due now.
                     Trigger::AtHeight(up_m) if y[UP] <= up_m => (to_ground(t), 0.0),
                     Trigger::AtHeight(up_m) => {
                         (End { watch: UP, level: up_m, time: f64::INFINITY }, stage.delay_s().min(0.0))
                     }
-                    // On the plane a height; over terrain the search's contact with the surface
-                    // raised this much (at once when the cargo is that low already).
-                    Trigger::AboveGround(height_m) if self.watch.search.is_none() && y[UP] <= height_m => {
-                        (to_ground(t), 0.0)
-                    }
-                    Trigger::AboveGround(height_m) => {
-                        let level = if self.watch.search.is_none() { height_m } else { self.watch.level };
-                        (End { watch: UP, level, time: f64::INFINITY }, stage.delay_s().min(0.0))
-                    }
+                    // Over terrain: the search's contact with the surface raised this much (at once
+                    // when the cargo is that low already).
+                    Trigger::AboveGround(_) => (to_ground(f64::INFINITY), stage.delay_s().min(0.0)),
                 }
             }
             Phase::Delayed { at: until, .. } | Phase::Stretching { until, .. } | Phase::Inflating { until, .. } => {
