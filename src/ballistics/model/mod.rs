@@ -1,4 +1,4 @@
-//! What falls and through what: the cargo, the atmosphere, the wind, the scenario, the
+//! What falls and through what: the cargo, the atmosphere, the wind, the scenario, the drop zone, the
 //! physical constants, and the ranges the model accepts.
 
 pub mod air;
@@ -12,3 +12,4 @@ pub mod parachute;
 pub mod scenario;
 pub mod sounding;
 pub mod wind;
+pub mod zone;
