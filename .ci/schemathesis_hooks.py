@@ -60,6 +60,9 @@ POSITIVE_EXCLUSIONS = [
      r"^/sampling", r"points|samples"),
     ("a geodetic point within 1000 km of the frame's origin (its coordinates against the origin's)", PLANNING,
      r"/(target|current_position|release/position)/(east|north)_m$", r"\[-1000000, 1000000\]"),
+    ("a drop zone is a simple polygon of 3 to 200 distinct vertices at most 50 km across, a GeoJSON ring closed "
+     "and on the earth (its vertices together, and the frame)", ("POST /v1/dispersion",), r"^/drop_zone",
+     r"drop zone|GeoJSON (zone|ring)"),
     ("the work and output budgets (the request's cost; a batch's costliest parts as shares of the request)",
      PLANNING + ("POST /v1/batch",), r"", r"budget|% of the request$"),
     ("the integrator's step limit (a fall too long to integrate)", PLANNING, r"^$", r"steps"),

@@ -10,7 +10,7 @@ mod solve;
 mod uncertainty;
 
 // The model's vocabulary, by subject: each module's checked values, its ranges and its formulas.
-pub use model::{air, atmosphere, constants, ground, limits, opening, parachute, sounding, wind};
+pub use model::{air, atmosphere, constants, ground, limits, opening, parachute, sounding, wind, zone};
 
 pub use model::atmosphere::Atmosphere;
 pub use model::cargo::Cargo;
@@ -35,6 +35,7 @@ pub use uncertainty::dispersion::{
     MonteCarloOptions, linearization_solves, linearized, linearized_solves, monte_carlo,
 };
 pub use uncertainty::inputs::{Input, SIGMA_LIMITS, Sigmas, Uncertainty, with_member};
+pub use uncertainty::inside::{Inside, LINEARIZED_DRAWS};
 pub use uncertainty::normal2d::Ellipse;
 
 #[cfg(test)]

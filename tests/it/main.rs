@@ -30,3 +30,4 @@ mod shutdown;
 mod terrain;
 mod trajectory;
 mod weather;
+mod zones;

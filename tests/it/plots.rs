@@ -212,6 +212,23 @@ async fn a_dispersion_plot_shows_the_ellipses_the_ceps_the_mean_the_target_and_t
 }
 
 #[tokio::test]
+async fn a_dispersion_plot_outlines_the_drop_zone_with_the_probability_inside() {
+    let mut body = examples::dispersion_local();
+    body["drop_zone"] = json!({"points": [
+        {"east_m": 150, "north_m": 10}, {"east_m": 200, "north_m": 10},
+        {"east_m": 200, "north_m": 35}, {"east_m": 160, "north_m": 40}
+    ]});
+    let answer = ok("/v1/dispersion", &body).await;
+    let svg = plot("/v1/dispersion", &body).await;
+    let inside = num(&answer, "/drop_zone/probability_all_inside/probability");
+    assert!(inside > 0.01 && inside < 0.99, "a zone that holds part of the spread: {inside}");
+    has(&texts(&svg), &format!("drop zone: {:.1} % inside", 100.0 * inside));
+    // The zone's outline: its colour, in the chart and in the legend.
+    assert_eq!(svg.matches("stroke=\"#17BECF\"").count(), 2, "{svg}");
+    snapshot("dispersion_zone", &svg);
+}
+
+#[tokio::test]
 async fn a_release_plan_shows_the_run_in_the_window_and_the_wind() {
     let mut body = examples::release_point_local();
     body["target_radius_m"] = json!(25);

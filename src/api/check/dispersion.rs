@@ -8,10 +8,12 @@ use nalgebra::Vector2;
 use super::fields;
 use super::position::GroundTarget;
 use super::scenario::CheckedScenario;
+use super::zone::ZoneRequest;
 
 use crate::api::error::FieldProblem;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{DispersionMethodName, DispersionRequest};
+use crate::ballistics::zone::DropZone;
 use crate::ballistics::{MonteCarloOptions, Uncertainty};
 use crate::terrain::Terrain;
 
@@ -28,6 +30,8 @@ pub struct CheckedDispersion {
     pub target: Option<Vector2<f64>>,
     /// The Monte Carlo options; `None` for the linearized method.
     pub options: Option<MonteCarloOptions>,
+    /// The drop zone, when the request gave one.
+    pub zone: Option<DropZone>,
 }
 
 impl CheckedDispersion {
@@ -35,6 +39,7 @@ impl CheckedDispersion {
     pub fn new(request: &DispersionRequest, terrain: &Arc<Terrain>) -> Result<Self, Vec<FieldProblem>> {
         let checked = CheckedScenario::try_from(ScenarioFields::from(request).on(terrain));
         let target = GroundTarget::try_from(request.target.as_ref());
+        let zone = ZoneRequest::try_from(request.drop_zone.as_ref());
         let options = match request.method.unwrap_or_default() {
             DispersionMethodName::MonteCarlo => {
                 let count =
@@ -62,17 +67,29 @@ impl CheckedDispersion {
                 if stray.is_empty() { Ok(None) } else { Err(stray) }
             }
         };
-        let (mut checked, target, options) = match (checked, target, options) {
-            (Ok(checked), Ok(target), Ok(options)) => (checked, target, options),
-            (checked, target, options) => {
-                return Err([checked.err(), target.err(), options.err()].into_iter().flatten().flatten().collect());
+        let (mut checked, target, options, zone) = match (checked, target, options, zone) {
+            (Ok(checked), Ok(target), Ok(options), Ok(zone)) => (checked, target, options, zone),
+            (checked, target, options, zone) => {
+                return Err([checked.err(), target.err(), options.err(), zone.err()]
+                    .into_iter()
+                    .flatten()
+                    .flatten()
+                    .collect());
             }
         };
-        let uncertainty = checked
-            .uncertainty
-            .take()
-            .ok_or_else(|| vec![FieldProblem::new("/uncertainty", "a dispersion needs an uncertainty")])?;
+        // A forecast ensemble is an uncertainty of its own: its members' spread.
+        let uncertainty = match checked.uncertainty.take() {
+            Some(uncertainty) => uncertainty,
+            None if checked.scenario.environment().wind().as_ensemble().is_some() => Uncertainty::exact(),
+            None => {
+                return Err(vec![FieldProblem::new(
+                    "/uncertainty",
+                    "a dispersion needs an uncertainty (or a forecast ensemble as the wind)",
+                )]);
+            }
+        };
         let target = target.locate(&checked.placement)?;
-        Ok(Self { checked, uncertainty, target, options })
+        let zone = zone.locate(&checked.placement)?;
+        Ok(Self { checked, uncertainty, target, options, zone })
     }
 }

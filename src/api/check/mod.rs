@@ -18,3 +18,4 @@ pub mod scenario;
 pub mod terrain;
 pub mod trajectory;
 pub mod weather;
+pub mod zone;

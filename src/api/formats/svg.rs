@@ -40,6 +40,7 @@ const STAGE: RGBColor = RGBColor(148, 103, 189);
 const WIND: RGBColor = RGBColor(127, 127, 127);
 const SPREAD: RGBColor = RGBColor(255, 127, 14);
 const TERRAIN: RGBColor = RGBColor(140, 86, 75);
+const ZONE: RGBColor = RGBColor(23, 190, 207);
 
 /// A plot as a response.
 pub fn response(svg: String) -> Response {
@@ -427,7 +428,8 @@ fn xy(p: &PositionOutput) -> (f64, f64) {
 }
 
 /// The landing dispersion in plan: the 1- and 2-sigma ellipses and the CEP50 and CEP90 circles
-/// around the mean impact, the mean, the target, and the Monte Carlo points when kept.
+/// around the mean impact, the mean, the target, the Monte Carlo points when kept, and the drop
+/// zone with the probability of landing inside it.
 pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
     let d = &answer.dispersion;
     let mean = xy(&d.mean_impact);
@@ -437,11 +439,19 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
     let cep50 = circle(mean, d.cep_around_mean.cep50_m);
     let cep90 = circle(mean, d.cep_around_mean.cep90_m);
     let points: Vec<(f64, f64)> = d.points.iter().map(|p| (p.east_m, p.north_m)).collect();
-    let mut extent: Vec<(f64, f64)> = two.iter().chain(&cep90).chain(&points).copied().collect();
+    let zone: Vec<(f64, f64)> =
+        answer.drop_zone.iter().flat_map(|z| &z.vertices).map(|p| (p.east_m, p.north_m)).collect();
+    let mut extent: Vec<(f64, f64)> = two.iter().chain(&cep90).chain(&points).chain(&zone).copied().collect();
     extent.push(aim);
     svg(|root| {
         let area = root.titled("Landing dispersion (north up)", (FONT, 18)).map_err(fault)?;
         let (mut plan, _) = plan_chart(&area, &extent)?;
+        if let Some(drop_zone) = &answer.drop_zone {
+            let mut ring = zone.clone();
+            ring.extend(zone.first());
+            let all = drop_zone.probability_all_inside.probability;
+            line(&mut plan, ring, ZONE.stroke_width(2), &format!("drop zone: {:.1} % inside", 100.0 * all))?;
+        }
         if !points.is_empty() {
             plan.draw_series(points.iter().map(|p| Circle::new(*p, 2, TRACK.mix(0.45).filled())))
                 .map_err(fault)?

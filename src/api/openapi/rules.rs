@@ -10,7 +10,8 @@
 //!
 //! What stays unsaid is what JSON Schema cannot state: rules across fields (a height trigger
 //! below the release height, the 11 km ceiling, weights matching members, two heights of one
-//! point that disagree), work budgets and the integrator's step limit.
+//! point that disagree, a drop zone's ring that crosses itself or is not closed), work budgets
+//! and the integrator's step limit.
 
 use serde_json::{Map, Value, json};
 
@@ -23,7 +24,7 @@ use crate::api::wire::MAX_ITEMS;
 use crate::ballistics::limits::{self, Limit};
 use crate::ballistics::{
     MAX_KEPT_POINTS, MAX_SAMPLES, MIN_INTERVAL_S, MIN_SAMPLES, SIGMA_LIMITS, TARGET_RADIUS_M, atmosphere, parachute,
-    sounding, wind,
+    sounding, wind, zone,
 };
 
 /// The document of `api`, made exact for a server whose trajectories hold at most
@@ -204,6 +205,16 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("DispersionRequest", "samples", json!({"minimum": MIN_SAMPLES, "maximum": MAX_SAMPLES})),
         ("DispersionRequest", "seed", json!({"minimum": 0, "maximum": u64::MAX})),
         ("DispersionRequest", "keep_points", json!({"minimum": 0, "maximum": MAX_KEPT_POINTS})),
+        // One ring of 4 to 201 positions (the vertices and the closing one), each [lon, lat].
+        (
+            "ZonePolygonInput",
+            "coordinates",
+            json!({"items": {"minItems": 4, "maxItems": zone::MAX_VERTICES + 1, "items": {
+                "minItems": 2,
+                "maxItems": 3,
+                "prefixItems": [closed(-180.0, 180.0), closed(-90.0, 90.0)]
+            }}}),
+        ),
         ("BatchRequest", "items", items(1, MAX_ITEMS)),
         // An answer's: any members, so that generated clients can read them.
         ("Feature", "properties", json!({"additionalProperties": true})),
@@ -306,7 +317,8 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
     let weather = || vec![at_most_one("sounding", "wind"), at_most_one("sounding", "atmosphere")];
     let mut dispersion = weather();
     dispersion.extend([
-        given(&["uncertainty"]),
+        // An uncertainty, or a forecast ensemble's spread alone.
+        json!({ "anyOf": [given(&["uncertainty"]), { "required": ["wind"], "properties": { "wind": given(&["ensemble"]) } }] }),
         monte_carlo("samples"),
         monte_carlo("seed"),
         monte_carlo("keep_points"),

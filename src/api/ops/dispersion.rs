@@ -61,15 +61,30 @@ impl Operation for Prepared {
 
     /// The dispersion and the nominal impact.
     fn answer(self, work: &Work) -> Result<DispersionResponse, Halt> {
-        let CheckedDispersion { checked, uncertainty, target, options } = self.request;
-        let dispersion = match options {
-            Some(options) => monte_carlo(&checked.scenario, &uncertainty, &options, target, work)?,
-            None => linearized(&checked.scenario, &uncertainty, target, work)?,
+        let CheckedDispersion { checked, uncertainty, target, options, zone } = self.request;
+        let scenario = &checked.scenario;
+        let mut dispersion = match options {
+            Some(options) => monte_carlo(scenario, &uncertainty, &options, target, zone.as_ref(), work)?,
+            None => linearized(scenario, &uncertainty, target, zone.as_ref(), work)?,
         };
+        let drop_zone = zone.as_ref().zip(dispersion.inside.as_ref()).map(|(zone, inside)| {
+            let nominal = dispersion.nominal.at.position.xy();
+            view::zone::drop_zone(&checked.placement, zone, inside, nominal, scenario.velocity().xy())
+        });
+        if let Some(zone) = &zone
+            && !zone.contains(dispersion.target)
+        {
+            let aimed = if target.is_some() { "the target" } else { "the nominal impact" };
+            dispersion.notes.push(format!("{aimed} lies outside the drop zone"));
+        }
         let alternatives = alternatives(&checked.scenario, Model::Numerical, work)?;
         let mut nominal =
             view::impact::impact(&dispersion.nominal, &checked.scenario, &checked.placement, &alternatives);
         nominal.terrain = view::terrain::fall(&checked, &dispersion.nominal, self.ridge_clearance_m);
-        Ok(DispersionResponse { nominal, dispersion: checked.placement.dispersion(&dispersion, &checked.scenario) })
+        Ok(DispersionResponse {
+            nominal,
+            dispersion: checked.placement.dispersion(&dispersion, &checked.scenario),
+            drop_zone,
+        })
     }
 }

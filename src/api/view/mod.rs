@@ -8,3 +8,4 @@ pub mod place;
 pub mod release_point;
 pub mod terrain;
 pub mod values;
+pub mod zone;

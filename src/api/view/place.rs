@@ -1,6 +1,6 @@
 //! Positions, the frame, samples and dispersions in the forms an answer gives them: local and, when the frame is on the earth, geodetic.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 use crate::api::geodesy::Placement;
 use crate::api::wire::{
@@ -21,6 +21,12 @@ impl Placement {
             lat_deg: geodetic.map(|g| g.lat_deg),
             lon_deg: geodetic.map(|g| g.lon_deg),
         }
+    }
+
+    /// A point on the ground in both forms.
+    pub fn point(&self, p: Vector2<f64>) -> PointOutput {
+        let placed = self.position(Vector3::new(p.x, p.y, 0.0));
+        PointOutput { east_m: p.x, north_m: p.y, lat_deg: placed.lat_deg, lon_deg: placed.lon_deg }
     }
 
     /// The frame's geodetic origin, when it has one.
@@ -78,14 +84,7 @@ impl Placement {
             cep_around_mean: cep(&d.cep_around_mean),
             cep_around_target: cep(&d.cep_around_target),
             error_budget,
-            points: d
-                .points
-                .iter()
-                .map(|p| {
-                    let placed = self.position(Vector3::new(p.x, p.y, 0.0));
-                    PointOutput { east_m: p.x, north_m: p.y, lat_deg: placed.lat_deg, lon_deg: placed.lon_deg }
-                })
-                .collect(),
+            points: d.points.iter().map(|&p| self.point(p)).collect(),
             notes: d.notes.clone(),
         }
     }

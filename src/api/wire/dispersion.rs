@@ -7,6 +7,7 @@ use super::impact::ImpactResponse;
 use super::position::GroundPointInput;
 use super::scenario::scenario_request;
 use super::uncertainty::{DispersionMethodName, DispersionOutput};
+use super::zone::{DropZoneInput, DropZoneOutput};
 
 scenario_request! {
     /// A drop scenario with its uncertainty, and how to compute the landing dispersion.
@@ -30,6 +31,9 @@ scenario_request! {
         /// The intended landing point, for the CEP around the target (default: the nominal impact).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         target: Option<GroundPointInput>,
+        /// A drop zone: the answer says how likely the cargo is to land inside it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        drop_zone: Option<DropZoneInput>,
     }
 }
 
@@ -40,4 +44,7 @@ pub struct DispersionResponse {
     pub nominal: ImpactResponse,
     /// The dispersion.
     pub dispersion: DispersionOutput,
+    /// The drop zone and the probability of landing inside it, when the request gave one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drop_zone: Option<DropZoneOutput>,
 }

@@ -19,6 +19,7 @@ mod trajectory;
 mod uncertainty;
 mod velocity;
 mod weather;
+mod zone;
 
 pub use batch::*;
 pub use canopies::*;
@@ -35,3 +36,4 @@ pub use trajectory::*;
 pub use uncertainty::*;
 pub use velocity::*;
 pub use weather::*;
+pub use zone::*;

@@ -56,7 +56,7 @@ pub enum FeatureType {
 }
 
 /// GeoJSON's `Polygon`.
-#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, ToSchema)]
 pub enum PolygonType {
     /// The only value.
     Polygon,

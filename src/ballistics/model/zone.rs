@@ -64,6 +64,19 @@ pub struct DropZone {
     area_m2: f64,
 }
 
+/// How far a zone's edge is from a point inside it, along and across a track, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeDistances {
+    /// Along the track.
+    pub ahead_m: f64,
+    /// Against it.
+    pub behind_m: f64,
+    /// To its left.
+    pub left_m: f64,
+    /// To its right.
+    pub right_m: f64,
+}
+
 /// A share of a set of points and its standard error (binomial).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Share {
@@ -166,6 +179,20 @@ impl DropZone {
         }
         let unit = direction.normalize();
         self.edges().filter_map(|(a, b)| ray_hits(point, unit, a, b)).min_by(f64::total_cmp)
+    }
+
+    /// The distances from `point` to the edge along `track` (east, north; north when it is
+    /// zero), against it, and to its left and right; none when the point is outside.
+    pub fn edge_distances(&self, point: Vector2<f64>, track: Vector2<f64>) -> Option<EdgeDistances> {
+        let ahead = if track.norm() > 0.0 { track.normalize() } else { Vector2::new(0.0, 1.0) };
+        let left = Vector2::new(-ahead.y, ahead.x);
+        let along = |direction: Vector2<f64>| self.distance_to_edge(point, direction);
+        Some(EdgeDistances {
+            ahead_m: along(ahead)?,
+            behind_m: along(-ahead)?,
+            left_m: along(left)?,
+            right_m: along(-left)?,
+        })
     }
 
     /// The share of `points` inside the zone.
@@ -303,6 +330,20 @@ mod tests {
         let diagonal = zone.distance_to_edge(from, Vector2::new(1.0, 1.0)).unwrap();
         assert!((diagonal - 25.0 * 2f64.sqrt()).abs() < 1e-9, "{diagonal}");
         assert_eq!(zone.distance_to_edge(Vector2::new(75.0, 75.0), Vector2::new(1.0, 0.0)), None);
+        // Flying north-east from (25, 25): ahead the notch's corner side, left the west edge.
+        let around = zone.edge_distances(from, Vector2::new(3.0, 3.0)).unwrap();
+        let root2 = 2f64.sqrt();
+        assert!((around.ahead_m - 25.0 * root2).abs() < 1e-9, "{around:?}");
+        assert!((around.behind_m - 25.0 * root2).abs() < 1e-9, "{around:?}");
+        assert!((around.left_m - 25.0 * root2).abs() < 1e-9, "{around:?}");
+        assert!((around.right_m - 25.0 * root2).abs() < 1e-9, "{around:?}");
+        // Flying east: ahead 75 m to the far edge, behind 25, left (north) 75, right (south) 25;
+        // no ground speed counts as flying north.
+        let east = zone.edge_distances(from, Vector2::new(10.0, 0.0)).unwrap();
+        assert_eq!((east.ahead_m, east.behind_m, east.left_m, east.right_m), (75.0, 25.0, 75.0, 25.0));
+        let hover = zone.edge_distances(from, Vector2::zeros()).unwrap();
+        assert_eq!((hover.ahead_m, hover.behind_m, hover.left_m, hover.right_m), (75.0, 25.0, 25.0, 75.0));
+        assert_eq!(zone.edge_distances(Vector2::new(75.0, 75.0), Vector2::new(1.0, 0.0)), None);
     }
 
     #[test]

@@ -29,11 +29,13 @@ use nalgebra::{Matrix2, Vector2};
 use rand_distr::{Distribution, StandardUniform};
 use rayon::prelude::*;
 
-use super::inputs::{Errors, Input, Uncertainty, perturb};
+use super::inputs::{Errors, Input, Uncertainty, perturb, pick};
+use super::inside::{Inside, LinearImpact, Member};
 use super::normal2d::{self, Ellipse, Principal};
 use crate::ballistics::model::ground::OffSurface;
 use crate::ballistics::model::limits::{self, Param, ParamError, Part};
 use crate::ballistics::model::scenario::Scenario;
+use crate::ballistics::model::zone::DropZone;
 use crate::ballistics::solve::outcome::{Impact, Model, SolveError};
 use crate::ballistics::solve::work::Work;
 
@@ -224,6 +226,9 @@ pub struct Dispersion {
     pub budget: Vec<Contribution>,
     /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
     pub points: Vec<Vector2<f64>>,
+    /// The share of the impacts inside the drop zone, when one was given: of the samples (Monte
+    /// Carlo), or of draws from the linearized distribution.
+    pub inside: Option<Inside>,
     /// What the statistics mean when the distribution is not normal (a forecast ensemble's
     /// mixture), in words.
     pub notes: Vec<String>,
@@ -277,12 +282,14 @@ pub fn step(input: Input, scenario: &Scenario) -> f64 {
 }
 
 /// The dispersion of `scenario`'s impact under `uncertainty` by Monte Carlo sampling of the full
-/// numerical model, around `target` (`None`: the nominal impact point).
+/// numerical model, around `target` (`None`: the nominal impact point), and the share of the
+/// samples inside `zone`.
 pub fn monte_carlo(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
     options: &MonteCarloOptions,
     target: Option<Vector2<f64>>,
+    zone: Option<&DropZone>,
     work: &Work,
 ) -> Result<Dispersion, DispersionError> {
     uncertainty.check_against(scenario)?;
@@ -340,7 +347,9 @@ pub fn monte_carlo(
     let target_deviation = target - origin;
     let cep_around_mean = empirical_cep(deviations.iter().map(|d| (d - mean_deviation).norm()).collect());
     let cep_around_target = empirical_cep(deviations.iter().map(|d| (d - target_deviation).norm()).collect());
-    let points = deviations.iter().take(options.keep_points).map(|d| origin + d).collect();
+    let impacts: Vec<Vector2<f64>> = deviations.iter().map(|d| origin + d).collect();
+    let inside = zone.map(|zone| Inside::of_points(zone, &impacts));
+    let points = impacts.into_iter().take(options.keep_points).collect();
     let principal = Principal::of(&covariance);
     finish(Dispersion {
         method: Method::MonteCarlo { samples: options.samples, seed: options.seed },
@@ -354,6 +363,7 @@ pub fn monte_carlo(
         cep_around_target,
         budget: Vec::new(),
         points,
+        inside,
         notes: ensemble
             .map(|_| {
                 "the forecast ensemble makes the impacts a mixture of its members' distributions, not a normal one: the \
@@ -368,17 +378,20 @@ pub fn monte_carlo(
 
 /// The dispersion of `scenario`'s impact under `uncertainty` by linearization of the full
 /// numerical model, around `target` (`None`: the nominal impact point). The budget has every
-/// input, the exact ones included (with their sensitivity and a zero contribution).
+/// input, the exact ones included (with their sensitivity and a zero contribution). With a
+/// `zone`, the share inside it of draws from the linearized distribution.
 pub fn linearized(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
     target: Option<Vector2<f64>>,
+    zone: Option<&DropZone>,
     work: &Work,
 ) -> Result<Dispersion, DispersionError> {
     uncertainty.check_against(scenario)?;
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let linearization = linearize(scenario, uncertainty, true, work)?;
+    let inside = zone.map(|zone| Inside::of_linear(zone, &linearization.distribution(nominal.at.position.xy())));
     let notes = linearization.notes();
     let mut budget = linearization.budget;
     let covariance = linearization.within + linearization.between;
@@ -405,6 +418,7 @@ pub fn linearized(
         notes,
         budget,
         points: Vec::new(),
+        inside,
     })
 }
 
@@ -424,9 +438,24 @@ struct Linearization {
     mean: Option<Vector2<f64>>,
     /// The members' impacts (empty without an ensemble).
     members: Vec<Vector2<f64>>,
+    /// Per member (one without an ensemble): its weight and the impact's displacement for a
+    /// one-sigma error of each uncertain input.
+    terms: Vec<(f64, Vec<Vector2<f64>>)>,
 }
 
 impl Linearization {
+    /// The linearized distribution of the impact: around `nominal` without an ensemble, a mixture
+    /// around the members' impacts with one.
+    fn distribution(&self, nominal: Vector2<f64>) -> LinearImpact {
+        let centers = if self.members.is_empty() { vec![nominal] } else { self.members.clone() };
+        let members = centers
+            .into_iter()
+            .zip(&self.terms)
+            .map(|(center, (weight, one_sigma_m))| Member { weight: *weight, center, one_sigma_m: one_sigma_m.clone() })
+            .collect();
+        LinearImpact { members }
+    }
+
     /// With an ensemble, what its CEPs are, and a warning when a member's impact lies beyond
     /// twice the major standard deviation of the other inputs from the mean (the mixture then has
     /// separate clusters that a normal distribution misdescribes).
@@ -468,6 +497,7 @@ fn linearize(
     };
     let mut budget = Vec::with_capacity(Input::MAX + 1);
     let mut within = Matrix2::zeros();
+    let mut terms: Vec<(f64, Vec<Vector2<f64>>)> = members.iter().map(|&(weight, _)| (weight, Vec::new())).collect();
     for input in Input::all(scenario.cargo().stages().len()) {
         let sigma = uncertainty.sigma(input);
         if !every_input && sigma == 0.0 {
@@ -475,11 +505,14 @@ fn linearize(
         }
         let h = step(input, scenario);
         let (mut mean_sensitivity, mut variance_m2) = (Vector2::zeros(), 0.0);
-        for &(weight, member) in &members {
+        for (&(weight, member), (_, one_sigmas)) in members.iter().zip(&mut terms) {
             let plus = sample_impact(scenario, &errors(member, input, h), work)?;
             let minus = sample_impact(scenario, &errors(member, input, -h), work)?;
             let sensitivity = (plus - minus) / (2.0 * h);
             let one_sigma = sensitivity * sigma;
+            if sigma > 0.0 {
+                one_sigmas.push(one_sigma);
+            }
             within += one_sigma * one_sigma.transpose() * weight;
             mean_sensitivity += sensitivity * weight;
             variance_m2 += one_sigma.norm_squared() * weight;
@@ -519,7 +552,7 @@ fn linearize(
             fraction: 0.0,
         });
     }
-    Ok(Linearization { budget, within, between, mean, members: member_impacts })
+    Ok(Linearization { budget, within, between, mean, members: member_impacts, terms })
 }
 
 /// CEP90 around `target` of the linearized dispersion, differentiating only the uncertain
@@ -555,18 +588,6 @@ fn sample_impact(scenario: &Scenario, errors: &Errors, work: &Work) -> Result<Ve
     let perturbed = perturb(scenario, errors)
         .map_err(|errors| DispersionError::Invalid(errors.into_iter().map(|e| e.within(Part::Draw)).collect()))?;
     Ok(work.simulate(&perturbed, Model::Numerical)?.at.position.xy())
-}
-
-/// The member that a uniform draw `u` in [0, 1) picks among `weights` (normalized).
-fn pick(weights: &[f64], u: f64) -> usize {
-    let mut cumulative = 0.0;
-    for (i, weight) in weights.iter().enumerate() {
-        cumulative += weight;
-        if u < cumulative {
-            return i;
-        }
-    }
-    weights.len() - 1
 }
 
 /// The target, checked, or the nominal impact point.
@@ -659,8 +680,8 @@ mod tests {
         let target = Vector2::new(150.0, 20.0);
         let exact = Uncertainty::exact();
         let options = MonteCarloOptions::new(50, 3, 10).unwrap();
-        let mc = monte_carlo(&scenario, &exact, &options, Some(target), &Work::unlimited()).unwrap();
-        let lin = linearized(&scenario, &exact, Some(target), &Work::unlimited()).unwrap();
+        let mc = monte_carlo(&scenario, &exact, &options, Some(target), None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &exact, Some(target), None, &Work::unlimited()).unwrap();
         let miss = (mc.nominal.at.position.xy() - target).norm();
         for d in [&mc, &lin] {
             assert_eq!(d.covariance, Matrix2::zeros(), "{:?}", d.method);
@@ -680,11 +701,11 @@ mod tests {
         let scenario = reference_scenario();
         let uncertainty = small();
         let target = Vector2::new(180.0, 25.0);
-        let lin = linearized(&scenario, &uncertainty, Some(target), &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, Some(target), None, &Work::unlimited()).unwrap();
         // 3000 samples: over seeds, the relative standard error of the covariance's trace is about
         // 2 % and that of a CEP about 1.2 % (measured over 200 seeds of 1000 samples).
         let options = MonteCarloOptions::new(3000, 1, 0).unwrap();
-        let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target), &Work::unlimited()).unwrap();
+        let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target), None, &Work::unlimited()).unwrap();
         let covariance_error = frobenius(&(mc.covariance - lin.covariance)) / frobenius(&lin.covariance);
         assert!(covariance_error < 0.05, "covariance {covariance_error}: {} vs {}", mc.covariance, lin.covariance);
         let pairs = [
@@ -707,12 +728,13 @@ mod tests {
         // far below the spread for small errors.
         let scenario = reference_scenario();
         let uncertainty = small();
-        let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
         let (samples, seed) = (300, 99);
         let mc = monte_carlo(
             &scenario,
             &uncertainty,
             &MonteCarloOptions::new(samples, seed, samples).unwrap(),
+            None,
             None,
             &Work::unlimited(),
         )
@@ -737,7 +759,7 @@ mod tests {
     #[test]
     fn the_linearized_covariance_is_the_covariance_of_the_draws() {
         // Many draws without simulation: the sample covariance of J e converges to sum sigma^2 J J^T.
-        let lin = linearized(&reference_scenario(), &small(), None, &Work::unlimited()).unwrap();
+        let lin = linearized(&reference_scenario(), &small(), None, None, &Work::unlimited()).unwrap();
         let key = ChaCha8Rng::seed_from_u64(5).get_seed();
         let n = 40_000;
         let mut covariance = Matrix2::zeros();
@@ -766,7 +788,7 @@ mod tests {
         .unwrap();
         let sigma_w = 1.0;
         let uncertainty = Uncertainty::new(Sigmas { wind_mps: sigma_w, ..Sigmas::default() }).unwrap();
-        let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
         let expected = sigma_w * lin.nominal.time_of_fall_s();
         let sigma = lin.sigma_m();
         for s in [sigma.x, sigma.y] {
@@ -780,6 +802,7 @@ mod tests {
             &scenario,
             &uncertainty,
             &MonteCarloOptions::new(600, 11, 0).unwrap(),
+            None,
             None,
             &Work::unlimited(),
         )
@@ -797,7 +820,7 @@ mod tests {
         let options = MonteCarloOptions::new(200, 1234, MAX_KEPT_POINTS).unwrap();
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap())
+            pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()).unwrap())
         };
         let one = run(1);
         let bits = |d: &Dispersion| -> Vec<u64> {
@@ -817,6 +840,7 @@ mod tests {
             &uncertainty,
             &MonteCarloOptions::new(200, 1235, 0).unwrap(),
             None,
+            None,
             &Work::unlimited(),
         )
         .unwrap();
@@ -827,7 +851,7 @@ mod tests {
     fn the_error_budget_names_the_dominant_input() {
         let uncertainty =
             Uncertainty::new(Sigmas { release_timing_s: 1.0, wind_mps: 0.1, ..Sigmas::default() }).unwrap();
-        let lin = linearized(&reference_scenario(), &uncertainty, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&reference_scenario(), &uncertainty, None, None, &Work::unlimited()).unwrap();
         assert_eq!(lin.budget.len(), Input::COUNT);
         assert!(lin.budget.iter().map(|c| c.input).eq(Input::ALL));
         let top = lin.budget.iter().max_by(|a, b| a.variance_m2.total_cmp(&b.variance_m2)).unwrap();
@@ -849,8 +873,8 @@ mod tests {
         let uncertainty = Uncertainty::new(Sigmas { release_vertical_m: 60.0, ..Sigmas::default() }).unwrap();
         let options = MonteCarloOptions::new(10, 1, 0).unwrap();
         for result in [
-            linearized(&reference_scenario(), &uncertainty, None, &Work::unlimited()),
-            monte_carlo(&reference_scenario(), &uncertainty, &options, None, &Work::unlimited()),
+            linearized(&reference_scenario(), &uncertainty, None, None, &Work::unlimited()),
+            monte_carlo(&reference_scenario(), &uncertainty, &options, None, None, &Work::unlimited()),
         ] {
             match result {
                 Err(DispersionError::Invalid(errors)) => {
@@ -869,7 +893,7 @@ mod tests {
         let scenario = Scenario::new(reference_cargo(), Vector3::new(0.0, 0.0, 1990.0), velocity, environment).unwrap();
         let uncertainty = Uncertainty::new(Sigmas { release_velocity_mps: 20.0, ..Sigmas::default() }).unwrap();
         let options = MonteCarloOptions::new(100, 1, 0).unwrap();
-        match monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()) {
+        match monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()) {
             Err(DispersionError::Invalid(errors)) => {
                 assert_eq!(named(&errors[0]), (vec![Part::Draw, Part::Velocity], Param::UpMps))
             }
@@ -887,8 +911,8 @@ mod tests {
         let (a, b) = (simulate(&single, Model::Numerical).unwrap(), simulate(&ensemble, Model::Numerical).unwrap());
         assert!((a.at.position - b.at.position).norm() < 1e-9);
         let (la, lb) = (
-            linearized(&single, &small(), None, &Work::unlimited()).unwrap(),
-            linearized(&ensemble, &small(), None, &Work::unlimited()).unwrap(),
+            linearized(&single, &small(), None, None, &Work::unlimited()).unwrap(),
+            linearized(&ensemble, &small(), None, None, &Work::unlimited()).unwrap(),
         );
         assert!(frobenius(&(la.covariance - lb.covariance)) < 1e-6 * frobenius(&la.covariance));
         let spread = lb.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
@@ -914,13 +938,13 @@ mod tests {
             sum + d * d.transpose() * w
         });
         let uncertainty = Uncertainty::new(Sigmas { wind_mps: 0.3, ..Sigmas::default() }).unwrap();
-        let linear = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
+        let linear = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
         assert!((linear.mean - expected).norm() < 1e-9, "the mixture's mean is the members' weighted mean");
         assert!(linear.covariance.trace() > between.trace());
         let spread = linear.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
         assert!(relative(spread.variance_m2, between.trace()) < 1e-9);
         let options = MonteCarloOptions::new(3000, 5, 0).unwrap();
-        let sampled = monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap();
+        let sampled = monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()).unwrap();
         let sigma = linear.covariance.trace().sqrt();
         assert!((sampled.mean - expected).norm() < 0.1 * sigma, "{} vs {expected}", sampled.mean);
         assert!(relative(sampled.covariance.trace(), linear.covariance.trace()) < 0.1);

@@ -466,6 +466,18 @@ fn perturb_cargo(cargo: &Cargo, mass_error: f64, drag_error: f64) -> Result<Carg
     Cargo::from_ballistic_coefficient(mass_kg, ballistic_kg_m2)
 }
 
+/// The member that a uniform draw `u` in [0, 1) picks among `weights` (normalized).
+pub(super) fn pick(weights: &[f64], u: f64) -> usize {
+    let mut cumulative = 0.0;
+    for (i, weight) in weights.iter().enumerate() {
+        cumulative += weight;
+        if u < cumulative {
+            return i;
+        }
+    }
+    weights.len() - 1
+}
+
 #[cfg(test)]
 mod tests {
     use chacha20::ChaCha8Rng;

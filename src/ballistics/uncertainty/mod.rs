@@ -1,6 +1,7 @@
-//! How sure the answer is: the uncertain inputs, the landing dispersion and the bivariate
-//! normal distribution behind it.
+//! How sure the answer is: the uncertain inputs, the landing dispersion, the probability of
+//! landing inside a drop zone, and the bivariate normal distribution behind them.
 
 pub mod dispersion;
 pub mod inputs;
+pub mod inside;
 pub mod normal2d;

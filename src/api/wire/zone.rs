@@ -1,0 +1,109 @@
+//! Drop zones: the polygon of usable ground a request gives, and what an answer says of it.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::keyed_forms::deserialize_forms;
+use super::position::GroundPointInput;
+use super::terrain::PolygonType;
+use super::uncertainty::PointOutput;
+
+/// A drop zone: a simple polygon (its ring does not cross itself) of 3 to 200 distinct vertices,
+/// at most 50 km across, in either turning sense. Vertices closer than a millimetre count as one,
+/// so a ring may end by repeating its first vertex.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum DropZoneInput {
+    /// Its vertices in order, each local (`east_m`, `north_m`) or geodetic (`lat_deg`,
+    /// `lon_deg`), or both agreeing to a millimetre.
+    Points(ZonePointsInput),
+    /// A GeoJSON Polygon geometry (RFC 7946).
+    Polygon(ZonePolygonInput),
+}
+
+deserialize_forms!(
+    DropZoneInput,
+    "the drop zone",
+    [
+        ("the points form", ["points"], DropZoneInput::Points),
+        ("the GeoJSON form", ["type", "coordinates"], DropZoneInput::Polygon)
+    ]
+);
+
+/// A drop zone as its vertices.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ZonePointsInput {
+    /// The vertices in order around the zone (a last one repeating the first is allowed).
+    #[schema(min_items = 3, max_items = 201)]
+    pub points: Vec<GroundPointInput>,
+}
+
+/// A drop zone as a GeoJSON Polygon geometry: its outer ring only (a polygon with holes is
+/// refused), positions `[lon_deg, lat_deg]` (an altitude after them is ignored), the ring closed
+/// by repeating its first position, which is not counted as a vertex. Needs a frame on the earth.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ZonePolygonInput {
+    /// `Polygon`.
+    #[serde(rename = "type")]
+    pub kind: PolygonType,
+    /// The rings: exactly one, the outer ring.
+    #[schema(value_type = Vec<Vec<Vec<f64>>>, min_items = 1, max_items = 1, example = json!([[[8.5417, 47.3769], [8.5430, 47.3769], [8.5430, 47.3778], [8.5417, 47.3769]]]))]
+    pub coordinates: Vec<Vec<Vec<f64>>>,
+}
+
+/// A probability estimated from draws, with its standard error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct ProbabilityOutput {
+    /// The share of the draws, [0, 1].
+    #[schema(example = 0.93)]
+    pub probability: f64,
+    /// Its standard error (binomial, `sqrt(p (1 - p) / draws)`).
+    #[schema(example = 0.0026)]
+    pub standard_error: f64,
+}
+
+/// How far the zone's edge is from the nominal impact, along and across the aircraft's ground
+/// track (north when the aircraft has no ground speed).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct EdgeDistancesOutput {
+    /// Ahead, along the track, m.
+    #[schema(example = 120.0)]
+    pub ahead_m: f64,
+    /// Behind, against the track, m.
+    #[schema(example = 80.0)]
+    pub behind_m: f64,
+    /// To the left of the track, m.
+    #[schema(example = 40.0)]
+    pub left_m: f64,
+    /// To the right of the track, m.
+    #[schema(example = 45.0)]
+    pub right_m: f64,
+}
+
+/// The drop zone as read, and the probability that the cargo lands inside it.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct DropZoneOutput {
+    /// Its distinct vertices, counter-clockwise (seen from above), the ring not closed.
+    pub vertices: Vec<PointOutput>,
+    /// Its area, m^2.
+    #[schema(example = 20000.0)]
+    pub area_m2: f64,
+    /// Whether the nominal impact (exact inputs) is inside or on the edge.
+    #[schema(example = true)]
+    pub nominal_inside: bool,
+    /// The probability that the cargo lands inside (or on the edge), one per bundle: a single
+    /// cargo is one.
+    pub probability_inside: Vec<ProbabilityOutput>,
+    /// The probability that every bundle lands inside.
+    pub probability_all_inside: ProbabilityOutput,
+    /// The draws the probabilities were counted over: the Monte Carlo samples, or 100,000 draws
+    /// (seeded) of the linearized distribution (with a forecast ensemble, a mixture over its
+    /// members).
+    #[schema(example = 100000)]
+    pub draws: usize,
+    /// The distances from the nominal impact to the edge; absent when it lies outside.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub edge_distances: Option<EdgeDistancesOutput>,
+}
