@@ -35,7 +35,7 @@ pub use uncertainty::dispersion::{
     MonteCarloOptions, linearization_solves, linearized, linearized_solves, monte_carlo,
 };
 pub use uncertainty::inputs::{Input, SIGMA_LIMITS, Sigmas, Uncertainty, with_member};
-pub use uncertainty::inside::{Inside, LINEARIZED_DRAWS};
+pub use uncertainty::inside::{Inside, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test};
 pub use uncertainty::normal2d::Ellipse;
 
 #[cfg(test)]

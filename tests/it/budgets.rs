@@ -71,6 +71,28 @@ async fn a_monte_carlo_run_over_the_work_budget_is_refused_at_once_naming_the_sa
 }
 
 #[tokio::test]
+async fn a_drop_zones_point_tests_are_charged_to_the_work_budget() {
+    // 100,000 linearized draws against 200 vertices: 3 + 20 evaluations a draw, 2.3 million.
+    let ring: Vec<Value> = (0..200)
+        .map(|i| {
+            let angle = std::f64::consts::TAU * f64::from(i) / 200.0;
+            json!({"east_m": 173.0 + 30.0 * angle.cos(), "north_m": 22.0 + 30.0 * angle.sin()})
+        })
+        .collect();
+    let mut body = examples::dispersion_local();
+    body["drop_zone"] = json!({"points": ring});
+    let router = app(&Config { work_budget_evaluations: 1_000_000, ..Config::default() });
+    let problem = call(&router, "/v1/dispersion", &body, None).await.problem(422);
+    let errors = problem["errors"].as_array().unwrap();
+    assert_eq!(errors[0]["pointer"], "/drop_zone", "{problem}");
+    let message = errors[0]["detail"].as_str().unwrap();
+    assert!(message.contains("100000 draws tested against the drop zone of about 23 evaluations each"), "{message}");
+    // A square's four vertices cost 3 + 1 evaluations a draw, and fit.
+    body["drop_zone"] = json!({"points": [ring[0], ring[50], ring[100], ring[150]]});
+    assert_eq!(call(&router, "/v1/dispersion", &body, None).await.status, 200);
+}
+
+#[tokio::test]
 async fn a_batch_over_the_output_budget_is_refused_with_its_costliest_items() {
     let router = app(&Config { output_budget_points: 1_000, ..Config::default() });
     let mut trajectory = reference();

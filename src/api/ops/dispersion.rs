@@ -9,7 +9,8 @@ use crate::api::view;
 use crate::api::wire::DispersionResponse;
 use crate::api::wire::{DispersionMethodName, DispersionRequest};
 use crate::ballistics::{Input, Model, Work, linearized, monte_carlo};
-use crate::ballistics::{MAX_SAMPLES, linearization_solves, linearized_solves};
+use crate::ballistics::{LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, MAX_SAMPLES, evaluations_per_test};
+use crate::ballistics::{linearization_solves, linearized_solves};
 
 /// A dispersion request checked and its nominal fall probed, with what the rest will cost.
 pub struct Prepared {
@@ -51,6 +52,23 @@ impl Operation for Prepared {
             None => {
                 cost.solves("/uncertainty", linearized_solves(scenario), each, "solves of the linearized dispersion")
             }
+        };
+        // Each draw tested against the zone: a Monte Carlo run's samples, or the linearized
+        // distribution's draws (which cost their drawing too).
+        let cost = match (&request.zone, &request.options) {
+            (Some(zone), Some(options)) => cost.solves(
+                "/drop_zone",
+                options.samples() as u64,
+                evaluations_per_test(zone),
+                "draws tested against the drop zone",
+            ),
+            (Some(zone), None) => cost.solves(
+                "/drop_zone",
+                LINEARIZED_DRAWS as u64,
+                LINEARIZED_DRAW_EVALUATIONS + evaluations_per_test(zone),
+                "draws tested against the drop zone",
+            ),
+            (None, _) => cost,
         };
         Ok(Self { request, ridge_clearance_m, cost })
     }

@@ -15,6 +15,23 @@ use crate::ballistics::model::zone::{DropZone, Share};
 pub const LINEARIZED_DRAWS: usize = 100_000;
 /// The seed of those draws: the same request gives the same probability, bit for bit.
 pub const LINEARIZED_SEED: u64 = 0;
+/// Vertices of a zone whose edge tests take about as long as one evaluation of the equations of
+/// motion, and what one draw of the linearized distribution (its normal errors) costs, in
+/// evaluations. Measured in one run of the release binary (two cores): 100,000 linearized draws
+/// took 6.9 ms against a zone of 4 vertices and 35 ms against 200 (about 140 ns a draw and 3 ns
+/// an edge, on-CPU), an evaluation 30 to 55 ns.
+const VERTICES_PER_EVALUATION: usize = 10;
+/// What one draw of the linearized distribution costs, in evaluations (measured with the
+/// vertices' figure above).
+pub const LINEARIZED_DRAW_EVALUATIONS: u64 = 3;
+
+/// What testing one point against `zone` costs, in evaluations of the equations of motion: what
+/// a request's work budget charges for each draw (a linearized one also costs
+/// [`LINEARIZED_DRAW_EVALUATIONS`]).
+pub fn evaluations_per_test(zone: &DropZone) -> u64 {
+    zone.vertices().len().div_ceil(VERTICES_PER_EVALUATION) as u64
+}
+
 /// Draws per random stream (each chunk of draws has its own, so the count is the same on any
 /// number of threads).
 const CHUNK: usize = 1_000;
