@@ -212,7 +212,11 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
             json!({"items": {"minItems": 4, "maxItems": zone::MAX_VERTICES + 1, "items": {
                 "minItems": 2,
                 "maxItems": 3,
-                "prefixItems": [closed(-180.0, 180.0), closed(-90.0, 90.0)]
+                // (With prefixItems, `items` types only the positions after them: an altitude.)
+                "prefixItems": [
+                    {"type": "number", "minimum": -180.0, "maximum": 180.0},
+                    {"type": "number", "minimum": -90.0, "maximum": 90.0}
+                ]
             }}}),
         ),
         ("BatchRequest", "items", items(1, MAX_ITEMS)),
