@@ -39,7 +39,7 @@ POSITIVE_EXCLUSIONS = [
      r"", r"needs a geodetic frame"),
     ("two forms of one point must agree (local and geodetic, up_m and altitude_msl_m)", PLANNING,
      r"", r"disagree"),
-    ("a height trigger below the release height (above the reference plane, or above the ground under it)", PLANNING, r"/cargo/parachutes/\d+", r"below the release height"),
+    ("a height trigger below the release height (above the reference plane, or above the ground under it)", PLANNING, r"/(cargo|stick/bundles/\d+)/parachutes/\d+", r"below the release height"),
     ("a dewpoint at most its temperature", PLANNING, r"dewpoint_c$", r"temperature_c\] C"),
     ("a constant wind vector's speed (two components) at most 50 m/s", PLANNING, r"/wind", r"exceeds the 50 m/s"),
     ("layers at distinct heights", PLANNING, r"/wind", r"share the height"),
@@ -49,9 +49,9 @@ POSITIVE_EXCLUSIONS = [
     ("a sounding's levels strictly ordered and hydrostatically consistent, inside the model where the fall passes",
      PLANNING, r"^/sounding", r""),
     ("a stage's drag area from its rate of descent or canopy (through the mass, or two fields) within range",
-     PLANNING, r"/cargo/parachutes/\d+/drag_area_m2$", r""),
+     PLANNING, r"/(cargo|stick/bundles/\d+)/parachutes/\d+/drag_area_m2$", r""),
     ("a random draw 4 sigma out must stay in the model's range (the sigma against the scenario)", PLANNING,
-     r"^/uncertainty|^/release|^/cargo", r"draw|4 sigma|leaves the model's range|nothing to scale"),
+     r"^/uncertainty|^/release|^/cargo|^/stick", r"draw|4 sigma|leaves the model's range|nothing to scale"),
     ("the vacuum model has no parachutes, the analytic model no climbing release (model against cargo and velocity)",
      PLANNING, r"^/model$", r""),
     ("an indicated airspeed made true at the release's density within the release speeds (the airspeed against "
@@ -63,6 +63,9 @@ POSITIVE_EXCLUSIONS = [
     ("a drop zone is a simple polygon of 3 to 200 distinct vertices at most 50 km across, a GeoJSON ring closed "
      "and on the earth (its vertices together, and the frame)", ("POST /v1/dispersion",), r"^/drop_zone",
      r"drop zone|GeoJSON (zone|ring)"),
+    ("a stick's count agrees with its bundles listed, its later exits released above the ground, and its exit "
+     "jitter an uncertainty only above 0 on two or more bundles (fields together)", ("POST /v1/dispersion",),
+     r"^/stick|^/uncertainty$", r"number of bundles listed|released .* s after the first|needs an uncertainty"),
     ("the work and output budgets (the request's cost; a batch's costliest parts as shares of the request)",
      PLANNING + ("POST /v1/batch",), r"", r"budget|% of the request$"),
     ("the integrator's step limit (a fall too long to integrate)", PLANNING, r"^$", r"steps"),

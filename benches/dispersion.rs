@@ -24,23 +24,23 @@ fn benches(c: &mut Criterion) {
     group.sample_size(20).measurement_time(Duration::from_secs(10));
     let options = MonteCarloOptions::new(10_000, 42, 0).unwrap();
     group.bench_function("monte_carlo/10000", |b| {
-        b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None, None, &Work::unlimited()).unwrap())
+        b.iter(|| monte_carlo(black_box(&scenario), &uncertainty, &options, None, &Work::unlimited()).unwrap())
     });
     // A fall through 100 wind layers: its cost is in the layers' kinks and the wind's lookup.
     let layered = layered_100();
     let fewer = MonteCarloOptions::new(1_000, 42, 0).unwrap();
     group.bench_function("monte_carlo_layers_100/1000", |b| {
-        b.iter(|| monte_carlo(black_box(&layered), &uncertainty, &fewer, None, None, &Work::unlimited()).unwrap())
+        b.iter(|| monte_carlo(black_box(&layered), &uncertainty, &fewer, None, &Work::unlimited()).unwrap())
     });
     let parachute = static_line();
     let stages =
         Uncertainty::new(Sigmas { deployment_delay_s: 0.2, drag_area_relative: 0.05, ..*uncertainty.sigmas() })
             .unwrap();
     group.bench_function("monte_carlo_parachute/10000", |b| {
-        b.iter(|| monte_carlo(black_box(&parachute), &stages, &options, None, None, &Work::unlimited()).unwrap())
+        b.iter(|| monte_carlo(black_box(&parachute), &stages, &options, None, &Work::unlimited()).unwrap())
     });
     group.bench_function("linearized", |b| {
-        b.iter(|| linearized(black_box(&scenario), &uncertainty, None, None, &Work::unlimited()).unwrap())
+        b.iter(|| linearized(black_box(&scenario), &uncertainty, None, &Work::unlimited()).unwrap())
     });
     let request = PlanRequest {
         target: Vector2::new(0.0, 0.0),

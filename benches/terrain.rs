@@ -90,7 +90,7 @@ fn benches(c: &mut Criterion) {
     for (name, scenario) in [("on_plane", &plane), ("on_terrain", &on_terrain)] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                monte_carlo(black_box(scenario), &uncertainty, &options, None, None, &Work::unlimited()).expect("lands")
+                monte_carlo(black_box(scenario), &uncertainty, &options, None, &Work::unlimited()).expect("lands")
             })
         });
     }

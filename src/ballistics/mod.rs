@@ -10,7 +10,7 @@ mod solve;
 mod uncertainty;
 
 // The model's vocabulary, by subject: each module's checked values, its ranges and its formulas.
-pub use model::{air, atmosphere, constants, ground, limits, opening, parachute, sounding, wind, zone};
+pub use model::{air, atmosphere, constants, ground, limits, opening, parachute, sounding, stick, wind, zone};
 
 pub use model::atmosphere::Atmosphere;
 pub use model::cargo::Cargo;
@@ -35,8 +35,9 @@ pub use uncertainty::dispersion::{
     MonteCarloOptions, linearization_solves, linearized, linearized_solves, monte_carlo,
 };
 pub use uncertainty::inputs::{Input, SIGMA_LIMITS, Sigmas, Uncertainty, with_member};
-pub use uncertainty::inside::{Inside, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test};
+pub use uncertainty::inside::{LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, StickInside, evaluations_per_test};
 pub use uncertainty::normal2d::Ellipse;
+pub use uncertainty::stick::{Bundle, StickDispersion, releases, stick_dispersion};
 
 #[cfg(test)]
 mod testing;

@@ -16,6 +16,22 @@ pub fn relative(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
+/// Small errors in every input.
+pub fn small() -> Uncertainty {
+    Uncertainty::new(Sigmas {
+        wind_mps: 0.4,
+        wind_direction_deg: 3.0,
+        release_timing_s: 0.1,
+        release_horizontal_m: 2.0,
+        release_vertical_m: 2.0,
+        release_velocity_mps: 0.4,
+        drag_coefficient_relative: 0.03,
+        mass_relative: 0.02,
+        ..Sigmas::default()
+    })
+    .unwrap()
+}
+
 /// Gravity, a constant `density` and `wind`.
 pub fn environment(density: f64, wind: Wind) -> Environment {
     Environment::new(None, Atmosphere::constant(density).unwrap(), wind).unwrap()

@@ -27,6 +27,7 @@ mod reference;
 mod release_point;
 mod rigging;
 mod shutdown;
+mod sticks;
 mod terrain;
 mod trajectory;
 mod weather;

@@ -229,6 +229,26 @@ async fn a_dispersion_plot_outlines_the_drop_zone_with_the_probability_inside() 
 }
 
 #[tokio::test]
+async fn a_stick_plot_shows_every_bundle_in_the_zone() {
+    let mut body = examples::dispersion_local();
+    body["stick"] = json!({"count": 3, "interval_s": 0.8});
+    body["drop_zone"] = json!({"points": [
+        {"east_m": 140, "north_m": 0}, {"east_m": 280, "north_m": 0},
+        {"east_m": 280, "north_m": 45}, {"east_m": 140, "north_m": 45}
+    ]});
+    let answer = ok("/v1/dispersion", &body).await;
+    let svg = plot("/v1/dispersion", &body).await;
+    let texts = texts(&svg);
+    has(&texts, "later bundles' 2-sigma ellipses");
+    has(&texts, "bundles' nominal impacts");
+    let all = num(&answer, "/drop_zone/probability_all_inside/probability");
+    has(&texts, &format!("drop zone: {:.1} % inside", 100.0 * all));
+    // Three nominal impacts, the mean's marker and two legend markers.
+    assert_eq!(count(&svg, "circle"), 3 + 1 + 2, "{svg}");
+    snapshot("dispersion_stick", &svg);
+}
+
+#[tokio::test]
 async fn a_release_plan_shows_the_run_in_the_window_and_the_wind() {
     let mut body = examples::release_point_local();
     body["target_radius_m"] = json!(25);

@@ -8,11 +8,13 @@ use nalgebra::Vector2;
 use super::fields;
 use super::position::GroundTarget;
 use super::scenario::CheckedScenario;
+use super::stick::stick;
 use super::zone::ZoneRequest;
 
 use crate::api::error::FieldProblem;
 use crate::api::wire::ScenarioFields;
 use crate::api::wire::{DispersionMethodName, DispersionRequest};
+use crate::ballistics::stick::Stick;
 use crate::ballistics::zone::DropZone;
 use crate::ballistics::{MonteCarloOptions, Uncertainty};
 use crate::terrain::Terrain;
@@ -32,6 +34,8 @@ pub struct CheckedDispersion {
     pub options: Option<MonteCarloOptions>,
     /// The drop zone, when the request gave one.
     pub zone: Option<DropZone>,
+    /// The stick, when the request gave one (the scenario's cargo is then its first bundle's).
+    pub stick: Option<Stick>,
 }
 
 impl CheckedDispersion {
@@ -77,19 +81,24 @@ impl CheckedDispersion {
                     .collect());
             }
         };
-        // A forecast ensemble is an uncertainty of its own: its members' spread.
+        let stick = stick(request.stick.as_ref(), &checked.scenario)?;
+        if let Some(first) = stick.as_ref().and_then(|stick| stick.bundles().first()) {
+            checked.scenario = checked.scenario.with_cargo(first.clone());
+        }
+        // A forecast ensemble and a stick's exit jitter are uncertainties of their own.
+        let jitter = stick.as_ref().is_some_and(|stick| stick.exit_jitter_s() > 0.0 && stick.bundles().len() > 1);
         let uncertainty = match checked.uncertainty.take() {
             Some(uncertainty) => uncertainty,
-            None if checked.scenario.environment().wind().as_ensemble().is_some() => Uncertainty::exact(),
+            None if jitter || checked.scenario.environment().wind().as_ensemble().is_some() => Uncertainty::exact(),
             None => {
                 return Err(vec![FieldProblem::new(
                     "/uncertainty",
-                    "a dispersion needs an uncertainty (or a forecast ensemble as the wind)",
+                    "a dispersion needs an uncertainty (or a forecast ensemble as the wind, or a stick's exit jitter)",
                 )]);
             }
         };
         let target = target.locate(&checked.placement)?;
         let zone = zone.locate(&checked.placement)?;
-        Ok(Self { checked, uncertainty, target, options, zone })
+        Ok(Self { checked, uncertainty, target, options, zone, stick })
     }
 }

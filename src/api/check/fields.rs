@@ -78,6 +78,8 @@ pub fn name(param: Param) -> &'static str {
         Param::KeepPoints => "keep_points",
         Param::TargetRadiusM => "target_radius_m",
         Param::Probability => "probability",
+        Param::BundleCount => "count",
+        Param::ExitJitterS => "exit_jitter_s",
         Param::Sigma(Sigma::WindMps) => "wind_mps",
         Param::Sigma(Sigma::WindDirectionDeg) => "wind_direction_deg",
         Param::Sigma(Sigma::ReleaseTimingS) => "release_timing_s",
@@ -110,6 +112,8 @@ fn path(parts: &[Part], param: Param) -> String {
             Part::Level(i) => format!("levels/{i}"),
             Part::Weight(i) => format!("weights/{i}"),
             Part::Draw => return "uncertainty".to_owned(),
+            // A later bundle's release (its detail names it): the stick moved it there.
+            Part::Bundle(_) => return "stick".to_owned(),
         });
     }
     if param != Param::Whole {

@@ -15,6 +15,7 @@ pub mod position;
 pub mod query;
 pub mod release_point;
 pub mod scenario;
+pub mod stick;
 pub mod terrain;
 pub mod trajectory;
 pub mod weather;

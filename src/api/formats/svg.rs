@@ -428,8 +428,9 @@ fn xy(p: &PositionOutput) -> (f64, f64) {
 }
 
 /// The landing dispersion in plan: the 1- and 2-sigma ellipses and the CEP50 and CEP90 circles
-/// around the mean impact, the mean, the target, the Monte Carlo points when kept, and the drop
-/// zone with the probability of landing inside it.
+/// around the mean impact, the mean, the target, the Monte Carlo points when kept, the drop zone
+/// with the probability of landing inside it, and a stick's later bundles (their 2-sigma
+/// ellipses and every bundle's nominal impact).
 pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
     let d = &answer.dispersion;
     let mean = xy(&d.mean_impact);
@@ -441,7 +442,17 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
     let points: Vec<(f64, f64)> = d.points.iter().map(|p| (p.east_m, p.north_m)).collect();
     let zone: Vec<(f64, f64)> =
         answer.drop_zone.iter().flat_map(|z| &z.vertices).map(|p| (p.east_m, p.north_m)).collect();
-    let mut extent: Vec<(f64, f64)> = two.iter().chain(&cep90).chain(&points).chain(&zone).copied().collect();
+    // A stick's later bundles: each one's 2-sigma ellipse around its mean, and the nominal impacts.
+    let later: Vec<Vec<(f64, f64)>> = answer
+        .stick
+        .iter()
+        .flat_map(|stick| stick.bundles.iter().skip(1))
+        .map(|bundle| outline(xy(&bundle.dispersion.mean_impact), &bundle.dispersion.ellipse_2sigma))
+        .collect();
+    let impacts: Vec<(f64, f64)> =
+        answer.stick.iter().flat_map(|stick| &stick.bundles).map(|bundle| xy(&bundle.impact)).collect();
+    let mut extent: Vec<(f64, f64)> =
+        two.iter().chain(&cep90).chain(&points).chain(&zone).chain(later.iter().flatten()).copied().collect();
     extent.push(aim);
     svg(|root| {
         let area = root.titled("Landing dispersion (north up)", (FONT, 18)).map_err(fault)?;
@@ -460,6 +471,16 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
         }
         line(&mut plan, one, SPREAD.stroke_width(2), "1-sigma ellipse")?;
         line(&mut plan, two, SPREAD.mix(0.6).stroke_width(2), "2-sigma ellipse")?;
+        if !later.is_empty() {
+            plan.draw_series(later.into_iter().map(|ring| PathElement::new(ring, SPREAD.mix(0.6).stroke_width(1))))
+                .map_err(fault)?
+                .label("later bundles' 2-sigma ellipses")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SPREAD.mix(0.6).stroke_width(1)));
+            plan.draw_series(impacts.iter().map(|at| Circle::new(*at, 4, IMPACT.mix(0.7).filled())))
+                .map_err(fault)?
+                .label("bundles' nominal impacts")
+                .legend(|(x, y)| Circle::new((x + 10, y), 4, IMPACT.mix(0.7).filled()));
+        }
         line(&mut plan, cep50, STAGE.stroke_width(1), &format!("CEP50 {:.1} m", d.cep_around_mean.cep50_m))?;
         line(&mut plan, cep90, STAGE.mix(0.6).stroke_width(1), &format!("CEP90 {:.1} m", d.cep_around_mean.cep90_m))?;
         point(&mut plan, mean, IMPACT, "mean impact")?;

@@ -24,7 +24,7 @@ use crate::api::wire::MAX_ITEMS;
 use crate::ballistics::limits::{self, Limit};
 use crate::ballistics::{
     MAX_KEPT_POINTS, MAX_SAMPLES, MIN_INTERVAL_S, MIN_SAMPLES, SIGMA_LIMITS, TARGET_RADIUS_M, atmosphere, parachute,
-    sounding, wind, zone,
+    sounding, stick, wind, zone,
 };
 
 /// The document of `api`, made exact for a server whose trajectories hold at most
@@ -205,6 +205,9 @@ fn properties(max_trajectory_points: usize) -> Vec<(&'static str, &'static str, 
         ("DispersionRequest", "samples", json!({"minimum": MIN_SAMPLES, "maximum": MAX_SAMPLES})),
         ("DispersionRequest", "seed", json!({"minimum": 0, "maximum": u64::MAX})),
         ("DispersionRequest", "keep_points", json!({"minimum": 0, "maximum": MAX_KEPT_POINTS})),
+        ("StickInput", "count", json!({"minimum": 1, "maximum": stick::MAX_BUNDLES})),
+        ("StickInput", "interval_s", closed(0.0, stick::MAX_INTERVAL_S)),
+        ("StickInput", "exit_jitter_s", closed(0.0, stick::MAX_EXIT_JITTER_S)),
         // One ring of 4 to 201 positions (the vertices and the closing one), each [lon, lat].
         (
             "ZonePolygonInput",
@@ -321,8 +324,12 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
     let weather = || vec![at_most_one("sounding", "wind"), at_most_one("sounding", "atmosphere")];
     let mut dispersion = weather();
     dispersion.extend([
-        // An uncertainty, or a forecast ensemble's spread alone.
-        json!({ "anyOf": [given(&["uncertainty"]), { "required": ["wind"], "properties": { "wind": given(&["ensemble"]) } }] }),
+        // An uncertainty, or a forecast ensemble's spread or a stick's exit jitter alone.
+        json!({ "anyOf": [
+            given(&["uncertainty"]),
+            { "required": ["wind"], "properties": { "wind": given(&["ensemble"]) } },
+            { "required": ["stick"], "properties": { "stick": given(&["exit_jitter_s"]) } }
+        ] }),
         monte_carlo("samples"),
         monte_carlo("seed"),
         monte_carlo("keep_points"),
@@ -340,6 +347,7 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
         ("ReleasePointRequest", release_point),
         ("PositionInput", vec![together("lat_deg", "lon_deg"), at_least_one(&["up_m", "altitude_msl_m"])]),
         ("GroundPointInput", vec![together("lat_deg", "lon_deg")]),
+        ("StickInput", vec![at_least_one(&["count", "bundles"])]),
         ("AircraftInput", vec![at_least_one(&["up_m", "altitude_msl_m"])]),
         ("VelocityVector", vec![json!({"minProperties": 1})]),
         ("WindVector", vec![json!({"minProperties": 1})]),

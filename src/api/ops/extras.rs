@@ -27,7 +27,7 @@ pub fn linearized_dispersion(checked: &CheckedScenario, work: &Work) -> Result<O
     let Some(uncertainty) = &checked.uncertainty else {
         return Ok(None);
     };
-    let dispersion = linearized(&checked.scenario, uncertainty, None, None, work)?;
+    let dispersion = linearized(&checked.scenario, uncertainty, None, work)?;
     Ok(Some(checked.placement.dispersion(&dispersion, &checked.scenario)))
 }
 

@@ -84,10 +84,8 @@ impl Operation for Prepared {
                 (best.plan, Some(optimization), Some(best.dispersion))
             }
             (_, uncertainty) => {
-                let dispersion = uncertainty
-                    .as_ref()
-                    .map(|u| linearized(&planned.scenario, u, Some(target), None, work))
-                    .transpose()?;
+                let dispersion =
+                    uncertainty.as_ref().map(|u| linearized(&planned.scenario, u, Some(target), work)).transpose()?;
                 (planned, None, dispersion)
             }
         };

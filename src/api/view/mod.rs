@@ -6,6 +6,7 @@ pub mod impact;
 pub mod notes;
 pub mod place;
 pub mod release_point;
+pub mod stick;
 pub mod terrain;
 pub mod values;
 pub mod zone;

@@ -6,6 +6,7 @@ use utoipa::ToSchema;
 use super::impact::ImpactResponse;
 use super::position::GroundPointInput;
 use super::scenario::scenario_request;
+use super::stick::{StickInput, StickOutput};
 use super::uncertainty::{DispersionMethodName, DispersionOutput};
 use super::zone::{DropZoneInput, DropZoneOutput};
 
@@ -31,19 +32,28 @@ scenario_request! {
         /// The intended landing point, for the CEP around the target (default: the nominal impact).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         target: Option<GroundPointInput>,
-        /// A drop zone: the answer says how likely the cargo is to land inside it.
+        /// A drop zone: the answer says how likely the cargo (each bundle, and every bundle of
+        /// a stick) is to land inside it.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         drop_zone: Option<DropZoneInput>,
+        /// A stick of bundles dropped in one pass, the first at the release (default: the cargo
+        /// alone).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        stick: Option<StickInput>,
     }
 }
 
-/// A landing dispersion and the nominal impact it spreads around.
+/// A landing dispersion and the nominal impact it spreads around (of a stick: its first
+/// bundle's, and every bundle's under `stick`).
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct DispersionResponse {
     /// The impact with exact inputs (numerical model).
     pub nominal: ImpactResponse,
     /// The dispersion.
     pub dispersion: DispersionOutput,
+    /// With a stick: each bundle, and the pattern of their nominal impacts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stick: Option<StickOutput>,
     /// The drop zone and the probability of landing inside it, when the request gave one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub drop_zone: Option<DropZoneOutput>,

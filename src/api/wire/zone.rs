@@ -64,8 +64,8 @@ pub struct ProbabilityOutput {
     pub standard_error: f64,
 }
 
-/// How far the zone's edge is from the nominal impact, along and across the aircraft's ground
-/// track (north when the aircraft has no ground speed).
+/// How far the zone's edge is from the nominal impacts, along and across the aircraft's ground
+/// track (north when the aircraft has no ground speed): for a stick, the least over its bundles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct EdgeDistancesOutput {
     /// Ahead, along the track, m.
@@ -82,7 +82,8 @@ pub struct EdgeDistancesOutput {
     pub right_m: f64,
 }
 
-/// The drop zone as read, and the probability that the cargo lands inside it.
+/// The drop zone as read, and the probability that the cargo (each bundle of a stick, and all of
+/// them) lands inside it.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct DropZoneOutput {
     /// Its distinct vertices, counter-clockwise (seen from above), the ring not closed.
@@ -90,20 +91,21 @@ pub struct DropZoneOutput {
     /// Its area, m^2.
     #[schema(example = 20000.0)]
     pub area_m2: f64,
-    /// Whether the nominal impact (exact inputs) is inside or on the edge.
+    /// Whether the nominal impact (exact inputs) of every bundle is inside or on the edge.
     #[schema(example = true)]
     pub nominal_inside: bool,
-    /// The probability that the cargo lands inside (or on the edge), one per bundle: a single
-    /// cargo is one.
+    /// The probability that the cargo lands inside (or on the edge), one per bundle in exit
+    /// order: a single cargo is one.
     pub probability_inside: Vec<ProbabilityOutput>,
-    /// The probability that every bundle lands inside.
+    /// The probability that every bundle of a pass lands inside (at most the least of
+    /// `probability_inside`: the same draws).
     pub probability_all_inside: ProbabilityOutput,
-    /// The draws the probabilities were counted over: the Monte Carlo samples, or 100,000 draws
-    /// (seeded) of the linearized distribution (with a forecast ensemble, a mixture over its
-    /// members).
+    /// The draws (passes) the probabilities were counted over: the Monte Carlo samples, or
+    /// 100,000 draws (seeded) of the linearized joint distribution of the bundles' impacts (the
+    /// errors common to a pass shared; with a forecast ensemble, a mixture over its members).
     #[schema(example = 100000)]
     pub draws: usize,
-    /// The distances from the nominal impact to the edge; absent when it lies outside.
+    /// The distances from the nominal impacts to the edge; absent when one lies outside.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub edge_distances: Option<EdgeDistancesOutput>,
 }

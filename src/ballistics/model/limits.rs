@@ -147,6 +147,10 @@ pub enum Param {
     TargetRadiusM,
     /// The probability of a release window.
     Probability,
+    /// How many bundles a stick drops.
+    BundleCount,
+    /// The standard deviation of each of a stick's exits after the first.
+    ExitJitterS,
     /// A standard deviation of the input errors.
     Sigma(Sigma),
 }
@@ -197,6 +201,8 @@ pub enum Part {
     Weight(usize),
     /// A random draw of the uncertain inputs: the drawn scenario holds the parameter.
     Draw,
+    /// Bundle `k` of a stick (from 0), released its exit's time after the first.
+    Bundle(usize),
 }
 
 /// An input value that is outside the range the model accepts.

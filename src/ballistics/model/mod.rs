@@ -11,5 +11,6 @@ pub mod opening;
 pub mod parachute;
 pub mod scenario;
 pub mod sounding;
+pub mod stick;
 pub mod wind;
 pub mod zone;

@@ -162,7 +162,7 @@ pub fn optimal_heading(
     let heading_deg = heading_at(best.0);
 
     let release = plan(&with_heading(request, airspeed_mps, heading_deg), work)?;
-    let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target), None, work)?;
+    let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target), work)?;
     let release_wind = request.environment.wind().at(request.aircraft.up_m);
     let into_wind = if release_wind.norm() > CALM_MPS {
         let heading = wind::from_direction_deg(release_wind);
@@ -299,8 +299,7 @@ mod tests {
         let mut downwind = request.clone();
         downwind.aircraft.approach = Approach::Heading { airspeed_mps: 30.0, heading_deg: Some(60.0) };
         let downwind = plan(&downwind, &Work::unlimited()).unwrap();
-        let downwind =
-            linearized(&downwind.scenario, &uncertainty, Some(request.target), None, &Work::unlimited()).unwrap();
+        let downwind = linearized(&downwind.scenario, &uncertainty, Some(request.target), &Work::unlimited()).unwrap();
         assert!(downwind.cep_around_target.cep90_m > 1.5 * into_wind.cep90_m);
     }
 
@@ -346,8 +345,7 @@ mod tests {
         let mut heading = request.clone();
         heading.aircraft.approach = Approach::Heading { airspeed_mps: 30.0, heading_deg: Some(into_wind.heading_deg) };
         let release = planned(&heading);
-        let reported =
-            linearized(&release.scenario, &uncertainty, Some(request.target), None, &Work::unlimited()).unwrap();
+        let reported = linearized(&release.scenario, &uncertainty, Some(request.target), &Work::unlimited()).unwrap();
         assert!(
             relative(into_wind.cep90_m, reported.cep_around_target.cep90_m) < 1e-9,
             "{} searched, {} reported",

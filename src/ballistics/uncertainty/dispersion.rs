@@ -26,16 +26,14 @@ use std::fmt;
 use chacha20::ChaCha8Rng;
 use chacha20::rand_core::SeedableRng;
 use nalgebra::{Matrix2, Vector2};
-use rand_distr::{Distribution, StandardUniform};
+use rand_distr::{Distribution, StandardNormal, StandardUniform};
 use rayon::prelude::*;
 
-use super::inputs::{Errors, Input, Uncertainty, perturb, pick};
-use super::inside::{Inside, LinearImpact, Member};
+use super::inputs::{Errors, Input, TRUNCATION_SIGMAS, Uncertainty, perturb, pick};
 use super::normal2d::{self, Ellipse, Principal};
 use crate::ballistics::model::ground::OffSurface;
 use crate::ballistics::model::limits::{self, Param, ParamError, Part};
 use crate::ballistics::model::scenario::Scenario;
-use crate::ballistics::model::zone::DropZone;
 use crate::ballistics::solve::outcome::{Impact, Model, SolveError};
 use crate::ballistics::solve::work::Work;
 
@@ -226,9 +224,6 @@ pub struct Dispersion {
     pub budget: Vec<Contribution>,
     /// Sampled impact points (Monte Carlo only, as many as were asked to be kept).
     pub points: Vec<Vector2<f64>>,
-    /// The share of the impacts inside the drop zone, when one was given: of the samples (Monte
-    /// Carlo), or of draws from the linearized distribution.
-    pub inside: Option<Inside>,
     /// What the statistics mean when the distribution is not normal (a forecast ensemble's
     /// mixture), in words.
     pub notes: Vec<String>,
@@ -282,50 +277,89 @@ pub fn step(input: Input, scenario: &Scenario) -> f64 {
 }
 
 /// The dispersion of `scenario`'s impact under `uncertainty` by Monte Carlo sampling of the full
-/// numerical model, around `target` (`None`: the nominal impact point), and the share of the
-/// samples inside `zone`.
+/// numerical model, around `target` (`None`: the nominal impact point).
 pub fn monte_carlo(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
     options: &MonteCarloOptions,
     target: Option<Vector2<f64>>,
-    zone: Option<&DropZone>,
     work: &Work,
 ) -> Result<Dispersion, DispersionError> {
+    let (nominal, target) = monte_carlo_parts(scenario, uncertainty, target, work)?;
+    let deviations =
+        sample_passes(std::slice::from_ref(scenario), &[nominal.at.position.xy()], uncertainty, 0.0, options, work)?;
+    sampled(scenario, options, nominal, target, &deviations[0])
+}
+
+/// What a Monte Carlo run of `scenario` starts from: the uncertainty checked against it, its
+/// nominal impact, and the target checked (`None`: the nominal impact point).
+pub(super) fn monte_carlo_parts(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+    target: Option<Vector2<f64>>,
+    work: &Work,
+) -> Result<(Impact, Vector2<f64>), DispersionError> {
     uncertainty.check_against(scenario)?;
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
-    let origin = nominal.at.position.xy();
-    let stages = scenario.cargo().stages().len();
-    let ensemble = scenario.environment().wind().as_ensemble().map(|ensemble| ensemble.weights());
+    Ok((nominal, target))
+}
+
+/// The Monte Carlo passes of the bundles `bundles` (one scenario each, in exit order, `nominals`
+/// their nominal impacts): per bundle, the deviation of its impact from its nominal impact in
+/// every pass, in pass order. Pass `i` draws from a ChaCha8 generator keyed by the seed and set to
+/// stream `i`: first the errors of the first bundle and the forecast ensemble's member, then
+/// for each later bundle its own errors and its exit's jitter (a standard normal, truncated,
+/// times `exit_jitter_s`); what is common to the pass (the wind, the release timing, position
+/// and velocity, the member) is the first bundle's for all (see [`Input::is_shared`]). A single
+/// bundle draws what one cargo always drew.
+pub(super) fn sample_passes(
+    bundles: &[Scenario],
+    nominals: &[Vector2<f64>],
+    uncertainty: &Uncertainty,
+    exit_jitter_s: f64,
+    options: &MonteCarloOptions,
+    work: &Work,
+) -> Result<Vec<Vec<Vector2<f64>>>, DispersionError> {
+    let ensemble = bundles[0].environment().wind().as_ensemble().map(|ensemble| ensemble.weights());
     // The ChaCha key of the seed (rand_core's portable expansion of a u64).
     let key = ChaCha8Rng::seed_from_u64(options.seed).get_seed();
-    // Deviations from the nominal impact, in index order whatever the scheduling.
-    let results: Vec<Result<Vector2<f64>, DispersionError>> = (0..options.samples)
+    // Deviations from the nominal impacts, in index order whatever the scheduling.
+    let results: Vec<Result<Vec<Vector2<f64>>, DispersionError>> = (0..options.samples)
         .into_par_iter()
         .map(|index| {
             let mut rng = ChaCha8Rng::from_seed(key);
             rng.set_stream(index as u64);
-            let errors = uncertainty.draw(&mut rng, stages);
+            let first = uncertainty.draw(&mut rng, bundles[0].cargo().stages().len());
             // A forecast ensemble's member, drawn by weight after the input errors.
-            let errors = match ensemble {
+            let first = match ensemble {
                 Some(weights) => {
                     let u: f64 = StandardUniform.sample(&mut rng);
-                    errors.for_member(pick(weights, u))
+                    first.for_member(pick(weights, u))
                 }
-                None => errors,
+                None => first,
             };
-            Ok(sample_impact(scenario, &errors, work)? - origin)
+            let mut deviations = Vec::with_capacity(bundles.len());
+            deviations.push(sample_impact(&bundles[0], &first, work)? - nominals[0]);
+            for (bundle, nominal) in bundles.iter().zip(nominals).skip(1) {
+                let own = uncertainty.draw(&mut rng, bundle.cargo().stages().len());
+                let z: f64 = StandardNormal.sample(&mut rng);
+                let jitter = exit_jitter_s * z.clamp(-TRUNCATION_SIGMAS, TRUNCATION_SIGMAS);
+                let errors = own.sharing(&first);
+                let errors = errors.with(Input::ReleaseTiming, errors.get(Input::ReleaseTiming) + jitter);
+                deviations.push(sample_impact(bundle, &errors, work)? - nominal);
+            }
+            Ok(deviations)
         })
         .collect();
-    let mut deviations = Vec::with_capacity(results.len());
-    // Draws off the terrain: how many, and the farthest point from the nominal impact.
+    let mut per_bundle = vec![Vec::with_capacity(results.len()); bundles.len()];
+    // Draws off the terrain: how many, and the farthest point from the first nominal impact.
     let mut off: Option<(usize, OffSurface, f64)> = None;
     for result in results {
         match result {
-            Ok(deviation) => deviations.push(deviation),
+            Ok(deviations) => per_bundle.iter_mut().zip(deviations).for_each(|(list, d)| list.push(d)),
             Err(DispersionError::Solve(SolveError::OffTerrain(point))) => {
-                let distance_m = (Vector2::new(point.east_m, point.north_m) - origin).norm();
+                let distance_m = (Vector2::new(point.east_m, point.north_m) - nominals[0]).norm();
                 off = Some(match off {
                     Some((draws, farthest, far_m)) if far_m >= distance_m => (draws + 1, farthest, far_m),
                     Some((draws, _, _)) => (draws + 1, point, distance_m),
@@ -338,6 +372,18 @@ pub fn monte_carlo(
     if let Some((draws, farthest, distance_m)) = off {
         return Err(DispersionError::OffTerrain { draws, samples: options.samples, farthest, distance_m });
     }
+    Ok(per_bundle)
+}
+
+/// The Monte Carlo dispersion of `scenario` from its `deviations` from the `nominal` impact.
+pub(super) fn sampled(
+    scenario: &Scenario,
+    options: &MonteCarloOptions,
+    nominal: Impact,
+    target: Vector2<f64>,
+    deviations: &[Vector2<f64>],
+) -> Result<Dispersion, DispersionError> {
+    let origin = nominal.at.position.xy();
     let n = deviations.len() as f64;
     let mean_deviation = deviations.iter().fold(Vector2::zeros(), |sum, d| sum + d) / n;
     let covariance = deviations.iter().fold(Matrix2::zeros(), |sum, d| {
@@ -347,9 +393,7 @@ pub fn monte_carlo(
     let target_deviation = target - origin;
     let cep_around_mean = empirical_cep(deviations.iter().map(|d| (d - mean_deviation).norm()).collect());
     let cep_around_target = empirical_cep(deviations.iter().map(|d| (d - target_deviation).norm()).collect());
-    let impacts: Vec<Vector2<f64>> = deviations.iter().map(|d| origin + d).collect();
-    let inside = zone.map(|zone| Inside::of_points(zone, &impacts));
-    let points = impacts.into_iter().take(options.keep_points).collect();
+    let points = deviations.iter().take(options.keep_points).map(|d| origin + d).collect();
     let principal = Principal::of(&covariance);
     finish(Dispersion {
         method: Method::MonteCarlo { samples: options.samples, seed: options.seed },
@@ -363,8 +407,10 @@ pub fn monte_carlo(
         cep_around_target,
         budget: Vec::new(),
         points,
-        inside,
-        notes: ensemble
+        notes: scenario
+            .environment()
+            .wind()
+            .as_ensemble()
             .map(|_| {
                 "the forecast ensemble makes the impacts a mixture of its members' distributions, not a normal one: the \
                  CEPs are the samples' empirical radii, and the ellipses are covariance ellipses (their 39.3 % and \
@@ -378,22 +424,29 @@ pub fn monte_carlo(
 
 /// The dispersion of `scenario`'s impact under `uncertainty` by linearization of the full
 /// numerical model, around `target` (`None`: the nominal impact point). The budget has every
-/// input, the exact ones included (with their sensitivity and a zero contribution). With a
-/// `zone`, the share inside it of draws from the linearized distribution.
+/// input, the exact ones included (with their sensitivity and a zero contribution).
 pub fn linearized(
     scenario: &Scenario,
     uncertainty: &Uncertainty,
     target: Option<Vector2<f64>>,
-    zone: Option<&DropZone>,
     work: &Work,
 ) -> Result<Dispersion, DispersionError> {
+    linearized_parts(scenario, uncertainty, target, work).map(|(dispersion, _)| dispersion)
+}
+
+/// [`linearized`], and the linearization it came from.
+pub(super) fn linearized_parts(
+    scenario: &Scenario,
+    uncertainty: &Uncertainty,
+    target: Option<Vector2<f64>>,
+    work: &Work,
+) -> Result<(Dispersion, Linearization), DispersionError> {
     uncertainty.check_against(scenario)?;
     let nominal = work.simulate(scenario, Model::Numerical)?;
     let target = checked_target(target, &nominal)?;
     let linearization = linearize(scenario, uncertainty, true, work)?;
-    let inside = zone.map(|zone| Inside::of_linear(zone, &linearization.distribution(nominal.at.position.xy())));
     let notes = linearization.notes();
-    let mut budget = linearization.budget;
+    let mut budget = linearization.budget.clone();
     let covariance = linearization.within + linearization.between;
     let total: f64 = budget.iter().map(|c| c.variance_m2).sum();
     if total > 0.0 {
@@ -405,7 +458,7 @@ pub fn linearized(
         cep50_m: normal2d::circular_error_probable(mean, &covariance, center, 0.5),
         cep90_m: normal2d::circular_error_probable(mean, &covariance, center, 0.9),
     };
-    finish(Dispersion {
+    let dispersion = finish(Dispersion {
         method: Method::Linearized,
         cep_around_mean: cep(mean),
         cep_around_target: cep(target),
@@ -418,15 +471,15 @@ pub fn linearized(
         notes,
         budget,
         points: Vec::new(),
-        inside,
-    })
+    })?;
+    Ok((dispersion, linearization))
 }
 
 /// The linearization of a scenario's impact over the members of its forecast ensemble (the
 /// scenario itself without one): per input the members' weighted covariance, and for an
 /// ensemble the weighted mean of the members' own impacts and their weighted covariance about it
 /// (the law of total covariance: within plus between).
-struct Linearization {
+pub(super) struct Linearization {
     /// One entry per input (every input, or only the uncertain ones), and for an ensemble its
     /// spread; fractions left at 0.
     budget: Vec<Contribution>,
@@ -437,25 +490,15 @@ struct Linearization {
     /// The weighted mean of the members' impacts (`None` without an ensemble).
     mean: Option<Vector2<f64>>,
     /// The members' impacts (empty without an ensemble).
-    members: Vec<Vector2<f64>>,
-    /// Per member (one without an ensemble): its weight and the impact's displacement for a
-    /// one-sigma error of each uncertain input.
-    terms: Vec<(f64, Vec<Vector2<f64>>)>,
+    pub(super) members: Vec<Vector2<f64>>,
+    /// Per member (one without an ensemble): its weight and each uncertain input's sensitivity.
+    pub(super) terms: Vec<(f64, Sensitivities)>,
 }
 
-impl Linearization {
-    /// The linearized distribution of the impact: around `nominal` without an ensemble, a mixture
-    /// around the members' impacts with one.
-    fn distribution(&self, nominal: Vector2<f64>) -> LinearImpact {
-        let centers = if self.members.is_empty() { vec![nominal] } else { self.members.clone() };
-        let members = centers
-            .into_iter()
-            .zip(&self.terms)
-            .map(|(center, (weight, one_sigma_m))| Member { weight: *weight, center, one_sigma_m: one_sigma_m.clone() })
-            .collect();
-        LinearImpact { members }
-    }
+/// Each uncertain input's sensitivity: the impact's displacement per unit of its error, m.
+pub(super) type Sensitivities = Vec<(Input, Vector2<f64>)>;
 
+impl Linearization {
     /// With an ensemble, what its CEPs are, and a warning when a member's impact lies beyond
     /// twice the major standard deviation of the other inputs from the mean (the mixture then has
     /// separate clusters that a normal distribution misdescribes).
@@ -497,7 +540,7 @@ fn linearize(
     };
     let mut budget = Vec::with_capacity(Input::MAX + 1);
     let mut within = Matrix2::zeros();
-    let mut terms: Vec<(f64, Vec<Vector2<f64>>)> = members.iter().map(|&(weight, _)| (weight, Vec::new())).collect();
+    let mut terms: Vec<(f64, Sensitivities)> = members.iter().map(|&(weight, _)| (weight, Vec::new())).collect();
     for input in Input::all(scenario.cargo().stages().len()) {
         let sigma = uncertainty.sigma(input);
         if !every_input && sigma == 0.0 {
@@ -505,13 +548,13 @@ fn linearize(
         }
         let h = step(input, scenario);
         let (mut mean_sensitivity, mut variance_m2) = (Vector2::zeros(), 0.0);
-        for (&(weight, member), (_, one_sigmas)) in members.iter().zip(&mut terms) {
+        for (&(weight, member), (_, sensitivities)) in members.iter().zip(&mut terms) {
             let plus = sample_impact(scenario, &errors(member, input, h), work)?;
             let minus = sample_impact(scenario, &errors(member, input, -h), work)?;
             let sensitivity = (plus - minus) / (2.0 * h);
             let one_sigma = sensitivity * sigma;
             if sigma > 0.0 {
-                one_sigmas.push(one_sigma);
+                sensitivities.push((input, sensitivity));
             }
             within += one_sigma * one_sigma.transpose() * weight;
             mean_sensitivity += sensitivity * weight;
@@ -644,22 +687,6 @@ mod tests {
         assert!(MonteCarloOptions::new(MAX_SAMPLES, u64::MAX, MAX_KEPT_POINTS).is_ok());
     }
 
-    /// Small errors in every input.
-    fn small() -> Uncertainty {
-        Uncertainty::new(Sigmas {
-            wind_mps: 0.4,
-            wind_direction_deg: 3.0,
-            release_timing_s: 0.1,
-            release_horizontal_m: 2.0,
-            release_vertical_m: 2.0,
-            release_velocity_mps: 0.4,
-            drag_coefficient_relative: 0.03,
-            mass_relative: 0.02,
-            ..Sigmas::default()
-        })
-        .unwrap()
-    }
-
     fn frobenius(m: &Matrix2<f64>) -> f64 {
         m.iter().map(|x| x * x).sum::<f64>().sqrt()
     }
@@ -680,8 +707,8 @@ mod tests {
         let target = Vector2::new(150.0, 20.0);
         let exact = Uncertainty::exact();
         let options = MonteCarloOptions::new(50, 3, 10).unwrap();
-        let mc = monte_carlo(&scenario, &exact, &options, Some(target), None, &Work::unlimited()).unwrap();
-        let lin = linearized(&scenario, &exact, Some(target), None, &Work::unlimited()).unwrap();
+        let mc = monte_carlo(&scenario, &exact, &options, Some(target), &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &exact, Some(target), &Work::unlimited()).unwrap();
         let miss = (mc.nominal.at.position.xy() - target).norm();
         for d in [&mc, &lin] {
             assert_eq!(d.covariance, Matrix2::zeros(), "{:?}", d.method);
@@ -701,11 +728,11 @@ mod tests {
         let scenario = reference_scenario();
         let uncertainty = small();
         let target = Vector2::new(180.0, 25.0);
-        let lin = linearized(&scenario, &uncertainty, Some(target), None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, Some(target), &Work::unlimited()).unwrap();
         // 3000 samples: over seeds, the relative standard error of the covariance's trace is about
         // 2 % and that of a CEP about 1.2 % (measured over 200 seeds of 1000 samples).
         let options = MonteCarloOptions::new(3000, 1, 0).unwrap();
-        let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target), None, &Work::unlimited()).unwrap();
+        let mc = monte_carlo(&scenario, &uncertainty, &options, Some(target), &Work::unlimited()).unwrap();
         let covariance_error = frobenius(&(mc.covariance - lin.covariance)) / frobenius(&lin.covariance);
         assert!(covariance_error < 0.05, "covariance {covariance_error}: {} vs {}", mc.covariance, lin.covariance);
         let pairs = [
@@ -728,13 +755,12 @@ mod tests {
         // far below the spread for small errors.
         let scenario = reference_scenario();
         let uncertainty = small();
-        let lin = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
         let (samples, seed) = (300, 99);
         let mc = monte_carlo(
             &scenario,
             &uncertainty,
             &MonteCarloOptions::new(samples, seed, samples).unwrap(),
-            None,
             None,
             &Work::unlimited(),
         )
@@ -759,7 +785,7 @@ mod tests {
     #[test]
     fn the_linearized_covariance_is_the_covariance_of_the_draws() {
         // Many draws without simulation: the sample covariance of J e converges to sum sigma^2 J J^T.
-        let lin = linearized(&reference_scenario(), &small(), None, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&reference_scenario(), &small(), None, &Work::unlimited()).unwrap();
         let key = ChaCha8Rng::seed_from_u64(5).get_seed();
         let n = 40_000;
         let mut covariance = Matrix2::zeros();
@@ -788,7 +814,7 @@ mod tests {
         .unwrap();
         let sigma_w = 1.0;
         let uncertainty = Uncertainty::new(Sigmas { wind_mps: sigma_w, ..Sigmas::default() }).unwrap();
-        let lin = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
         let expected = sigma_w * lin.nominal.time_of_fall_s();
         let sigma = lin.sigma_m();
         for s in [sigma.x, sigma.y] {
@@ -802,7 +828,6 @@ mod tests {
             &scenario,
             &uncertainty,
             &MonteCarloOptions::new(600, 11, 0).unwrap(),
-            None,
             None,
             &Work::unlimited(),
         )
@@ -820,7 +845,7 @@ mod tests {
         let options = MonteCarloOptions::new(200, 1234, MAX_KEPT_POINTS).unwrap();
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()).unwrap())
+            pool.install(|| monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap())
         };
         let one = run(1);
         let bits = |d: &Dispersion| -> Vec<u64> {
@@ -840,7 +865,6 @@ mod tests {
             &uncertainty,
             &MonteCarloOptions::new(200, 1235, 0).unwrap(),
             None,
-            None,
             &Work::unlimited(),
         )
         .unwrap();
@@ -851,7 +875,7 @@ mod tests {
     fn the_error_budget_names_the_dominant_input() {
         let uncertainty =
             Uncertainty::new(Sigmas { release_timing_s: 1.0, wind_mps: 0.1, ..Sigmas::default() }).unwrap();
-        let lin = linearized(&reference_scenario(), &uncertainty, None, None, &Work::unlimited()).unwrap();
+        let lin = linearized(&reference_scenario(), &uncertainty, None, &Work::unlimited()).unwrap();
         assert_eq!(lin.budget.len(), Input::COUNT);
         assert!(lin.budget.iter().map(|c| c.input).eq(Input::ALL));
         let top = lin.budget.iter().max_by(|a, b| a.variance_m2.total_cmp(&b.variance_m2)).unwrap();
@@ -873,8 +897,8 @@ mod tests {
         let uncertainty = Uncertainty::new(Sigmas { release_vertical_m: 60.0, ..Sigmas::default() }).unwrap();
         let options = MonteCarloOptions::new(10, 1, 0).unwrap();
         for result in [
-            linearized(&reference_scenario(), &uncertainty, None, None, &Work::unlimited()),
-            monte_carlo(&reference_scenario(), &uncertainty, &options, None, None, &Work::unlimited()),
+            linearized(&reference_scenario(), &uncertainty, None, &Work::unlimited()),
+            monte_carlo(&reference_scenario(), &uncertainty, &options, None, &Work::unlimited()),
         ] {
             match result {
                 Err(DispersionError::Invalid(errors)) => {
@@ -893,7 +917,7 @@ mod tests {
         let scenario = Scenario::new(reference_cargo(), Vector3::new(0.0, 0.0, 1990.0), velocity, environment).unwrap();
         let uncertainty = Uncertainty::new(Sigmas { release_velocity_mps: 20.0, ..Sigmas::default() }).unwrap();
         let options = MonteCarloOptions::new(100, 1, 0).unwrap();
-        match monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()) {
+        match monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()) {
             Err(DispersionError::Invalid(errors)) => {
                 assert_eq!(named(&errors[0]), (vec![Part::Draw, Part::Velocity], Param::UpMps))
             }
@@ -911,8 +935,8 @@ mod tests {
         let (a, b) = (simulate(&single, Model::Numerical).unwrap(), simulate(&ensemble, Model::Numerical).unwrap());
         assert!((a.at.position - b.at.position).norm() < 1e-9);
         let (la, lb) = (
-            linearized(&single, &small(), None, None, &Work::unlimited()).unwrap(),
-            linearized(&ensemble, &small(), None, None, &Work::unlimited()).unwrap(),
+            linearized(&single, &small(), None, &Work::unlimited()).unwrap(),
+            linearized(&ensemble, &small(), None, &Work::unlimited()).unwrap(),
         );
         assert!(frobenius(&(la.covariance - lb.covariance)) < 1e-6 * frobenius(&la.covariance));
         let spread = lb.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
@@ -938,13 +962,13 @@ mod tests {
             sum + d * d.transpose() * w
         });
         let uncertainty = Uncertainty::new(Sigmas { wind_mps: 0.3, ..Sigmas::default() }).unwrap();
-        let linear = linearized(&scenario, &uncertainty, None, None, &Work::unlimited()).unwrap();
+        let linear = linearized(&scenario, &uncertainty, None, &Work::unlimited()).unwrap();
         assert!((linear.mean - expected).norm() < 1e-9, "the mixture's mean is the members' weighted mean");
         assert!(linear.covariance.trace() > between.trace());
         let spread = linear.budget.iter().find(|c| c.input == Input::EnsembleSpread).unwrap();
         assert!(relative(spread.variance_m2, between.trace()) < 1e-9);
         let options = MonteCarloOptions::new(3000, 5, 0).unwrap();
-        let sampled = monte_carlo(&scenario, &uncertainty, &options, None, None, &Work::unlimited()).unwrap();
+        let sampled = monte_carlo(&scenario, &uncertainty, &options, None, &Work::unlimited()).unwrap();
         let sigma = linear.covariance.trace().sqrt();
         assert!((sampled.mean - expected).norm() < 0.1 * sigma, "{} vs {expected}", sampled.mean);
         assert!(relative(sampled.covariance.trace(), linear.covariance.trace()) < 0.1);

@@ -142,6 +142,15 @@ impl Uncertainty {
         Self { sigmas: Sigmas::default() }
     }
 
+    /// The uncertainty of a stick's bundle whose exit is `exit_jitter_s` early or late on top of
+    /// the release timing's error (one standard deviation each, independent): the timing's
+    /// standard deviation becomes their quadrature sum. Not checked against the timing's limit:
+    /// the two are checked apart.
+    pub fn with_exit_jitter(&self, exit_jitter_s: f64) -> Self {
+        let release_timing_s = self.sigmas.release_timing_s.hypot(exit_jitter_s);
+        Self { sigmas: Sigmas { release_timing_s, ..self.sigmas } }
+    }
+
     /// The standard deviations.
     pub fn sigmas(&self) -> &Sigmas {
         &self.sigmas
@@ -212,6 +221,10 @@ impl Uncertainty {
         errors
     }
 }
+
+/// How many inputs a stick's bundles share in a pass ([`Input::is_shared`]): the first of
+/// [`Input::ALL`], through the release velocity.
+pub const SHARED_INPUTS: usize = 10;
 
 /// One uncertain input of a drop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -300,6 +313,20 @@ impl Input {
         }
     }
 
+    /// Whether a stick's bundles share this input's error in a pass: the wind and its direction,
+    /// the release timing, position and velocity are the aircraft's and the air's, common to the
+    /// pass; the mass, drag and parachute stages are each bundle's own.
+    pub fn is_shared(self) -> bool {
+        self.shared_slot().is_some()
+    }
+
+    /// A shared input's place among the inputs a pass shares (the first `SHARED_INPUTS` of
+    /// [`Input::ALL`]).
+    pub fn shared_slot(self) -> Option<usize> {
+        let index = self.index();
+        (index < SHARED_INPUTS).then_some(index)
+    }
+
     /// The parachute stage this input belongs to, if it does.
     pub fn stage(self) -> Option<usize> {
         match self {
@@ -381,6 +408,15 @@ impl Errors {
     /// The error of one input.
     pub fn get(&self, input: Input) -> f64 {
         self.values[input.index()]
+    }
+
+    /// These errors with the shared inputs' errors and the member of `pass` (a stick's first
+    /// bundle's draw; see [`Input::is_shared`]).
+    pub fn sharing(mut self, pass: &Errors) -> Self {
+        for input in Input::ALL.into_iter().filter(|input| input.is_shared()) {
+            self.values[input.index()] = pass.values[input.index()];
+        }
+        Self { member: pass.member, ..self }
     }
 }
 
