@@ -2,7 +2,8 @@
 # The independent references of the parachute tests (tests/reference/parachutes.py) and of the
 # sounding tests (tests/reference/soundings.py), both scipy DOP853 at 1e-12, and of the GRIB2
 # forecast profiles (tests/reference/forecasts.py, eccodes; about 20 s), and of the drops onto
-# terrain (tests/reference/terrain.py: DOP853 at 1e-12, pymap3d's tangent plane), regenerated and
+# terrain (tests/reference/terrain.py: DOP853 at 1e-12, pymap3d's tangent plane), and a stick's
+# probabilities inside a drop zone (tests/reference/sticks.py: numpy's Monte Carlo), regenerated and
 # compared with the committed figures that tests/it/reference/parachutes.rs and
 # tests/it/reference/soundings.rs check the service against, and their own convergence checks
 # run. Pinned versions; the figures are printed in full precision but compared field by field
@@ -36,4 +37,8 @@ echo "== tests/reference/terrain.py: regenerated drops onto terrain agree with t
 python3 tests/reference/terrain.py >"$OUT/terrain.json"
 python3 tests/reference/compare.py tests/reference/terrain.json "$OUT/terrain.json"
 python3 tests/reference/terrain.py --check >/dev/null
+echo "== tests/reference/sticks.py: the independent Monte Carlo of a stick reproduces the committed shares"
+python3 tests/reference/sticks.py >"$OUT/sticks.json"
+python3 tests/reference/compare.py tests/reference/sticks.json "$OUT/sticks.json"
+python3 tests/reference/sticks.py --passes 1000 --check >/dev/null
 echo "reference: figures reproduced within 1e-7, convergence checks passed"

@@ -3,4 +3,5 @@
 mod forecasts;
 mod parachutes;
 mod soundings;
+mod sticks;
 mod terrain;
