@@ -1,7 +1,9 @@
 //! Benchmarks of landing dispersion: `cargo bench --bench dispersion`.
 //!
 //! Targets (issue 6, on 2 cores): Monte Carlo with 10,000 samples under 100 ms, linearized
-//! under 1 ms, the optimal-heading search with linearized dispersion under 50 ms.
+//! under 1 ms, the optimal-heading search with linearized dispersion under 50 ms. Issue 22: a
+//! stick of 4 over a 20-vertex zone, Monte Carlo of 10,000 passes and linearized, well under a
+//! second each.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -9,9 +11,11 @@ use std::time::Duration;
 mod common;
 
 use airdrop_planner::ballistics::ground::Ground;
+use airdrop_planner::ballistics::stick::Stick;
+use airdrop_planner::ballistics::zone::DropZone;
 use airdrop_planner::ballistics::{
     Aircraft, Approach, Cargo, Model, MonteCarloOptions, PlanRequest, Sigmas, Uncertainty, Work, linearized,
-    monte_carlo, optimal_heading,
+    monte_carlo, optimal_heading, stick_dispersion,
 };
 use common::{environment, layered_100, reference, static_line, uncertainty};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -41,6 +45,36 @@ fn benches(c: &mut Criterion) {
     });
     group.bench_function("linearized", |b| {
         b.iter(|| linearized(black_box(&scenario), &uncertainty, None, &Work::unlimited()).unwrap())
+    });
+    // A stick of 4 bundles 1 s apart over a 20-vertex zone: an ellipse of 180 by 60 m around
+    // the pattern (the seed's impact, then 50 m on per bundle).
+    let stick = Stick::new(vec![Cargo::new(10.0, 1.05, 0.09).unwrap(); 4], 1.0, 0.2).unwrap();
+    let ring: Vec<Vector2<f64>> = (0..20)
+        .map(|i| {
+            let angle = std::f64::consts::TAU * f64::from(i) / 20.0;
+            Vector2::new(250.0 + 180.0 * angle.cos(), 5.0 + 60.0 * angle.sin())
+        })
+        .collect();
+    let zone = DropZone::new(&ring).unwrap();
+    group.bench_function("stick_4_zone_20/monte_carlo_10000", |b| {
+        b.iter(|| {
+            stick_dispersion(
+                black_box(&scenario),
+                &uncertainty,
+                &stick,
+                Some(&options),
+                None,
+                Some(&zone),
+                &Work::unlimited(),
+            )
+            .unwrap()
+        })
+    });
+    group.bench_function("stick_4_zone_20/linearized", |b| {
+        b.iter(|| {
+            stick_dispersion(black_box(&scenario), &uncertainty, &stick, None, None, Some(&zone), &Work::unlimited())
+                .unwrap()
+        })
     });
     let request = PlanRequest {
         target: Vector2::new(0.0, 0.0),
