@@ -223,3 +223,24 @@ async fn a_spread_reaching_beyond_the_terrain_is_refused_naming_how_far() {
     let text = problem.to_string();
     assert!(text.contains("draws leave the loaded terrain") && text.contains("from the nominal impact"), "{text}");
 }
+
+#[tokio::test]
+async fn a_stick_over_rising_ground_lands_each_bundle_on_the_terrain_under_it() {
+    let slope = config(&[tilted("stick-slope", 20.0)]);
+    let mut body = dispersion("linearized");
+    body["stick"] = json!({"count": 3, "interval_s": 1});
+    let answer = ok(&slope, "/v1/dispersion", &body).await;
+    let bundles = answer["stick"]["bundles"].as_array().expect("bundles");
+    for bundle in bundles {
+        let impact = &bundle["impact"];
+        let expected = column_height(20.0, column_of(num(impact, "/lon_deg")));
+        assert!((num(impact, "/altitude_msl_m") - expected).abs() < 1e-6, "{impact} vs {expected}");
+    }
+    // Each later bundle leaves 40 m farther east, over higher ground: it falls less far and for
+    // less time, so the impacts lie closer than 40 m (on a plane: 40 m to a millimetre).
+    for pair in bundles.windows(2) {
+        let gap = num(&pair[1], "/impact/east_m") - num(&pair[0], "/impact/east_m");
+        assert!(gap > 20.0 && gap < 39.0, "{gap}");
+        assert!(num(&pair[1], "/time_of_fall_s") < num(&pair[0], "/time_of_fall_s"));
+    }
+}
