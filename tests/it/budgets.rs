@@ -233,6 +233,20 @@ async fn heavy_work_that_would_miss_its_deadline_is_refused_at_once() {
     assert_eq!(metric(&router, "work_refused_total").await, 1.0);
 }
 
+#[tokio::test]
+async fn a_request_asking_more_than_the_budget_is_refused_for_the_budget_not_shed() {
+    // 40 bundles of 100,000 samples: 4 million falls, far past the budget and, at the pool's
+    // speed, past the deadline. The estimate is waited for as the budget at most, so the
+    // request is checked and refused with the fields to change, not told to retry.
+    let router = app(&Config::default());
+    let mut body = monte_carlo(100_000);
+    body["stick"] = json!({"count": 40, "interval_s": 0.5});
+    let reply = call(&router, "/v1/dispersion", &body, None).await;
+    let problem = reply.problem(422);
+    assert!(problem["detail"].as_str().unwrap().contains("work budget"), "{problem}");
+    assert_eq!(metric(&router, "work_refused_total").await, 0.0);
+}
+
 /// The lines of an NDJSON answer, parsed.
 fn lines(reply: &Reply) -> Vec<Value> {
     assert_eq!(reply.status, 200, "{}", reply.text);

@@ -208,7 +208,9 @@ impl Admission {
         estimate: Option<u64>,
         job: impl FnOnce(&Work, &Budgets) -> Option<Stop> + Send + 'static,
     ) -> Result<CancelOnDrop, Problem> {
-        let estimate = estimate.unwrap_or(self.budgets.evaluations);
+        // No job does more than the budget (it is stopped there, or refused when its checked
+        // cost is over it), so an estimate past the budget is waited for as the budget.
+        let estimate = estimate.map_or(self.budgets.evaluations, |estimate| estimate.min(self.budgets.evaluations));
         let expected_s = self.backlog.seconds_with(estimate);
         let refusal = if expected_s > WAIT_SHARE * self.request_timeout.as_secs_f64() {
             let retry_s = (expected_s - WAIT_SHARE * self.request_timeout.as_secs_f64())
