@@ -61,10 +61,12 @@ POSITIVE_EXCLUSIONS = [
     ("a geodetic point within 1000 km of the frame's origin (its coordinates against the origin's)", PLANNING,
      r"/(target|current_position|release/position)/(east|north)_m$", r"\[-1000000, 1000000\]"),
     ("a drop zone is a simple polygon of 3 to 200 distinct vertices at most 50 km across, a GeoJSON ring closed "
-     "and on the earth (its vertices together, and the frame)", ("POST /v1/dispersion",), r"^/drop_zone",
+     "and on the earth (its vertices together, and the frame)", ("POST /v1/dispersion", "POST /v1/release-point"),
+     r"^/drop_zone",
      r"drop zone|GeoJSON (zone|ring)"),
     ("a stick's count agrees with its bundles listed, its later exits released above the ground, and its exit "
-     "jitter an uncertainty only above 0 on two or more bundles (fields together)", ("POST /v1/dispersion",),
+     "jitter an uncertainty only above 0 on two or more bundles (fields together)",
+     ("POST /v1/dispersion", "POST /v1/release-point"),
      r"^/stick|^/uncertainty$", r"number of bundles listed|released .* s after the first|needs an uncertainty"),
     ("the work and output budgets (the request's cost; a batch's costliest parts as shares of the request)",
      PLANNING + ("POST /v1/batch",), r"", r"budget|% of the request$"),

@@ -20,6 +20,7 @@ pub use model::scenario::{Environment, GroundError, ReleaseVelocity, Scenario, a
 pub use model::wind::{Layer, ShearLaw, Wind};
 pub use plan::optimal::{HeadingCep, HeadingRange, OptimalRelease, heading_evaluations, optimal_heading};
 pub use plan::planner::{Aircraft, Approach, PlanError, PlanRequest, ReleasePlan, RunIn, plan};
+pub use plan::stick::{AIM_TOLERANCE_M, Aim, MAX_ROUNDS, StickPlan, plan_stick};
 pub use plan::window::{
     LandingRadius, Probability, ProbableWindow, TARGET_RADIUS_M, WINDOW_SOLVES, Window, probable_release_window,
     release_window,

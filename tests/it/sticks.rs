@@ -124,3 +124,85 @@ async fn bad_sticks_are_refused_at_their_pointers() {
     assert_eq!(problem["errors"][0]["pointer"], "/stick", "{problem}");
     assert!(problem["errors"][0]["detail"].as_str().unwrap().contains("bundle 2, released 20 s after the first"));
 }
+
+fn planned(stick: Value) -> Value {
+    insert(examples::release_point_local(), "stick", stick)
+}
+
+#[tokio::test]
+async fn a_sticks_release_point_puts_the_aimed_impact_on_the_target() {
+    let target = (1000.0, 500.0);
+    for (aim, pick) in [("center", None), ("first", Some(0)), ("last", Some(3))] {
+        let reply = ok("/v1/release-point", &planned(json!({"count": 4, "interval_s": 1.5, "aim": aim}))).await;
+        let stick = &reply["stick"];
+        let bundles = stick["bundles"].as_array().unwrap();
+        assert_eq!(bundles.len(), 4);
+        // The release point is the green light: the first bundle's release.
+        assert_eq!(bundles[0]["release"], reply["release_point"]);
+        assert_eq!(bundles[0]["impact"], reply["predicted_impact"]);
+        let impact = |k: usize| (num(&bundles[k], "/impact/east_m"), num(&bundles[k], "/impact/north_m"));
+        let aimed = match pick {
+            Some(k) => impact(k),
+            None => ((impact(0).0 + impact(3).0) / 2.0, (impact(0).1 + impact(3).1) / 2.0),
+        };
+        let miss = (aimed.0 - target.0).hypot(aimed.1 - target.1);
+        assert!(miss < 1e-3, "{aim}: {miss}");
+        assert_eq!(stick["aimed"]["aim"], aim);
+        assert!((num(&stick["aimed"], "/miss_distance_m") - miss).abs() < 1e-9);
+        assert_eq!(num(&reply, "/miss_distance_m"), num(&stick["aimed"], "/miss_distance_m"));
+        // The exits lie a ground speed times the interval apart along the track, and so do the
+        // impacts (the wind and the air are the same at every point of one height).
+        let speed = num(&reply, "/ground_speed_mps");
+        let release = |k: usize| (num(&bundles[k], "/release/east_m"), num(&bundles[k], "/release/north_m"));
+        for k in 1..4 {
+            let step = (release(k).0 - release(k - 1).0).hypot(release(k).1 - release(k - 1).1);
+            assert!((step - speed * 1.5).abs() < 1e-6, "{aim} bundle {k}: {step}");
+            let landed = (impact(k).0 - impact(k - 1).0).hypot(impact(k).1 - impact(k - 1).1);
+            assert!((landed - speed * 1.5).abs() < 1e-3, "{aim} bundle {k}: {landed}");
+        }
+        assert!((num(stick, "/pattern_direction_deg") - num(&reply, "/track_deg")).abs() < 1e-6);
+    }
+}
+
+#[tokio::test]
+async fn a_release_point_says_how_likely_its_stick_lands_in_the_zone() {
+    let zone = json!({"points": [
+        {"east_m": 900, "north_m": 400}, {"east_m": 1100, "north_m": 400},
+        {"east_m": 1100, "north_m": 600}, {"east_m": 900, "north_m": 600}
+    ]});
+    let uncertainty = json!({"wind_mps": 1.0, "release_timing_s": 0.3, "mass_relative": 0.02});
+    // Without an uncertainty: where the nominal impacts are, no probabilities.
+    let exact = insert(planned(json!({"count": 3, "interval_s": 1})), "drop_zone", zone.clone());
+    let reply = ok("/v1/release-point", &exact).await;
+    assert_eq!(reply["drop_zone"]["nominal_inside"], true);
+    assert!(reply["drop_zone"].get("probability_all_inside").is_none());
+    assert!(reply["drop_zone"]["edge_distances"]["ahead_m"].is_f64());
+    // With one: each bundle's and all three's, from the linearized joint distribution.
+    let uncertain = insert(exact, "uncertainty", uncertainty.clone());
+    let reply = ok("/v1/release-point", &uncertain).await;
+    let z = &reply["drop_zone"];
+    assert_eq!(z["draws"], 100_000);
+    let each: Vec<f64> = z["probability_inside"].as_array().unwrap().iter().map(|p| num(p, "/probability")).collect();
+    let all = num(z, "/probability_all_inside/probability");
+    assert_eq!(each.len(), 3);
+    assert!(all > 0.5 && each.iter().all(|&p| all <= p), "{all} {each:?}");
+    // The single cargo's release point with a zone: its dispersion is the one it had without.
+    let single = insert(insert(examples::release_point_local(), "uncertainty", uncertainty), "drop_zone", zone);
+    let with_zone = ok("/v1/release-point", &single).await;
+    let mut without = single.clone();
+    without.as_object_mut().unwrap().remove("drop_zone");
+    assert_eq!(with_zone["dispersion"], ok("/v1/release-point", &without).await["dispersion"]);
+    assert_eq!(with_zone["drop_zone"]["probability_inside"].as_array().unwrap().len(), 1);
+}
+
+#[tokio::test]
+async fn what_a_stick_does_not_take_yet_is_refused_by_name() {
+    let stick = json!({"count": 2, "interval_s": 1});
+    let optimized =
+        insert(insert(planned(stick.clone()), "optimize", json!("dispersion")), "uncertainty", json!({"wind_mps": 1}));
+    assert_eq!(post("/v1/release-point", &optimized).await.pointers(), ["/optimize"]);
+    let windowed = insert(planned(stick.clone()), "target_radius_m", json!(20));
+    assert_eq!(post("/v1/release-point", &windowed).await.pointers(), ["/target_radius_m"]);
+    let aimed = insert(examples::dispersion_local(), "stick", json!({"count": 2, "interval_s": 1, "aim": "last"}));
+    assert_eq!(post("/v1/dispersion", &aimed).await.pointers(), ["/stick/aim"]);
+}

@@ -81,7 +81,15 @@ impl CheckedDispersion {
                     .collect());
             }
         };
-        let stick = stick(request.stick.as_ref(), &checked.scenario)?;
+        if request.stick.as_ref().is_some_and(|stick| stick.aim.is_some()) {
+            return Err(vec![FieldProblem::new(
+                "/stick/aim",
+                "the dispersion's release is given: only the release point aims a stick",
+            )]);
+        }
+        let release = &checked.scenario;
+        let above_ground_m = release.height_m() - release.ground_under_release_m();
+        let stick = stick(request.stick.as_ref(), release.cargo(), release.height_m(), Some(above_ground_m))?;
         if let Some(first) = stick.as_ref().and_then(|stick| stick.bundles().first()) {
             checked.scenario = checked.scenario.with_cargo(first.clone());
         }

@@ -5,10 +5,14 @@ use std::sync::Arc;
 
 use super::fields;
 use super::plan::CheckedPlan;
+use super::stick::{aim, stick};
+use super::zone::ZoneRequest;
 
 use crate::api::error::{FieldProblem, Pointer};
 use crate::api::wire::{OptimizeName, ReleasePointRequest};
-use crate::ballistics::{HeadingRange, LandingRadius, Probability};
+use crate::ballistics::stick::Stick;
+use crate::ballistics::zone::DropZone;
+use crate::ballistics::{Aim, HeadingRange, LandingRadius, Probability};
 use crate::terrain::Terrain;
 
 /// The probability of a release window when the request names none.
@@ -31,6 +35,11 @@ pub struct CheckedRelease {
     pub optimize: Option<Option<HeadingRange>>,
     /// The release window asked for.
     pub window: Option<WindowAsked>,
+    /// The drop zone, when the request gave one.
+    pub zone: Option<DropZone>,
+    /// The stick and the impact it aims, when the request gave one (the plan's cargo is then
+    /// its first bundle's).
+    pub stick: Option<(Stick, Aim)>,
 }
 
 impl CheckedRelease {
@@ -63,7 +72,30 @@ impl CheckedRelease {
             (None, None) => None,
         };
         let window = window_asked(request, uncertain)?;
-        Ok(Self { plan, optimize, window })
+        let zone = ZoneRequest::try_from(request.drop_zone.as_deref())?.locate(&plan.placement)?;
+        let aircraft = &plan.request.aircraft;
+        // Over terrain the release's height above the ground is known only once it is found.
+        let above_ground_m = plan.terrain.is_none().then_some(aircraft.up_m);
+        let stick = stick(request.stick.as_deref(), &plan.request.cargo, aircraft.up_m, above_ground_m)?;
+        if stick.is_some() {
+            let unbuilt =
+                [("/optimize", request.optimize.is_some()), ("/target_radius_m", request.target_radius_m.is_some())];
+            let problems: Vec<FieldProblem> = unbuilt
+                .into_iter()
+                .filter(|(_, given)| *given)
+                .map(|(pointer, _)| {
+                    FieldProblem::new(
+                        pointer,
+                        "not built for a stick yet: plan the stick without it, or drop one cargo",
+                    )
+                })
+                .collect();
+            if !problems.is_empty() {
+                return Err(problems);
+            }
+        }
+        let stick = stick.map(|stick| (stick, aim(request.stick.as_deref())));
+        Ok(Self { plan, optimize, window, zone, stick })
     }
 }
 

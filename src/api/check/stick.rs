@@ -4,16 +4,23 @@ use super::cargo::{cargo, check_height_triggers};
 use super::fields::{FieldProblems, at};
 
 use crate::api::error::FieldProblem;
+use crate::api::wire::StickAimName;
 use crate::api::wire::{CargoInput, StickInput};
 use crate::ballistics::stick::{MAX_BUNDLES, Stick};
-use crate::ballistics::{Cargo, Scenario};
+use crate::ballistics::{Aim, Cargo};
 
 /// Where the stick's problems are reported.
 const POINTER: &str = "/stick";
 
-/// The stick of `input` dropped from `scenario` (the request's release and cargo): its bundles
-/// the listed cargos, else `count` times the request's; none without a stick.
-pub fn stick(input: Option<&StickInput>, scenario: &Scenario) -> Result<Option<Stick>, FieldProblems> {
+/// The stick of `input` for a request of `cargo` released `up_m` above the reference plane and
+/// `above_ground_m` above the ground under it (when known): its bundles the listed cargos, else
+/// `count` times the request's; none without a stick.
+pub fn stick(
+    input: Option<&StickInput>,
+    cargo: &Cargo,
+    up_m: f64,
+    above_ground_m: Option<f64>,
+) -> Result<Option<Stick>, FieldProblems> {
     let Some(input) = input else {
         return Ok(None);
     };
@@ -28,7 +35,7 @@ pub fn stick(input: Option<&StickInput>, scenario: &Scenario) -> Result<Option<S
                 format!("must be in [1, {MAX_BUNDLES}], got {count}"),
             )]);
         }
-        (None, Some(count)) => vec![scenario.cargo().clone(); count],
+        (None, Some(count)) => vec![cargo.clone(); count],
         (Some(list), count) => {
             if list.len() > MAX_BUNDLES {
                 return Err(vec![FieldProblem::new(
@@ -42,7 +49,7 @@ pub fn stick(input: Option<&StickInput>, scenario: &Scenario) -> Result<Option<S
                     format!("must be the number of bundles listed, {}, got {count}", list.len()),
                 )]);
             }
-            bundles(list, scenario)?
+            bundles(list, up_m, above_ground_m)?
         }
     };
     Stick::new(bundles, input.interval_s, input.exit_jitter_s)
@@ -51,9 +58,7 @@ pub fn stick(input: Option<&StickInput>, scenario: &Scenario) -> Result<Option<S
 }
 
 /// Each listed bundle's cargo, its problems at its place in the list.
-fn bundles(list: &[CargoInput], scenario: &Scenario) -> Result<Vec<Cargo>, FieldProblems> {
-    let up_m = scenario.position().z;
-    let above_ground_m = Some(up_m - scenario.ground_under_release_m());
+fn bundles(list: &[CargoInput], up_m: f64, above_ground_m: Option<f64>) -> Result<Vec<Cargo>, FieldProblems> {
     let mut problems = Vec::new();
     let mut cargos = Vec::with_capacity(list.len());
     for (k, input) in list.iter().enumerate() {
@@ -68,4 +73,13 @@ fn bundles(list: &[CargoInput], scenario: &Scenario) -> Result<Vec<Cargo>, Field
         }
     }
     if problems.is_empty() { Ok(cargos) } else { Err(problems) }
+}
+
+/// The impact a stick's release aims at the target (default: the center of the pattern).
+pub fn aim(input: Option<&StickInput>) -> Aim {
+    match input.and_then(|stick| stick.aim) {
+        None | Some(StickAimName::Center) => Aim::Center,
+        Some(StickAimName::First) => Aim::First,
+        Some(StickAimName::Last) => Aim::Last,
+    }
 }

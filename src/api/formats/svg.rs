@@ -447,7 +447,8 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
         .stick
         .iter()
         .flat_map(|stick| stick.bundles.iter().skip(1))
-        .map(|bundle| outline(xy(&bundle.dispersion.mean_impact), &bundle.dispersion.ellipse_2sigma))
+        .filter_map(|bundle| bundle.dispersion.as_ref())
+        .map(|dispersion| outline(xy(&dispersion.mean_impact), &dispersion.ellipse_2sigma))
         .collect();
     let impacts: Vec<(f64, f64)> =
         answer.stick.iter().flat_map(|stick| &stick.bundles).map(|bundle| xy(&bundle.impact)).collect();
@@ -460,8 +461,11 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
         if let Some(drop_zone) = &answer.drop_zone {
             let mut ring = zone.clone();
             ring.extend(zone.first());
-            let all = drop_zone.probability_all_inside.probability;
-            line(&mut plan, ring, ZONE.stroke_width(2), &format!("drop zone: {:.1} % inside", 100.0 * all))?;
+            let label = match &drop_zone.probability_all_inside {
+                Some(all) => format!("drop zone: {:.1} % inside", 100.0 * all.probability),
+                None => "drop zone".to_owned(),
+            };
+            line(&mut plan, ring, ZONE.stroke_width(2), &label)?;
         }
         if !points.is_empty() {
             plan.draw_series(points.iter().map(|p| Circle::new(*p, 2, TRACK.mix(0.45).filled())))

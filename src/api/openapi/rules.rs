@@ -334,8 +334,12 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
         monte_carlo("seed"),
         monte_carlo("keep_points"),
     ]);
+    // Only the release point aims a stick.
+    dispersion.push(json!({ "properties": { "stick": { "not": given(&["aim"]) } } }));
     let mut release_point = weather();
     release_point.extend([
+        at_most_one("stick", "optimize"),
+        at_most_one("stick", "target_radius_m"),
         needs("heading_range", &["optimize"]),
         needs("optimize", &["uncertainty"]),
         needs("probability", &["target_radius_m", "uncertainty"]),

@@ -91,8 +91,8 @@ impl Operation for Prepared {
         let nominals: Vec<Vector2<f64>> =
             result.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
         let mut first = result.bundles[0].dispersion.clone();
-        let drop_zone = zone.as_ref().zip(result.inside.as_ref()).map(|(zone, inside)| {
-            view::zone::drop_zone(&checked.placement, zone, inside, &nominals, scenario.velocity().xy())
+        let drop_zone = zone.as_ref().map(|zone| {
+            view::zone::drop_zone(&checked.placement, zone, result.inside.as_ref(), &nominals, scenario.velocity().xy())
         });
         if let Some(zone) = &zone {
             first.notes.extend(view::zone::outside_notes(zone, target, &nominals, stick.is_some()));
@@ -103,7 +103,7 @@ impl Operation for Prepared {
         Ok(DispersionResponse {
             nominal,
             dispersion: checked.placement.dispersion(&first, scenario),
-            stick: stick.map(|_| view::stick::stick(&checked.placement, &result)),
+            stick: stick.map(|_| view::stick::dispersed(&checked.placement, &result)),
             drop_zone,
         })
     }

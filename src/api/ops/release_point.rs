@@ -1,6 +1,8 @@
 //! Where to release so that the cargo lands on the target, with the heading search, the
 //! dispersion and the release window the request asks for.
 
+use nalgebra::Vector2;
+
 use super::extras::{alternatives, alternatives_cost, numerical_evaluations};
 use super::{Operation, Settings};
 use crate::api::check::plan::CheckedPlan;
@@ -12,9 +14,11 @@ use crate::api::wire::ReleasePointRequest;
 use crate::api::wire::{OptimizationOutput, ReleasePointResponse, ReleaseWindowOutput};
 use crate::ballistics::WINDOW_SOLVES;
 use crate::ballistics::heading_evaluations;
+use crate::ballistics::stick::Stick;
 use crate::ballistics::{
-    ReleasePlan, Work, linearized, optimal_heading, plan, probable_release_window, release_window,
+    LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test, plan_stick, stick_dispersion,
 };
+use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
 use crate::ballistics::{linearization_solves, linearized_solves};
 
 /// A release-point request checked and its release planned, with what the rest will cost: the
@@ -22,6 +26,8 @@ use crate::ballistics::{linearization_solves, linearized_solves};
 pub struct Prepared {
     request: CheckedRelease,
     planned: ReleasePlan,
+    /// With a stick: its plan (`planned` is then its first bundle's).
+    stick_plan: Option<StickPlan>,
     cost: Cost,
 }
 
@@ -34,7 +40,14 @@ impl Operation for Prepared {
         let request = CheckedRelease::new(request, &settings.terrain).map_err(Problem::invalid)?;
         let (checked, optimize, window) = (&request.plan, request.optimize, request.window);
         let uncertainty = checked.uncertainty.as_ref();
-        let planned = plan(&checked.request, work)?;
+        let stick_plan = match &request.stick {
+            Some((stick, aim)) => Some(plan_stick(&checked.request, stick, *aim, work)?),
+            None => None,
+        };
+        let planned = match &stick_plan {
+            Some(stick_plan) => stick_plan.plan.clone(),
+            None => plan(&checked.request, work)?,
+        };
         let each = numerical_evaluations(&planned.scenario, &planned.impact, work)?;
         let stages = planned.scenario.cargo().stages().len();
         let members = planned.scenario.environment().wind().ensemble_size();
@@ -52,26 +65,44 @@ impl Operation for Prepared {
             cost =
                 cost.solves("/optimize", headings * (plan_solves + covariance), each, "solves of the heading search");
         }
+        let bundles = stick_plan.as_ref().map_or(1, |stick_plan| stick_plan.releases.len() as u64);
+        if let Some(stick_plan) = &stick_plan {
+            // Each round planned the first bundle and simulated every bundle.
+            let rounds = stick_plan.rounds as u64;
+            cost = cost.solves("/stick", rounds * (plan_solves + bundles), falls, "falls of the stick's planning");
+        }
         if uncertainty.is_some() {
-            let solves = linearized_solves(&planned.scenario);
+            let solves = bundles * linearized_solves(&planned.scenario);
             cost = cost.solves("/uncertainty", solves, each, "solves of the linearized dispersion");
+            if let Some(zone) = &request.zone {
+                let per_draw = bundles * (LINEARIZED_DRAW_EVALUATIONS + evaluations_per_test(zone));
+                cost =
+                    cost.solves("/drop_zone", LINEARIZED_DRAWS as u64, per_draw, "draws tested against the drop zone");
+                if optimize.is_some() {
+                    let solves = linearized_solves(&planned.scenario);
+                    cost = cost.solves("/drop_zone", solves, each, "solves of the best heading's dispersion");
+                }
+            }
         }
         if let Some(window) = window {
             let probable = if window.probability.is_some() { WINDOW_SOLVES + covariance } else { 0 };
             cost = cost.solves("/target_radius_m", WINDOW_SOLVES + probable, each, "solves of the release window");
         }
-        Ok(Self { request, planned, cost })
+        Ok(Self { request, planned, stick_plan, cost })
     }
 
     fn cost(&self) -> &Cost {
         &self.cost
     }
 
-    /// The answer: the plan (on the best heading when optimizing), its dispersion and window.
+    /// The answer: the plan (on the best heading when optimizing; of a stick, its first
+    /// bundle's), its dispersion, window, stick and zone.
     fn answer(self, work: &Work) -> Result<ReleasePointResponse, Halt> {
-        let Self { request: CheckedRelease { plan: checked, optimize, window }, planned, .. } = self;
+        let Self {
+            request: CheckedRelease { plan: checked, optimize, window, zone, stick }, planned, stick_plan, ..
+        } = self;
         let target = checked.request.target;
-        let (plan, optimization, dispersion) = match (optimize, &checked.uncertainty) {
+        let (plan, optimization, best) = match (optimize, &checked.uncertainty) {
             (Some(range), Some(uncertainty)) => {
                 let best = optimal_heading(&checked.request, uncertainty, range, work)?;
                 let optimization = OptimizationOutput {
@@ -83,17 +114,39 @@ impl Operation for Prepared {
                 };
                 (best.plan, Some(optimization), Some(best.dispersion))
             }
-            (_, uncertainty) => {
-                let dispersion =
-                    uncertainty.as_ref().map(|u| linearized(&planned.scenario, u, Some(target), work)).transpose()?;
-                (planned, None, dispersion)
+            _ => (planned, None, None),
+        };
+        // The stick dropped (the cargo alone without one), its dispersion around the target and
+        // the probabilities inside the zone; the heading search's dispersion is its best's.
+        let dropped = stick.as_ref().map_or_else(|| Stick::single(plan.scenario.cargo().clone()), |(s, _)| s.clone());
+        let dispersed = match &checked.uncertainty {
+            Some(u) if best.is_none() || zone.is_some() => {
+                Some(stick_dispersion(&plan.scenario, u, &dropped, None, Some(target), zone.as_ref(), work)?)
             }
+            _ => None,
         };
         let alternatives = alternatives(&plan.scenario, plan.impact.model, work)?;
         let mut response =
             view::release_point::release_point(&plan, &checked.request, &checked.placement, &alternatives)?;
+        let dispersion = best.or_else(|| dispersed.as_ref().map(|d| d.bundles[0].dispersion.clone()));
         response.dispersion = dispersion.map(|d| checked.placement.dispersion(&d, &plan.scenario));
         response.optimization = optimization;
+        let nominals: Vec<Vector2<f64>> = match &stick_plan {
+            Some(stick_plan) => stick_plan.impacts.iter().map(|impact| impact.at.position.xy()).collect(),
+            None => vec![plan.impact.at.position.xy()],
+        };
+        if let (Some(stick_plan), Some((stick, aim))) = (&stick_plan, &stick) {
+            let exits: Vec<f64> = (0..stick.bundles().len()).map(|k| stick.exit_s(k)).collect();
+            response.stick = Some(view::stick::planned(&checked.placement, stick_plan, &exits, *aim));
+            response.miss_distance_m = stick_plan.miss_m;
+        }
+        response.drop_zone = zone.as_ref().map(|zone| {
+            let inside = dispersed.as_ref().and_then(|d| d.inside.as_ref());
+            view::zone::drop_zone(&checked.placement, zone, inside, &nominals, plan.velocity.xy())
+        });
+        if let Some(zone) = &zone {
+            response.notes.extend(view::zone::outside_notes(zone, Some(target), &nominals, stick.is_some()));
+        }
         response.release_window = match window {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),
             None => None,

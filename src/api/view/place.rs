@@ -23,6 +23,11 @@ impl Placement {
         }
     }
 
+    /// A point on the reference plane (`up_m` 0) in both forms.
+    pub fn point_on(&self, p: Vector2<f64>) -> PositionOutput {
+        self.position(Vector3::new(p.x, p.y, 0.0))
+    }
+
     /// A point on the ground in both forms.
     pub fn point(&self, p: Vector2<f64>) -> PointOutput {
         let placed = self.position(Vector3::new(p.x, p.y, 0.0));

@@ -52,6 +52,8 @@ pub fn release_point(
         cross_track_error_m: run_in.map(|r| r.cross_track_error_m),
         time_to_impact_s: run_in.and_then(|r| r.time_to_impact_s),
         dispersion: None,
+        stick: None,
+        drop_zone: None,
         optimization: None,
         release_window: None,
         terrain: None,

@@ -1,31 +1,69 @@
 //! A stick's bundles and the pattern of their nominal impacts, as an answer gives them.
 
 use crate::api::geodesy::Placement;
-use crate::api::wire::{BundleOutput, StickOutput};
-use crate::ballistics::StickDispersion;
+use crate::api::wire::{AimedOutput, BundleOutput, StickAimName, StickOutput};
+use crate::ballistics::{Aim, Impact, Scenario, StickDispersion, StickPlan};
 
-/// Each bundle of `stick` placed like every other position, and its pattern.
-pub fn stick(placement: &Placement, stick: &StickDispersion) -> StickOutput {
-    let bundles: Vec<BundleOutput> = stick
+/// Each bundle of a stick's dispersion placed like every other position, with its dispersion,
+/// and the pattern.
+pub fn dispersed(placement: &Placement, stick: &StickDispersion) -> StickOutput {
+    let bundles = stick
         .bundles
         .iter()
         .map(|bundle| {
-            let nominal = &bundle.dispersion.nominal;
-            BundleOutput {
-                exit_s: bundle.exit_s,
-                release: placement.position(bundle.scenario.position()),
-                impact: placement.position(nominal.at.position),
-                time_of_fall_s: nominal.at.t,
-                dispersion: placement.dispersion(&bundle.dispersion, &bundle.scenario),
-            }
+            let mut output = bundle_output(placement, bundle.exit_s, &bundle.scenario, &bundle.dispersion.nominal);
+            output.dispersion = Some(placement.dispersion(&bundle.dispersion, &bundle.scenario));
+            output
         })
         .collect();
-    let at = |k: usize| stick.bundles[k].dispersion.nominal.at.position.xy();
-    let span = at(stick.bundles.len() - 1) - at(0);
-    let length = span.norm();
+    pattern(bundles, None)
+}
+
+/// Each bundle of a stick's release plan, `exits` its exit times, and the impact it aimed.
+pub fn planned(placement: &Placement, plan: &StickPlan, exits: &[f64], aim: Aim) -> StickOutput {
+    let bundles = plan
+        .releases
+        .iter()
+        .zip(&plan.impacts)
+        .zip(exits)
+        .map(|((release, impact), &exit_s)| bundle_output(placement, exit_s, release, impact))
+        .collect();
+    let aimed = AimedOutput {
+        aim: match aim {
+            Aim::Center => StickAimName::Center,
+            Aim::First => StickAimName::First,
+            Aim::Last => StickAimName::Last,
+        },
+        impact: placement.point_on(plan.aimed),
+        miss_distance_m: plan.miss_m,
+        rounds: plan.rounds,
+    };
+    pattern(bundles, Some(aimed))
+}
+
+fn bundle_output(placement: &Placement, exit_s: f64, release: &Scenario, impact: &Impact) -> BundleOutput {
+    BundleOutput {
+        exit_s,
+        release: placement.position(release.position()),
+        impact: placement.position(impact.at.position),
+        time_of_fall_s: impact.at.t,
+        dispersion: None,
+    }
+}
+
+/// `bundles` and the pattern of their impacts: from the first to the last.
+fn pattern(bundles: Vec<BundleOutput>, aimed: Option<AimedOutput>) -> StickOutput {
+    let (east, north) = match (bundles.first(), bundles.last()) {
+        (Some(first), Some(last)) => {
+            (last.impact.east_m - first.impact.east_m, last.impact.north_m - first.impact.north_m)
+        }
+        _ => (0.0, 0.0),
+    };
+    let length = east.hypot(north);
     StickOutput {
         bundles,
         pattern_length_m: length,
-        pattern_direction_deg: (length > 0.0).then(|| span.x.atan2(span.y).to_degrees().rem_euclid(360.0)),
+        pattern_direction_deg: (length > 0.0).then(|| east.atan2(north).to_degrees().rem_euclid(360.0)),
+        aimed,
     }
 }

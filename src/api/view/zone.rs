@@ -7,13 +7,13 @@ use crate::api::wire::{DropZoneOutput, EdgeDistancesOutput, ProbabilityOutput};
 use crate::ballistics::StickInside;
 use crate::ballistics::zone::{DropZone, EdgeDistances, Share};
 
-/// `zone` in both forms, the shares `inside` it, and the edge's distances from the `nominals`
+/// `zone` in both forms, the shares `inside` it (when counted), and the edge's distances from the `nominals`
 /// (each bundle's nominal impact) along and across the aircraft's ground `track`: the least
 /// over the bundles, none when one lies outside.
 pub fn drop_zone(
     placement: &Placement,
     zone: &DropZone,
-    inside: &StickInside,
+    inside: Option<&StickInside>,
     nominals: &[Vector2<f64>],
     track: Vector2<f64>,
 ) -> DropZoneOutput {
@@ -24,9 +24,9 @@ pub fn drop_zone(
         vertices: zone.vertices().iter().map(|&p| placement.point(p)).collect(),
         area_m2: zone.area_m2(),
         nominal_inside: nominals.iter().all(|&at| zone.contains(at)),
-        probability_inside: inside.each.iter().map(probability).collect(),
-        probability_all_inside: probability(&inside.all),
-        draws: inside.draws,
+        probability_inside: inside.map_or_else(Vec::new, |inside| inside.each.iter().map(probability).collect()),
+        probability_all_inside: inside.map(|inside| probability(&inside.all)),
+        draws: inside.map(|inside| inside.draws),
         edge_distances: edges.filter(|all| !all.is_empty()).map(|all| EdgeDistancesOutput {
             ahead_m: least(|d| d.ahead_m, &all),
             behind_m: least(|d| d.behind_m, &all),

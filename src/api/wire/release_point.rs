@@ -1,6 +1,9 @@
 //! Where to release: the aircraft on its run-in, the target, and the plan with its window.
 
 use serde::{Deserialize, Serialize};
+
+use super::stick::{StickInput, StickOutput};
+use super::zone::{DropZoneInput, DropZoneOutput};
 use utoipa::ToSchema;
 
 use super::cargo::{CargoInput, StageOutput};
@@ -175,6 +178,15 @@ pub struct ReleasePointRequest {
     /// and longitude. Without it, the frame's origin is the target when that is given geodetically.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<OriginInput>,
+    /// A drop zone: the answer says whether the nominal impacts are inside it, how far its edge
+    /// is, and with an uncertainty how likely each bundle and every bundle is to land inside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drop_zone: Option<Box<DropZoneInput>>,
+    /// A stick of bundles dropped in one pass: the release point is then the first exit (the
+    /// green light), placed so that the impact `aim` names lands on the target. Not with
+    /// `optimize` or `target_radius_m` (not built for a stick yet).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stick: Option<Box<StickInput>>,
 }
 
 /// A computed air release point.
@@ -259,6 +271,14 @@ pub struct ReleasePointResponse {
     /// uncertainty.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
+    /// With a stick: each bundle (without its own dispersion) and the pattern; the response's
+    /// other figures are the first bundle's, except `miss_distance_m` (the aimed impact's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stick: Option<StickOutput>,
+    /// With a drop zone: the zone and the nominal impacts in it, and with an uncertainty the
+    /// probabilities (from the linearized joint distribution).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drop_zone: Option<DropZoneOutput>,
     /// The heading search, with `optimize`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimization: Option<OptimizationOutput>,

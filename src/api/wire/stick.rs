@@ -36,6 +36,22 @@ pub struct StickInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 1, max_items = 40)]
     pub bundles: Option<Vec<CargoInput>>,
+    /// Release point only: which nominal impact the release puts on the target (default
+    /// `center`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aim: Option<StickAimName>,
+}
+
+/// Which nominal impact of a stick the release point puts on the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StickAimName {
+    /// The midpoint of the first and last bundles' nominal impacts.
+    Center,
+    /// The first bundle's.
+    First,
+    /// The last bundle's.
+    Last,
 }
 
 /// One bundle of a stick: when and where it exits, where it lands, and its dispersion.
@@ -51,8 +67,9 @@ pub struct BundleOutput {
     /// Its time of fall with exact inputs, s.
     #[schema(example = 8.19)]
     pub time_of_fall_s: f64,
-    /// Its landing dispersion.
-    pub dispersion: DispersionOutput,
+    /// Its landing dispersion (on the dispersion endpoint).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<DispersionOutput>,
 }
 
 /// A stick's bundles and the pattern of their nominal impacts.
@@ -68,4 +85,23 @@ pub struct StickOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 90.0)]
     pub pattern_direction_deg: Option<f64>,
+    /// The impact the release point aimed at the target, and how far from it it lands (release
+    /// point only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aimed: Option<AimedOutput>,
+}
+
+/// The impact a stick's release aims at the target.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct AimedOutput {
+    /// Which impact.
+    pub aim: StickAimName,
+    /// Where it lands.
+    pub impact: PositionOutput,
+    /// Its distance from the target, m (under 1 mm once planned).
+    #[schema(example = 0.0)]
+    pub miss_distance_m: f64,
+    /// The rounds of planning the first bundle onto a moved target it took.
+    #[schema(example = 2)]
+    pub rounds: usize,
 }

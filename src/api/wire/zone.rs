@@ -95,16 +95,19 @@ pub struct DropZoneOutput {
     #[schema(example = true)]
     pub nominal_inside: bool,
     /// The probability that the cargo lands inside (or on the edge), one per bundle in exit
-    /// order: a single cargo is one.
+    /// order: a single cargo is one. Absent without an uncertainty (the release point's).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub probability_inside: Vec<ProbabilityOutput>,
     /// The probability that every bundle of a pass lands inside (at most the least of
-    /// `probability_inside`: the same draws).
-    pub probability_all_inside: ProbabilityOutput,
+    /// `probability_inside`: the same draws). Absent without an uncertainty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probability_all_inside: Option<ProbabilityOutput>,
     /// The draws (passes) the probabilities were counted over: the Monte Carlo samples, or
     /// 100,000 draws (seeded) of the linearized joint distribution of the bundles' impacts (the
     /// errors common to a pass shared; with a forecast ensemble, a mixture over its members).
+    #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 100000)]
-    pub draws: usize,
+    pub draws: Option<usize>,
     /// The distances from the nominal impacts to the edge; absent when one lies outside.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub edge_distances: Option<EdgeDistancesOutput>,
