@@ -16,7 +16,7 @@ use crate::ballistics::WINDOW_SOLVES;
 use crate::ballistics::heading_evaluations;
 use crate::ballistics::stick::Stick;
 use crate::ballistics::{
-    LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test, plan_stick, stick_dispersion,
+    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test, plan_stick, stick_dispersion,
 };
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
 use crate::ballistics::{linearization_solves, linearized_solves};
@@ -139,6 +139,12 @@ impl Operation for Prepared {
             let exits: Vec<f64> = (0..stick.bundles().len()).map(|k| stick.exit_s(k)).collect();
             response.stick = Some(view::stick::planned(&checked.placement, stick_plan, &exits, *aim));
             response.miss_distance_m = stick_plan.miss_m;
+            if stick_plan.miss_m >= AIM_TOLERANCE_M {
+                response.notes.push(format!(
+                    "the stick's aimed impact lands {:.3} m from the target after {} rounds of planning",
+                    stick_plan.miss_m, stick_plan.rounds
+                ));
+            }
         }
         response.drop_zone = zone.as_ref().map(|zone| {
             let inside = dispersed.as_ref().and_then(|d| d.inside.as_ref());

@@ -244,3 +244,24 @@ async fn a_stick_over_rising_ground_lands_each_bundle_on_the_terrain_under_it() 
         assert!(num(&pair[1], "/time_of_fall_s") < num(&pair[0], "/time_of_fall_s"));
     }
 }
+
+#[tokio::test]
+async fn a_sticks_release_point_over_a_slope_puts_its_centre_on_the_target() {
+    let per_column = 20.0;
+    let config = config(&[tilted("stick-plan-slope", per_column as f32)]);
+    let mut body = release_point(500.0, "numerical");
+    body["stick"] = json!({"count": 3, "interval_s": 1});
+    let answer = ok(&config, "/v1/release-point", &body).await;
+    let stick = &answer["stick"];
+    assert!(num(&stick["aimed"], "/miss_distance_m") < 1e-3, "{stick}");
+    let bundles = stick["bundles"].as_array().expect("bundles");
+    let east = |k: usize| num(&bundles[k], "/impact/east_m");
+    assert!(((east(0) + east(2)) / 2.0 - 500.0).abs() < 1e-3, "{stick}");
+    for bundle in bundles {
+        let impact = &bundle["impact"];
+        let expected = column_height(per_column, column_of(num(impact, "/lon_deg")));
+        assert!((num(impact, "/altitude_msl_m") - expected).abs() < 1e-6, "{impact} vs {expected}");
+    }
+    // Over rising ground the later bundles land sooner, so the pattern is shorter than 80 m.
+    assert!(num(stick, "/pattern_length_m") < 79.0, "{stick}");
+}
