@@ -235,3 +235,48 @@ async fn release_plans_come_out_as_geojson() {
     assert_eq!(run_in[1][..2], release[..2]);
     post_accept("/v1/release-point", "text/csv", &request).await.problem(406);
 }
+
+#[tokio::test]
+async fn a_sticks_release_point_as_geojson_has_the_zone_and_every_bundles_impact() {
+    let corners = [(8.5400, 47.3760), (8.5435, 47.3760), (8.5435, 47.3778), (8.5400, 47.3778)];
+    let points: Vec<Value> = corners.iter().map(|(lon, lat)| json!({"lat_deg": lat, "lon_deg": lon})).collect();
+    let request = json!({
+        "target": {"lat_deg": LAT, "lon_deg": LON},
+        "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"speed_mps": 6, "from_deg": 300},
+        "stick": {"count": 3, "interval_s": 1, "aim": "center"},
+        "drop_zone": {"points": points}
+    });
+    let json = ok("/v1/release-point", &request).await;
+    let reply = post_accept("/v1/release-point", "application/geo+json", &request).await;
+    assert_eq!(reply.status, 200, "{}", reply.text);
+    let collection = parse(&reply.text);
+    let kinds: Vec<_> = collection.features.iter().map(|f| f.properties.as_ref().unwrap()["kind"].clone()).collect();
+    assert_eq!(
+        kinds,
+        [
+            "target",
+            "release_point",
+            "predicted_impact",
+            "drop_zone",
+            "bundle_impact",
+            "bundle_impact",
+            "bundle_impact",
+            "aimed_impact"
+        ]
+    );
+    let geojson::GeometryValue::Polygon { coordinates: rings } =
+        &collection.features[3].geometry.as_ref().unwrap().value
+    else {
+        panic!()
+    };
+    assert_eq!(rings.len(), 1);
+    assert_eq!(rings[0].len(), 5, "four vertices and the closing one");
+    assert_eq!(rings[0][0], rings[0][4]);
+    for (k, feature) in collection.features[4..7].iter().enumerate() {
+        let geojson::GeometryValue::Point { coordinates } = &feature.geometry.as_ref().unwrap().value else { panic!() };
+        let impact = &json["stick"]["bundles"][k]["impact"];
+        assert_eq!(coordinates[..2], [num(impact, "/lon_deg"), num(impact, "/lat_deg")]);
+    }
+}

@@ -48,6 +48,13 @@ pub enum Geometry {
         #[schema(example = json!([[8.5417, 47.3769, 608.0], [8.5440, 47.3771, 408.0]]))]
         coordinates: Vec<[f64; 3]>,
     },
+    /// An area: its outer ring, closed, counter-clockwise.
+    Polygon {
+        /// One ring of [longitude deg, latitude deg, altitude m] positions, the last repeating
+        /// the first.
+        #[schema(example = json!([[[8.5417, 47.3769, 408.0], [8.5430, 47.3769, 408.0], [8.5430, 47.3778, 408.0], [8.5417, 47.3769, 408.0]]]))]
+        coordinates: Vec<Vec<[f64; 3]>>,
+    },
 }
 
 /// A GeoJSON feature.
@@ -167,8 +174,9 @@ fn stage_points(stages: &[StageOutput]) -> Result<Vec<Feature>, Problem> {
     Ok(features)
 }
 
-/// The target, the release point, the predicted impact and the run-in from the current
-/// position (when given) to the release point.
+/// The target, the release point, the predicted impact, the run-in from the current position
+/// (when given) to the release point, the stages, and with them the drop zone (a polygon) and a
+/// stick's bundles' impacts and aimed point.
 pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, Problem> {
     let mut features = vec![
         point(&plan.target, json!({"kind": "target", "marker-color": "#2ca02c", "marker-symbol": "star"}))?,
@@ -201,5 +209,41 @@ pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, P
         ));
     }
     features.extend(stage_points(&plan.stages)?);
+    if let Some(zone) = &plan.drop_zone {
+        let mut ring = zone
+            .vertices
+            .iter()
+            .map(|v| match (v.lon_deg, v.lat_deg) {
+                (Some(lon), Some(lat)) => Ok([lon, lat, plan.target.altitude_msl_m]),
+                _ => Err(no_geodetic_frame()),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        ring.extend(ring.first().copied());
+        let all = zone.probability_all_inside.map(|p| p.probability);
+        features.push(feature(
+            Geometry::Polygon { coordinates: vec![ring] },
+            json!({
+                "kind": "drop_zone", "area_m2": zone.area_m2, "nominal_inside": zone.nominal_inside,
+                "probability_all_inside": all, "stroke": "#17becf", "fill": "#17becf", "fill-opacity": 0.15
+            }),
+        ));
+    }
+    if let Some(stick) = &plan.stick {
+        for (k, bundle) in stick.bundles.iter().enumerate() {
+            features.push(point(
+                &bundle.impact,
+                json!({
+                    "kind": "bundle_impact", "bundle": k, "exit_s": bundle.exit_s,
+                    "time_of_fall_s": bundle.time_of_fall_s, "marker-color": "#d62728", "marker-size": "small"
+                }),
+            )?);
+        }
+        if let Some(aimed) = &stick.aimed {
+            features.push(point(
+                &aimed.impact,
+                json!({"kind": "aimed_impact", "aim": aimed.aim, "miss_distance_m": aimed.miss_distance_m}),
+            )?);
+        }
+    }
     Ok(FeatureCollection { kind: FeatureCollectionType::FeatureCollection, features })
 }
