@@ -445,9 +445,16 @@ export function readGeoJson(r: ReleasePointGeoJson | TrajectoryGeoJson): [number
         if (f.geometry.type === "Point") {
             const [lon, lat] = f.geometry.coordinates;
             if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
-        } else {
+        } else if (f.geometry.type === "LineString") {
             for (const [lon, lat] of f.geometry.coordinates) {
                 if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
+            }
+        } else {
+            // A Polygon (a release plan's drop zone): its rings' positions.
+            for (const ring of f.geometry.coordinates) {
+                for (const [lon, lat] of ring) {
+                    if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
+                }
             }
         }
     }
