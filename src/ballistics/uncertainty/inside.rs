@@ -10,6 +10,7 @@ use rand_distr::{Distribution, StandardNormal, StandardUniform};
 use rayon::prelude::*;
 
 use super::inputs::{Input, SHARED_INPUTS, pick};
+use super::region::Draws;
 use crate::ballistics::model::zone::{DropZone, Share};
 
 /// Draws of the linearized distribution that a drop zone's probabilities are counted over.
@@ -68,13 +69,11 @@ impl StickInside {
 
     /// The shares of [`LINEARIZED_DRAWS`] draws of `stick` inside `zone`.
     pub fn of_linear(zone: &DropZone, stick: &LinearStick) -> Self {
-        let key = ChaCha8Rng::seed_from_u64(LINEARIZED_SEED).get_seed();
-        let bundles = stick.members.first().map_or(0, Vec::len);
+        let bundles = stick.bundles();
         let (each, all) = (0..LINEARIZED_DRAWS.div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {
-                let mut rng = ChaCha8Rng::from_seed(key);
-                rng.set_stream(chunk as u64);
+                let mut rng = chunk_rng(LINEARIZED_SEED, chunk);
                 let mut each = vec![0; bundles];
                 let mut all = 0;
                 for _ in 0..CHUNK.min(LINEARIZED_DRAWS - chunk * CHUNK) {
@@ -126,7 +125,36 @@ pub struct LinearBundle {
     pub own: Vec<Vector2<f64>>,
 }
 
+/// The random stream of chunk `chunk` of the draws seeded with `seed`.
+fn chunk_rng(seed: u64, chunk: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::from_seed(ChaCha8Rng::seed_from_u64(seed).get_seed());
+    rng.set_stream(chunk as u64);
+    rng
+}
+
 impl LinearStick {
+    /// Bundles per draw.
+    pub fn bundles(&self) -> usize {
+        self.members.first().map_or(0, Vec::len)
+    }
+
+    /// `count` draws of every bundle's impact, seeded with `seed` (chunked as the probabilities'
+    /// draws are: the same on any number of threads).
+    pub fn sample(&self, count: usize, seed: u64) -> Draws {
+        let impacts = (0..count.div_ceil(CHUNK))
+            .into_par_iter()
+            .flat_map_iter(|chunk| {
+                let mut rng = chunk_rng(seed, chunk);
+                let mut impacts = Vec::with_capacity(CHUNK * self.bundles());
+                for _ in 0..CHUNK.min(count - chunk * CHUNK) {
+                    self.draw(&mut rng, |_, at| impacts.push(at));
+                }
+                impacts
+            })
+            .collect();
+        Draws { bundles: self.bundles(), impacts }
+    }
+
     /// One draw: a member picked by weight (when there are several), a standard normal error per
     /// shared input, and per bundle one per own error; `visit` sees each bundle's impact.
     fn draw(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, Vector2<f64>)) {

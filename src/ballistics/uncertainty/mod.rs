@@ -6,4 +6,5 @@ pub mod dispersion;
 pub mod inputs;
 pub mod inside;
 pub mod normal2d;
+pub mod region;
 pub mod stick;
