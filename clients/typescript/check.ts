@@ -449,11 +449,20 @@ export function readGeoJson(r: ReleasePointGeoJson | TrajectoryGeoJson): [number
             for (const [lon, lat] of f.geometry.coordinates) {
                 if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
             }
-        } else {
+        } else if (f.geometry.type === "Polygon") {
             // A Polygon (a release plan's drop zone): its rings' positions.
             for (const ring of f.geometry.coordinates) {
                 for (const [lon, lat] of ring) {
                     if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
+                }
+            }
+        } else {
+            // A MultiPolygon (the acceptability region): its parts' rings' positions.
+            for (const part of f.geometry.coordinates) {
+                for (const ring of part) {
+                    for (const [lon, lat] of ring) {
+                        if (lon !== undefined && lat !== undefined) points.push([lon, lat]);
+                    }
                 }
             }
         }

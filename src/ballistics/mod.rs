@@ -36,8 +36,11 @@ pub use uncertainty::dispersion::{
     MonteCarloOptions, linearization_solves, linearized, linearized_solves, monte_carlo,
 };
 pub use uncertainty::inputs::{Input, SIGMA_LIMITS, Sigmas, Uncertainty, with_member};
-pub use uncertainty::inside::{LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, StickInside, evaluations_per_test};
+pub use uncertainty::inside::{
+    LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, StickInside, evaluations_per_test,
+};
 pub use uncertainty::normal2d::Ellipse;
+pub use uncertainty::region;
 pub use uncertainty::stick::{Bundle, StickDispersion, releases, stick_dispersion};
 
 #[cfg(test)]

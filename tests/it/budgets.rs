@@ -315,3 +315,26 @@ async fn an_impossible_sample_count_is_a_422_not_a_refusal_of_the_pool() {
     let reply = call(&router, "/v1/dispersion", &monte_carlo(1 << 63), None).await;
     assert_eq!(reply.pointers(), ["/samples"]);
 }
+
+#[tokio::test]
+async fn an_acceptability_regions_rows_are_charged_to_the_work_budget() {
+    // A 200 m square zone at 2 m: 100 rows of 10,000 draws, each row a crossing of the zone
+    // (1 evaluation for 4 vertices): a million evaluations for the rows alone.
+    let zone = json!({"points": [
+        {"east_m": 900, "north_m": 400}, {"east_m": 1100, "north_m": 400},
+        {"east_m": 1100, "north_m": 600}, {"east_m": 900, "north_m": 600}
+    ]});
+    let mut body = examples::release_point_local();
+    body["uncertainty"] = json!({"wind_mps": 1.0});
+    body["drop_zone"] = zone;
+    let router = app(&Config { work_budget_evaluations: 1_200_000, ..Config::default() });
+    let problem = call(&router, "/v1/release-point", &body, None).await.problem(422);
+    let errors = problem["errors"].as_array().unwrap();
+    let pointers: Vec<&str> = errors.iter().map(|e| e["pointer"].as_str().unwrap()).collect();
+    assert!(pointers.contains(&"/region_spacing_m"), "{problem}");
+    let message = problem.to_string();
+    assert!(message.contains("1000000 rows of the acceptability region of about 1 evaluations each"), "{message}");
+    // A coarser grid has fewer rows, and fits.
+    body["region_spacing_m"] = json!(10);
+    assert_eq!(call(&router, "/v1/release-point", &body, None).await.status, 200);
+}

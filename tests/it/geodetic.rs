@@ -280,3 +280,44 @@ async fn a_sticks_release_point_as_geojson_has_the_zone_and_every_bundles_impact
         assert_eq!(coordinates[..2], [num(impact, "/lon_deg"), num(impact, "/lat_deg")]);
     }
 }
+
+#[tokio::test]
+async fn a_release_points_region_as_geojson_is_a_multipolygon_at_the_release_altitude() {
+    let corners = [(8.5400, 47.3760), (8.5435, 47.3760), (8.5435, 47.3778), (8.5400, 47.3778)];
+    let points: Vec<Value> = corners.iter().map(|(lon, lat)| json!({"lat_deg": lat, "lon_deg": lon})).collect();
+    let request = json!({
+        "target": {"lat_deg": LAT, "lon_deg": LON},
+        "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
+        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
+        "wind": {"speed_mps": 6, "from_deg": 300},
+        "uncertainty": {"wind_mps": 1.0, "release_timing_s": 0.3},
+        "stick": {"count": 2, "interval_s": 1},
+        "drop_zone": {"points": points}
+    });
+    let json = ok("/v1/release-point", &request).await;
+    let region = &json["acceptability_region"];
+    let reply = post_accept("/v1/release-point", "application/geo+json", &request).await;
+    assert_eq!(reply.status, 200, "{}", reply.text);
+    let collection = parse(&reply.text);
+    let feature = collection
+        .features
+        .iter()
+        .find(|f| f.properties.as_ref().unwrap()["kind"] == "acceptability_region")
+        .expect("the region's feature");
+    let geojson::GeometryValue::MultiPolygon { coordinates: parts } = &feature.geometry.as_ref().unwrap().value else {
+        panic!("{feature:?}")
+    };
+    let answer_parts = region["parts"].as_array().unwrap();
+    assert_eq!(parts.len(), answer_parts.len());
+    assert!(!parts.is_empty());
+    let altitude = num(&json, "/release_point/altitude_msl_m");
+    for (rings, part) in parts.iter().zip(answer_parts) {
+        let outer = part["outer"].as_array().unwrap();
+        assert_eq!(rings[0].len(), outer.len() + 1, "closed");
+        assert_eq!(rings[0].first(), rings[0].last());
+        for (position, vertex) in rings[0].iter().zip(outer) {
+            assert_eq!(position[..], [num(vertex, "/lon_deg"), num(vertex, "/lat_deg"), altitude]);
+        }
+    }
+    assert_eq!(feature.properties.as_ref().unwrap()["probability"], 0.9);
+}

@@ -24,6 +24,7 @@ mod parachutes;
 mod plots;
 mod readme;
 mod reference;
+mod regions;
 mod release_point;
 mod rigging;
 mod shutdown;

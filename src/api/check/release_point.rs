@@ -10,13 +10,18 @@ use super::zone::ZoneRequest;
 
 use crate::api::error::{FieldProblem, Pointer};
 use crate::api::wire::{OptimizeName, ReleasePointRequest};
+use crate::ballistics::region::DEFAULT_SPACING_M;
 use crate::ballistics::stick::Stick;
 use crate::ballistics::zone::DropZone;
 use crate::ballistics::{Aim, HeadingRange, LandingRadius, Probability};
 use crate::terrain::Terrain;
 
-/// The probability of a release window when the request names none.
+/// The probability of a release window or a region when the request names none.
 const DEFAULT_PROBABILITY: f64 = 0.9;
+/// The finest spacing of a region's candidates a request may ask for, m.
+const MIN_SPACING_M: f64 = 0.1;
+/// The coarsest, m.
+const MAX_SPACING_M: f64 = 1000.0;
 
 /// The release window a request asks for.
 #[derive(Debug, Clone, Copy)]
@@ -25,6 +30,15 @@ pub struct WindowAsked {
     pub radius: LandingRadius,
     /// The probability, when the request has an uncertainty.
     pub probability: Option<Probability>,
+}
+
+/// The acceptability region a request asks for (with a drop zone and an uncertainty).
+#[derive(Debug, Clone, Copy)]
+pub struct RegionAsked {
+    /// The probability every bundle must reach inside the zone.
+    pub probability: Probability,
+    /// The candidates' spacing asked for, m.
+    pub spacing_m: f64,
 }
 
 /// A checked release-point request.
@@ -37,6 +51,8 @@ pub struct CheckedRelease {
     pub window: Option<WindowAsked>,
     /// The drop zone, when the request gave one.
     pub zone: Option<DropZone>,
+    /// The acceptability region, with a drop zone and an uncertainty.
+    pub region: Option<RegionAsked>,
     /// The stick and the impact it aims, when the request gave one (the plan's cargo is then
     /// its first bundle's).
     pub stick: Option<(Stick, Aim)>,
@@ -71,8 +87,9 @@ impl CheckedRelease {
             }
             (None, None) => None,
         };
-        let window = window_asked(request, uncertain)?;
         let zone = ZoneRequest::try_from(request.drop_zone.as_deref())?.locate(&plan.placement)?;
+        let window = window_asked(request, uncertain, zone.is_some())?;
+        let region = region_asked(request, uncertain, zone.is_some())?;
         let aircraft = &plan.request.aircraft;
         // Over terrain the release's height above the ground is known only once it is found.
         let above_ground_m = plan.terrain.is_none().then_some(aircraft.up_m);
@@ -95,27 +112,66 @@ impl CheckedRelease {
             }
         }
         let stick = stick.map(|stick| (stick, aim(request.stick.as_deref())));
-        Ok(Self { plan, optimize, window, zone, stick })
+        Ok(Self { plan, optimize, window, zone, region, stick })
     }
 }
 
-/// The release window `request` asks for with its landing radius, checked.
-fn window_asked(request: &ReleasePointRequest, uncertain: bool) -> Result<Option<WindowAsked>, Vec<FieldProblem>> {
+/// The release window `request` asks for with its landing radius, checked (`zoned`: it has a
+/// drop zone, whose region takes a probability too).
+fn window_asked(
+    request: &ReleasePointRequest,
+    uncertain: bool,
+    zoned: bool,
+) -> Result<Option<WindowAsked>, Vec<FieldProblem>> {
     let Some(radius_m) = request.target_radius_m else {
-        if request.probability.is_some() {
-            return Err(vec![FieldProblem::new("/probability", "a probability needs a target_radius_m")]);
+        if request.probability.is_some() && !zoned {
+            return Err(vec![FieldProblem::new(
+                "/probability",
+                "a probability needs a target_radius_m or a drop_zone",
+            )]);
+        }
+        if request.probability.is_some() && !uncertain {
+            return Err(vec![FieldProblem::new("/probability", "a probability needs an uncertainty")]);
         }
         return Ok(None);
     };
     let radius = LandingRadius::new(radius_m).map_err(|e| fields::plan_problems(vec![e]))?;
     let probability = match (uncertain, request.probability) {
-        (true, probability) => Some(
-            Probability::new(probability.unwrap_or(DEFAULT_PROBABILITY)).map_err(|e| fields::plan_problems(vec![e]))?,
-        ),
+        (true, _) => Some(probability(request)?),
         (false, Some(_)) => {
             return Err(vec![FieldProblem::new("/probability", "a probability needs an uncertainty")]);
         }
         (false, None) => None,
     };
     Ok(Some(WindowAsked { radius, probability }))
+}
+
+/// The acceptability region `request` asks for: with a drop zone and an uncertainty.
+fn region_asked(
+    request: &ReleasePointRequest,
+    uncertain: bool,
+    zoned: bool,
+) -> Result<Option<RegionAsked>, Vec<FieldProblem>> {
+    if !(uncertain && zoned) {
+        return match request.region_spacing_m {
+            Some(_) => Err(vec![FieldProblem::new(
+                "/region_spacing_m",
+                "the acceptability region's spacing needs a drop_zone and an uncertainty",
+            )]),
+            None => Ok(None),
+        };
+    }
+    let spacing_m = request.region_spacing_m.unwrap_or(DEFAULT_SPACING_M);
+    if !(MIN_SPACING_M..=MAX_SPACING_M).contains(&spacing_m) {
+        return Err(vec![FieldProblem::new(
+            "/region_spacing_m",
+            format!("must be a number in [{MIN_SPACING_M}, {MAX_SPACING_M}] m, got {spacing_m}"),
+        )]);
+    }
+    Ok(Some(RegionAsked { probability: probability(request)?, spacing_m }))
+}
+
+/// The request's probability, or the default.
+fn probability(request: &ReleasePointRequest) -> Result<Probability, Vec<FieldProblem>> {
+    Probability::new(request.probability.unwrap_or(DEFAULT_PROBABILITY)).map_err(|e| fields::plan_problems(vec![e]))
 }

@@ -11,7 +11,7 @@ use serde_json::{Map, Value, json};
 use utoipa::ToSchema;
 
 use crate::api::error::{FieldProblem, Problem};
-use crate::api::wire::{ImpactResponse, PositionOutput, ReleasePointResponse, SampleOutput, StageOutput};
+use crate::api::wire::{ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, StageOutput};
 
 /// A feature collection as a GeoJSON answer.
 pub fn response(collection: FeatureCollection) -> Response {
@@ -55,6 +55,14 @@ pub enum Geometry {
         #[schema(example = json!([[[8.5417, 47.3769, 408.0], [8.5430, 47.3769, 408.0], [8.5430, 47.3778, 408.0], [8.5417, 47.3769, 408.0]]]))]
         coordinates: Vec<Vec<[f64; 3]>>,
     },
+    /// Areas in parts: per part its outer ring, closed, counter-clockwise, then its holes,
+    /// closed, clockwise.
+    MultiPolygon {
+        /// Per part, its rings of [longitude deg, latitude deg, altitude m] positions, the last
+        /// of each repeating its first.
+        #[schema(example = json!([[[[8.5417, 47.3769, 558.0], [8.5430, 47.3769, 558.0], [8.5430, 47.3778, 558.0], [8.5417, 47.3769, 558.0]]]]))]
+        coordinates: Vec<Vec<Vec<[f64; 3]>>>,
+    },
 }
 
 /// A GeoJSON feature.
@@ -71,7 +79,7 @@ pub struct Feature {
     /// Where it is.
     pub geometry: Geometry,
     /// What it is: `kind` (release, impact, trajectory, target, release_point, predicted_impact,
-    /// run_in) and the figures that go with it, in the units of the JSON responses.
+    /// run_in, stage, drop_zone, bundle_impact, aimed_impact, acceptability_region) and the figures that go with it, in the units of the JSON responses.
     #[schema(value_type = Object)]
     pub properties: Map<String, Value>,
 }
@@ -110,6 +118,19 @@ fn feature(geometry: Geometry, properties: Value) -> Feature {
 
 fn point(p: &PositionOutput, properties: Value) -> Result<Feature, Problem> {
     Ok(feature(Geometry::Point { coordinates: position(p)? }, properties))
+}
+
+/// `ring` as GeoJSON positions at `altitude_msl_m`, closed (its first position repeated).
+fn closed_ring(ring: &[PointOutput], altitude_msl_m: f64) -> Result<Vec<[f64; 3]>, Problem> {
+    let mut positions = ring
+        .iter()
+        .map(|v| match (v.lon_deg, v.lat_deg) {
+            (Some(lon), Some(lat)) => Ok([lon, lat, altitude_msl_m]),
+            _ => Err(no_geodetic_frame()),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    positions.extend(positions.first().copied());
+    Ok(positions)
 }
 
 /// The trajectory as a line, with the release and impact points.
@@ -175,8 +196,8 @@ fn stage_points(stages: &[StageOutput]) -> Result<Vec<Feature>, Problem> {
 }
 
 /// The target, the release point, the predicted impact, the run-in from the current position
-/// (when given) to the release point, the stages, and with them the drop zone (a polygon) and a
-/// stick's bundles' impacts and aimed point.
+/// (when given) to the release point, the stages, and with them the drop zone (a polygon), the
+/// acceptability region (a multipolygon) and a stick's bundles' impacts and aimed point.
 pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, Problem> {
     let mut features = vec![
         point(&plan.target, json!({"kind": "target", "marker-color": "#2ca02c", "marker-symbol": "star"}))?,
@@ -210,21 +231,32 @@ pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, P
     }
     features.extend(stage_points(&plan.stages)?);
     if let Some(zone) = &plan.drop_zone {
-        let mut ring = zone
-            .vertices
-            .iter()
-            .map(|v| match (v.lon_deg, v.lat_deg) {
-                (Some(lon), Some(lat)) => Ok([lon, lat, plan.target.altitude_msl_m]),
-                _ => Err(no_geodetic_frame()),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        ring.extend(ring.first().copied());
+        let ring = closed_ring(&zone.vertices, plan.target.altitude_msl_m)?;
         let all = zone.probability_all_inside.map(|p| p.probability);
         features.push(feature(
             Geometry::Polygon { coordinates: vec![ring] },
             json!({
                 "kind": "drop_zone", "area_m2": zone.area_m2, "nominal_inside": zone.nominal_inside,
                 "probability_all_inside": all, "stroke": "#17becf", "fill": "#17becf", "fill-opacity": 0.15
+            }),
+        ));
+    }
+    if let Some(region) = &plan.acceptability_region {
+        // The green-light points, at the release altitude.
+        let altitude = plan.release_point.altitude_msl_m;
+        let parts = region
+            .parts
+            .iter()
+            .map(|part| {
+                std::iter::once(&part.outer).chain(&part.holes).map(|ring| closed_ring(ring, altitude)).collect()
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        features.push(feature(
+            Geometry::MultiPolygon { coordinates: parts },
+            json!({
+                "kind": "acceptability_region", "probability": region.probability, "area_m2": region.area_m2,
+                "spacing_m": region.spacing_m, "best_probability": region.best_probability,
+                "stroke": "#2ca02c", "fill": "#2ca02c", "fill-opacity": 0.2
             }),
         ));
     }

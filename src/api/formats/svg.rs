@@ -18,7 +18,8 @@ use plotters::style::{FontStyle, register_font};
 use super::relief::Relief;
 use crate::api::error::Problem;
 use crate::api::wire::{
-    DispersionResponse, EllipseOutput, PositionOutput, ReleasePointResponse, TrajectoryResponse, WindOutput,
+    DispersionResponse, EllipseOutput, PointOutput, PositionOutput, ReleasePointResponse, TrajectoryResponse,
+    WindOutput, WindowOutput,
 };
 
 /// Width and height of every plot, px.
@@ -494,35 +495,79 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
 }
 
 /// The release plan in plan view: the target, the release point, the predicted impact, the
-/// run-in line from the current position, the release window, the wind at release.
+/// run-in line from the current position, the release window, the wind at release; with a drop
+/// zone its outline, a stick's nominal impacts, the acceptability region and its window.
 pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
     let aim = xy(&answer.target);
     let release = xy(&answer.release_point);
     let impact = xy(&answer.predicted_impact);
     let along = (answer.track_deg.to_radians().sin(), answer.track_deg.to_radians().cos());
     let current = answer.current_position.as_ref().map(xy);
-    let window = answer.release_window.as_ref().and_then(|w| w.probable.as_ref().or(w.exact.as_ref()));
-    let segment = window.map(|w| {
+    let on_run_in = |w: &WindowOutput| {
         let at = |offset: f64| (release.0 + along.0 * offset, release.1 + along.1 * offset);
         vec![at(w.start_m), at(w.end_m)]
-    });
+    };
+    let window = answer.release_window.as_ref().and_then(|w| w.probable.as_ref().or(w.exact.as_ref()));
+    let segment = window.map(on_run_in);
+    let closed = |ring: &[PointOutput]| {
+        let mut points: Vec<(f64, f64)> = ring.iter().map(|p| (p.east_m, p.north_m)).collect();
+        points.extend(points.first().copied());
+        points
+    };
+    let zone = answer.drop_zone.as_ref().map(|zone| closed(&zone.vertices));
+    let region = answer.acceptability_region.as_ref();
+    let rings: Vec<Vec<(f64, f64)>> = region
+        .iter()
+        .flat_map(|region| &region.parts)
+        .flat_map(|part| std::iter::once(&part.outer).chain(&part.holes))
+        .map(|ring| closed(ring))
+        .collect();
+    let region_segment = region.and_then(|region| region.window.as_ref()).map(on_run_in);
+    let impacts: Vec<(f64, f64)> =
+        answer.stick.iter().flat_map(|stick| &stick.bundles).map(|bundle| xy(&bundle.impact)).collect();
     let mut extent = vec![aim, release, impact];
     extent.extend(current);
     extent.extend(segment.iter().flatten());
+    extent.extend(zone.iter().flatten());
+    extent.extend(rings.iter().flatten());
+    extent.extend(region_segment.iter().flatten());
     svg(|root| {
         let area = root.titled("Release plan (north up)", (FONT, 18)).map_err(fault)?;
         let (mut plan, span) = plan_chart(&area, &extent)?;
+        if let (Some(ring), Some(drop_zone)) = (zone, &answer.drop_zone) {
+            let label = match &drop_zone.probability_all_inside {
+                Some(all) => format!("drop zone: {:.1} % inside", 100.0 * all.probability),
+                None => "drop zone".to_owned(),
+            };
+            line(&mut plan, ring, ZONE.stroke_width(2), &label)?;
+        }
+        if let Some(region) = region.filter(|_| !rings.is_empty()) {
+            let style = RELEASE.mix(0.8).stroke_width(1);
+            plan.draw_series(rings.into_iter().map(|ring| PathElement::new(ring, style)))
+                .map_err(fault)?
+                .label(format!("green lights with {:.0} % all inside", 100.0 * region.probability))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
         // The run-in: from the current position (or a stretch before the release) through it.
         let from = current.unwrap_or((release.0 - along.0 * 0.3 * span, release.1 - along.1 * 0.3 * span));
         line(&mut plan, vec![from, release], TRACK.stroke_width(2), "run-in")?;
         if let Some(segment) = segment {
             line(&mut plan, segment, RELEASE.stroke_width(5), "release window")?;
         }
+        if let Some(segment) = region_segment {
+            line(&mut plan, segment, RELEASE.mix(0.6).stroke_width(4), "green-light window")?;
+        }
         if let Some(current) = current {
             point(&mut plan, current, TRACK, "aircraft now")?;
         }
         point(&mut plan, release, RELEASE, "release point")?;
         line(&mut plan, vec![release, impact], IMPACT.mix(0.5).stroke_width(1), "fall (release to impact)")?;
+        if impacts.len() > 1 {
+            plan.draw_series(impacts.iter().map(|at| Circle::new(*at, 4, IMPACT.mix(0.7).filled())))
+                .map_err(fault)?
+                .label("bundles' nominal impacts")
+                .legend(|(x, y)| Circle::new((x + 10, y), 4, IMPACT.mix(0.7).filled()));
+        }
         point(&mut plan, impact, IMPACT, "predicted impact")?;
         target(&mut plan, aim)?;
         let band = WindBand { up_m: answer.release_point.up_m, wind: answer.wind_at_release };

@@ -276,6 +276,13 @@ fn needs(when: &str, then: &[&str]) -> Value {
     json!({ "anyOf": [{ "not": given(&[when]) }, given(&both)] })
 }
 
+/// At least one of `then` present whenever `when` is.
+fn needs_any(when: &str, then: &[&str]) -> Value {
+    let mut any = vec![json!({ "not": given(&[when]) })];
+    any.extend(then.iter().map(|key| given(&[key])));
+    json!({ "anyOf": any })
+}
+
 /// `a` and `b` both present or both absent.
 fn together(a: &str, b: &str) -> Value {
     json!({ "allOf": [needs(a, &[b]), needs(b, &[a])] })
@@ -342,7 +349,9 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
         at_most_one("stick", "target_radius_m"),
         needs("heading_range", &["optimize"]),
         needs("optimize", &["uncertainty"]),
-        needs("probability", &["target_radius_m", "uncertainty"]),
+        needs("probability", &["uncertainty"]),
+        needs_any("probability", &["target_radius_m", "drop_zone"]),
+        needs("region_spacing_m", &["drop_zone", "uncertainty"]),
     ]);
     vec![
         ("ScenarioRequest", weather()),

@@ -6,17 +6,21 @@ use nalgebra::Vector2;
 use super::extras::{alternatives, alternatives_cost, numerical_evaluations};
 use super::{Operation, Settings};
 use crate::api::check::plan::CheckedPlan;
-use crate::api::check::release_point::{CheckedRelease, WindowAsked};
+use crate::api::check::release_point::{CheckedRelease, RegionAsked, WindowAsked};
 use crate::api::error::Problem;
+use crate::api::geodesy::Placement;
 use crate::api::jobs::{Cost, Halt};
 use crate::api::view;
 use crate::api::wire::ReleasePointRequest;
-use crate::api::wire::{OptimizationOutput, ReleasePointResponse, ReleaseWindowOutput};
+use crate::api::wire::{AcceptabilityRegionOutput, OptimizationOutput, ReleasePointResponse, ReleaseWindowOutput};
 use crate::ballistics::WINDOW_SOLVES;
 use crate::ballistics::heading_evaluations;
+use crate::ballistics::region::{Grid, REGION_DRAWS, REGION_SEED, Region, along};
 use crate::ballistics::stick::Stick;
+use crate::ballistics::zone::DropZone;
 use crate::ballistics::{
-    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, evaluations_per_test, plan_stick, stick_dispersion,
+    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, evaluations_per_test, plan_stick,
+    stick_dispersion,
 };
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
 use crate::ballistics::{linearization_solves, linearized_solves};
@@ -82,6 +86,15 @@ impl Operation for Prepared {
                     let solves = linearized_solves(&planned.scenario);
                     cost = cost.solves("/drop_zone", solves, each, "solves of the best heading's dispersion");
                 }
+                if let Some(region) = request.region.filter(|_| checked.terrain.is_none()) {
+                    // Each draw's bundles, then per draw, row and bundle one crossing of the zone.
+                    let rows = Grid::over(zone, region.spacing_m).rows as u64;
+                    let draws = REGION_DRAWS as u64;
+                    let drawn = bundles * LINEARIZED_DRAW_EVALUATIONS;
+                    cost = cost.solves("/drop_zone", draws, drawn, "draws of the acceptability region");
+                    let crossing = bundles * evaluations_per_test(zone);
+                    cost = cost.solves("/region_spacing_m", draws * rows, crossing, "rows of the acceptability region");
+                }
             }
         }
         if let Some(window) = window {
@@ -99,7 +112,10 @@ impl Operation for Prepared {
     /// bundle's), its dispersion, window, stick and zone.
     fn answer(self, work: &Work) -> Result<ReleasePointResponse, Halt> {
         let Self {
-            request: CheckedRelease { plan: checked, optimize, window, zone, stick }, planned, stick_plan, ..
+            request: CheckedRelease { plan: checked, optimize, window, zone, region, stick },
+            planned,
+            stick_plan,
+            ..
         } = self;
         let target = checked.request.target;
         let (plan, optimization, best) = match (optimize, &checked.uncertainty) {
@@ -153,6 +169,20 @@ impl Operation for Prepared {
         if let Some(zone) = &zone {
             response.notes.extend(view::zone::outside_notes(zone, Some(target), &nominals, stick.is_some()));
         }
+        let linear = dispersed.as_ref().and_then(|dispersed| dispersed.linear.as_ref());
+        if let (Some(zone), Some(asked), Some(linear)) = (&zone, region, linear) {
+            if checked.terrain.is_some() {
+                response.notes.push(
+                    "the acceptability region is not computed over terrain yet (the impacts do not move rigidly \
+                     with the release there, so each candidate needs its own falls)"
+                        .to_owned(),
+                );
+            } else {
+                let (output, notes) = acceptability_region(&checked.placement, zone, linear, asked, &plan, &nominals);
+                response.acceptability_region = Some(output);
+                response.notes.extend(notes);
+            }
+        }
         response.release_window = match window {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),
             None => None,
@@ -165,6 +195,30 @@ impl Operation for Prepared {
         }
         Ok(response)
     }
+}
+
+/// The acceptability region of the pattern whose nominal impacts are `nominals`, released as
+/// `plan` is, into `zone` with the impacts' linearized distribution `linear`: one set of draws
+/// counted over the grid of candidates and along the run-in.
+fn acceptability_region(
+    placement: &Placement,
+    zone: &DropZone,
+    linear: &LinearStick,
+    asked: RegionAsked,
+    plan: &ReleasePlan,
+    nominals: &[Vector2<f64>],
+) -> (AcceptabilityRegionOutput, Vec<String>) {
+    let draws = linear.sample(REGION_DRAWS, REGION_SEED);
+    let center = match (nominals.first(), nominals.last()) {
+        (Some(first), Some(last)) => 0.5 * (first + last),
+        _ => plan.impact.at.position.xy(),
+    };
+    let level = asked.probability.value();
+    let region = Region::count(zone, &draws, center, Grid::over(zone, asked.spacing_m));
+    let track = plan.velocity.xy();
+    let window = if track.norm() > 0.0 { along(zone, &draws, track.normalize(), level) } else { Vec::new() };
+    let release = plan.scenario.position().xy();
+    view::zone::acceptability_region(placement, &region, level, asked.spacing_m, release, track, &window)
 }
 
 /// The release window around `plan`.

@@ -54,6 +54,7 @@ pub fn release_point(
         dispersion: None,
         stick: None,
         drop_zone: None,
+        acceptability_region: None,
         optimization: None,
         release_window: None,
         terrain: None,

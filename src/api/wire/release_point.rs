@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::stick::{StickInput, StickOutput};
-use super::zone::{DropZoneInput, DropZoneOutput};
+use super::zone::{AcceptabilityRegionOutput, DropZoneInput, DropZoneOutput};
 use utoipa::ToSchema;
 
 use super::cargo::{CargoInput, StageOutput};
@@ -168,8 +168,9 @@ pub struct ReleasePointRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 25.0)]
     pub target_radius_m: Option<f64>,
-    /// Probability the release window must give of landing within the radius, (0, 1)
-    /// (default 0.9; needs an uncertainty).
+    /// Probability the release window must give of landing within the radius, and with a drop
+    /// zone the acceptability region of every bundle landing inside it, (0, 1) (default 0.9;
+    /// needs an uncertainty, and a `target_radius_m` or a `drop_zone`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.9)]
     pub probability: Option<f64>,
@@ -182,6 +183,12 @@ pub struct ReleasePointRequest {
     /// is, and with an uncertainty how likely each bundle and every bundle is to land inside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drop_zone: Option<Box<DropZoneInput>>,
+    /// The spacing of the acceptability region's candidates, m, in [0.1, 1000] (default 2;
+    /// widened when the zone would need more than 250 a side). Needs a drop zone and an
+    /// uncertainty.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 2.0, minimum = 0.1, maximum = 1000.0)]
+    pub region_spacing_m: Option<f64>,
     /// A stick of bundles dropped in one pass: the release point is then the first exit (the
     /// green light), placed so that the impact `aim` names lands on the target. Not with
     /// `optimize` or `target_radius_m` (not built for a stick yet).
@@ -279,6 +286,11 @@ pub struct ReleasePointResponse {
     /// probabilities (from the linearized joint distribution).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub drop_zone: Option<DropZoneOutput>,
+    /// With a drop zone and an uncertainty over the plane: the green-light points from which
+    /// every bundle lands inside the zone with at least `probability`, and the release window
+    /// along the run-in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acceptability_region: Option<AcceptabilityRegionOutput>,
     /// The heading search, with `optimize`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimization: Option<OptimizationOutput>,

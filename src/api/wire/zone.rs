@@ -5,6 +5,7 @@ use utoipa::ToSchema;
 
 use super::keyed_forms::deserialize_forms;
 use super::position::GroundPointInput;
+use super::release_point::WindowOutput;
 use super::terrain::PolygonType;
 use super::uncertainty::PointOutput;
 
@@ -111,4 +112,71 @@ pub struct DropZoneOutput {
     /// The distances from the nominal impacts to the edge; absent when one lies outside.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub edge_distances: Option<EdgeDistancesOutput>,
+}
+
+/// The acceptability region: the green-light points, at the planned heading and speed, from which
+/// every bundle lands inside the drop zone with at least `probability`. Candidates lie on a square
+/// grid over the zone's extent (each moves the nominal pattern's centre to a grid point), their
+/// probabilities counted over one set of draws of the linearized joint distribution (on the
+/// plane the impacts move rigidly with the release).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct AcceptabilityRegionOutput {
+    /// The probability asked for (the request's `probability`).
+    #[schema(example = 0.9)]
+    pub probability: f64,
+    /// Between neighbouring candidates, m: the request's `region_spacing_m`, widened when the
+    /// zone would need more than 250 candidates a side.
+    #[schema(example = 2.0)]
+    pub spacing_m: f64,
+    /// Candidates west to east.
+    #[schema(example = 120)]
+    pub columns: usize,
+    /// Candidates south to north.
+    #[schema(example = 60)]
+    pub rows: usize,
+    /// Draws of the bundles' impacts each candidate is counted over.
+    #[schema(example = 10000)]
+    pub draws: usize,
+    /// The region's parts (none: no candidate reaches the probability), each the union of the
+    /// squares of the spacing around its candidates.
+    pub parts: Vec<RegionPartOutput>,
+    /// The region's area, m^2.
+    #[schema(example = 5400.0)]
+    pub area_m2: f64,
+    /// The best probability any candidate reaches.
+    #[schema(example = 0.97)]
+    pub best_probability: f64,
+    /// The green light with that probability nearest to the planned one.
+    pub best_release_point: PointOutput,
+    /// Along the run-in through the release point: the earliest and the latest green light
+    /// reaching the probability, exactly (not on the grid; absent: none does, or hovering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<WindowOutput>,
+    /// How far the region reaches to either side of the run-in line (absent: no region, or
+    /// hovering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub across_track: Option<AcrossTrackOutput>,
+}
+
+/// One part of an acceptability region: rings of green-light points, none closed (the last
+/// vertex does not repeat the first).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct RegionPartOutput {
+    /// The outer ring, counter-clockwise.
+    pub outer: Vec<PointOutput>,
+    /// Its holes, clockwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub holes: Vec<Vec<PointOutput>>,
+}
+
+/// A region's reach across the track: the farthest candidate to each side of the run-in line, m
+/// (negative when the whole region lies on the other side).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct AcrossTrackOutput {
+    /// To the left of the track.
+    #[schema(example = 30.0)]
+    pub left_m: f64,
+    /// To the right.
+    #[schema(example = 28.0)]
+    pub right_m: f64,
 }

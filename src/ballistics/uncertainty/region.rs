@@ -413,10 +413,8 @@ fn traced(inside: &[bool], columns: usize, rows: usize) -> Vec<(Ring, Vec<Ring>)
     for hole in holes {
         // The middle of one of the hole's north-south sides: never level with a corner.
         let probe = vertical_midpoint(&hole);
-        let around = parts
-            .iter_mut()
-            .filter(|(outer, _)| encloses(outer, probe))
-            .min_by_key(|(outer, _)| twice_area(outer));
+        let around =
+            parts.iter_mut().filter(|(outer, _)| encloses(outer, probe)).min_by_key(|(outer, _)| twice_area(outer));
         if let Some((_, holes)) = around {
             holes.push(hole);
         }
@@ -587,7 +585,9 @@ mod tests {
         };
         let step = 0.1;
         let exact: f64 = (0..2000)
-            .flat_map(|i| (0..600).map(move |j| Vector2::new(-100.0 + step * (i as f64 + 0.5), -30.0 + step * (j as f64 + 0.5))))
+            .flat_map(|i| {
+                (0..600).map(move |j| Vector2::new(-100.0 + step * (i as f64 + 0.5), -30.0 + step * (j as f64 + 0.5)))
+            })
             .filter(|&c| mass(c) >= level)
             .count() as f64
             * step

@@ -40,6 +40,8 @@ pub struct StickDispersion {
     pub bundles: Vec<Bundle>,
     /// With a drop zone: the probability that each and every bundle lands inside it.
     pub inside: Option<StickInside>,
+    /// Linearized: the joint distribution of the bundles' impacts.
+    pub linear: Option<LinearStick>,
 }
 
 /// The release of each bundle of `stick` from `scenario` (whose cargo the stick replaces): the
@@ -79,7 +81,7 @@ pub fn stick_dispersion(
     let uncertainties: Vec<Uncertainty> = (0..releases.len())
         .map(|k| if k == 0 { *uncertainty } else { uncertainty.with_exit_jitter(stick.exit_jitter_s()) })
         .collect();
-    let (dispersions, inside) = match options {
+    let (dispersions, inside, linear) = match options {
         Some(options) => {
             let mut nominals = Vec::with_capacity(releases.len());
             for (release, uncertainty) in releases.iter().zip(&uncertainties) {
@@ -96,7 +98,7 @@ pub fn stick_dispersion(
                     sampled(release, options, nominal, target, deviations)
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            (dispersions, inside)
+            (dispersions, inside, None)
         }
         None => {
             let mut dispersions = Vec::with_capacity(releases.len());
@@ -118,7 +120,8 @@ pub fn stick_dispersion(
                 }
                 dispersions.push(dispersion);
             }
-            (dispersions, zone.map(|zone| StickInside::of_linear(zone, &linear)))
+            let inside = zone.map(|zone| StickInside::of_linear(zone, &linear));
+            (dispersions, inside, Some(linear))
         }
     };
     let bundles = releases
@@ -127,7 +130,7 @@ pub fn stick_dispersion(
         .enumerate()
         .map(|(k, (scenario, dispersion))| Bundle { exit_s: stick.exit_s(k), scenario, dispersion })
         .collect();
-    Ok(StickDispersion { bundles, inside })
+    Ok(StickDispersion { bundles, inside, linear })
 }
 
 /// A bundle's linearized impact around `center` from its `sensitivities` (per unit of each
@@ -185,7 +188,7 @@ mod tests {
         assert_eq!(sampled.bundles[0].dispersion, monte_carlo(&s, &u, &options, None, &work).unwrap());
         let linear = stick_dispersion(&s, &u, &single, None, None, None, &work).unwrap();
         assert_eq!(linear.bundles[0].dispersion, linearized(&s, &u, None, &work).unwrap());
-        assert_eq!((sampled.inside, linear.inside), (None, None));
+        assert_eq!((sampled.inside, linear.inside, sampled.linear), (None, None, None));
     }
 
     #[test]
