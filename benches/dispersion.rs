@@ -2,8 +2,8 @@
 //!
 //! Targets (issue 6, on 2 cores): Monte Carlo with 10,000 samples under 100 ms, linearized
 //! under 1 ms, the optimal-heading search with linearized dispersion under 50 ms. Issue 22: a
-//! stick of 4 over a 20-vertex zone, Monte Carlo of 10,000 passes and linearized, well under a
-//! second each.
+//! stick of 4 over a 20-vertex zone, Monte Carlo of 10,000 passes and linearized, and its
+//! acceptability region on 250 x 250 candidates, well under a second each.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -11,6 +11,7 @@ use std::time::Duration;
 mod common;
 
 use airdrop_planner::ballistics::ground::Ground;
+use airdrop_planner::ballistics::region::{Grid, REGION_DRAWS, REGION_SEED, Region, along};
 use airdrop_planner::ballistics::stick::Stick;
 use airdrop_planner::ballistics::zone::DropZone;
 use airdrop_planner::ballistics::{
@@ -74,6 +75,29 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             stick_dispersion(black_box(&scenario), &uncertainty, &stick, None, None, Some(&zone), &Work::unlimited())
                 .unwrap()
+        })
+    });
+    // Its acceptability region over a 20-vertex zone 500 m across: 250 x 250 candidates 2 m
+    // apart, 10,000 draws of the four impacts, and the window along the track.
+    let ring: Vec<Vector2<f64>> = (0..20)
+        .map(|i| {
+            let angle = std::f64::consts::TAU * f64::from(i) / 20.0;
+            Vector2::new(250.0 + 250.0 * angle.cos(), 5.0 + 250.0 * angle.sin())
+        })
+        .collect();
+    let wide = DropZone::new(&ring).unwrap();
+    let linear = stick_dispersion(&scenario, &uncertainty, &stick, None, None, Some(&wide), &Work::unlimited())
+        .unwrap()
+        .linear
+        .unwrap();
+    let grid = Grid::over(&wide, 2.0);
+    assert_eq!((grid.columns, grid.rows), (250, 250));
+    let center = Vector2::new(325.0, 5.0);
+    group.bench_function("stick_4_zone_20/region_250x250", |b| {
+        b.iter(|| {
+            let draws = black_box(&linear).sample(REGION_DRAWS, REGION_SEED);
+            let region = Region::count(&wide, &draws, center, grid);
+            (region.polygons(0.9), along(&wide, &draws, Vector2::new(1.0, 0.0), 0.9))
         })
     });
     let request = PlanRequest {
