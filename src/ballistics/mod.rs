@@ -25,6 +25,7 @@ pub use plan::window::{
     LandingRadius, Probability, ProbableWindow, TARGET_RADIUS_M, WINDOW_SOLVES, Window, probable_release_window,
     release_window,
 };
+pub use plan::zone_heading::{ZoneRelease, ZoneScore, ZoneSearch, zone_heading, zone_heading_evaluations};
 pub use solve::analysis::{PaperAnalysis, paper_analysis};
 pub use solve::impact::simulate;
 pub use solve::integrator::IntegrationError;

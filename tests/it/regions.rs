@@ -190,3 +190,72 @@ async fn a_regions_fields_without_what_they_need_are_refused() {
     out_of_range["probability"] = json!(1.0);
     assert_eq!(post("/v1/release-point", &out_of_range).await.pointers(), ["/probability"]);
 }
+
+/// A strip 300 m long and 40 m wide around the target, its long axis at `axis_deg`.
+fn strip(axis_deg: f64) -> Value {
+    let (sin, cos) = axis_deg.to_radians().sin_cos();
+    let corners = [(-150.0, -20.0), (150.0, -20.0), (150.0, 20.0), (-150.0, 20.0)];
+    let points: Vec<Value> = corners
+        .iter()
+        .map(|(a, b)| json!({"east_m": 1000.0 + a * sin - b * cos, "north_m": 500.0 + a * cos + b * sin}))
+        .collect();
+    json!({"points": points})
+}
+
+fn bearing_difference(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+#[tokio::test]
+async fn optimizing_for_a_drop_zone_flies_the_stick_along_it() {
+    // Four bundles 1 s apart (about 80 m of pattern) into a strip 40 m wide along 45 degrees, a
+    // light wind from 300: into the wind the pattern lies across the strip and never fits.
+    let mut body = request();
+    body["wind"] = json!({"speed_mps": 3, "from_deg": 300});
+    body["stick"] = json!({"count": 4, "interval_s": 1});
+    body["drop_zone"] = strip(45.0);
+    body["optimize"] = json!("drop_zone");
+    let reply = ok("/v1/release-point", &body).await;
+    let best = &reply["optimization"];
+    // The full circle's 36 headings 10 degrees apart, 20 more 1 degree apart around the best,
+    // and the into-the-wind heading.
+    assert_eq!(best["headings_evaluated"], 57);
+    let track = num(&reply, "/track_deg");
+    assert!(bearing_difference(track, 45.0).min(bearing_difference(track, 225.0)) < 10.0, "track {track}");
+    let (p, window) = (num(best, "/probability_all_inside"), num(best, "/release_window_m"));
+    assert!(p > 0.99 && window > 100.0, "{best}");
+    assert_eq!(num(best, "/into_wind_heading_deg"), 300.0);
+    assert!(num(best, "/into_wind_probability_all_inside") < 0.01, "{best}");
+    assert!(best.get("cep90_m").is_none());
+    // The answer is the best heading's: its zone's probability from its own 100,000 draws, and
+    // its region's window the search's.
+    assert!(num(&reply, "/drop_zone/probability_all_inside/probability") > 0.99);
+    assert!((num(&reply, "/acceptability_region/window/length_m") - window).abs() < 1e-9);
+    assert!(num(&reply, "/miss_distance_m") < 1e-3);
+    // A heading range keeps the search inside it.
+    body["heading_range"] = json!({"from_deg": 20, "to_deg": 40});
+    let bounded = ok("/v1/release-point", &body).await;
+    let heading = num(&bounded, "/optimization/heading_deg");
+    assert!((20.0..=40.0).contains(&heading), "{heading}");
+}
+
+#[tokio::test]
+async fn optimizing_for_a_drop_zone_needs_one_an_uncertainty_and_an_airspeed() {
+    let mut body = request();
+    body["optimize"] = json!("drop_zone");
+    body.as_object_mut().unwrap().remove("drop_zone");
+    assert_eq!(post("/v1/release-point", &body).await.pointers(), ["/drop_zone"]);
+    let mut body = request();
+    body["optimize"] = json!("drop_zone");
+    body.as_object_mut().unwrap().remove("uncertainty");
+    assert_eq!(post("/v1/release-point", &body).await.pointers(), ["/uncertainty"]);
+    let mut body = request();
+    body["optimize"] = json!("drop_zone");
+    body["aircraft"]["velocity"] = json!({"ground_speed_mps": 25, "track_deg": 300});
+    assert_eq!(post("/v1/release-point", &body).await.pointers(), ["/aircraft/velocity"]);
+    // A stick still does not take the dispersion's search.
+    let mut body = request();
+    body["optimize"] = json!("dispersion");
+    assert_eq!(post("/v1/release-point", &body).await.pointers(), ["/optimize"]);
+}

@@ -17,7 +17,7 @@ use crate::ballistics::{Aim, HeadingRange, LandingRadius, Probability};
 use crate::terrain::Terrain;
 
 /// The probability of a release window or a region when the request names none.
-const DEFAULT_PROBABILITY: f64 = 0.9;
+pub const DEFAULT_PROBABILITY: f64 = 0.9;
 /// The finest spacing of a region's candidates a request may ask for, m.
 const MIN_SPACING_M: f64 = 0.1;
 /// The coarsest, m.
@@ -41,12 +41,30 @@ pub struct RegionAsked {
     pub spacing_m: f64,
 }
 
+/// What a heading search optimizes, over which headings.
+#[derive(Debug, Clone, Copy)]
+pub struct Optimize {
+    /// What it optimizes.
+    pub objective: Objective,
+    /// Its range (`None`: every heading).
+    pub range: Option<HeadingRange>,
+}
+
+/// What a heading search optimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// The smallest CEP90 around the target.
+    Dispersion,
+    /// The greatest probability of every bundle landing inside the drop zone.
+    DropZone,
+}
+
 /// A checked release-point request.
 pub struct CheckedRelease {
     /// The plan, its uncertainty and its frame.
     pub plan: CheckedPlan,
-    /// The heading search asked for, over its range (`None` inside: every heading).
-    pub optimize: Option<Option<HeadingRange>>,
+    /// The heading search asked for.
+    pub optimize: Option<Optimize>,
     /// The release window asked for.
     pub window: Option<WindowAsked>,
     /// The drop zone, when the request gave one.
@@ -64,12 +82,19 @@ impl CheckedRelease {
         let plan = CheckedPlan::new(request, terrain)?;
         let uncertain = plan.uncertainty.is_some();
         let optimize = match (request.optimize, &request.heading_range) {
-            (Some(OptimizeName::Dispersion), range) => {
+            (Some(name), range) => {
+                let (objective, what) = match name {
+                    OptimizeName::Dispersion => (Objective::Dispersion, "the dispersion"),
+                    OptimizeName::DropZone => (Objective::DropZone, "for a drop zone"),
+                };
                 if !uncertain {
                     return Err(vec![FieldProblem::new(
                         "/uncertainty",
-                        "optimizing the dispersion needs an uncertainty",
+                        format!("optimizing {what} needs an uncertainty"),
                     )]);
+                }
+                if objective == Objective::DropZone && request.drop_zone.is_none() {
+                    return Err(vec![FieldProblem::new("/drop_zone", "optimizing for a drop zone needs a drop_zone")]);
                 }
                 let range =
                     range.as_ref().map(|r| HeadingRange::new(r.from_deg, r.to_deg)).transpose().map_err(|errors| {
@@ -77,12 +102,12 @@ impl CheckedRelease {
                         let problems = fields::plan_problems(errors).into_iter();
                         problems.map(|p| FieldProblem { pointer: p.pointer.under(&prefix), ..p }).collect::<Vec<_>>()
                     })?;
-                Some(range)
+                Some(Optimize { objective, range })
             }
             (None, Some(_)) => {
                 return Err(vec![FieldProblem::new(
                     "/heading_range",
-                    "a heading range only bounds an optimization: give \"optimize\": \"dispersion\" too",
+                    "a heading range only bounds an optimization: give \"optimize\" too",
                 )]);
             }
             (None, None) => None,
@@ -95,15 +120,16 @@ impl CheckedRelease {
         let above_ground_m = plan.terrain.is_none().then_some(aircraft.up_m);
         let stick = stick(request.stick.as_deref(), &plan.request.cargo, aircraft.up_m, above_ground_m)?;
         if stick.is_some() {
-            let unbuilt =
-                [("/optimize", request.optimize.is_some()), ("/target_radius_m", request.target_radius_m.is_some())];
+            let dispersion = request.optimize == Some(OptimizeName::Dispersion);
+            let unbuilt = [("/optimize", dispersion), ("/target_radius_m", request.target_radius_m.is_some())];
             let problems: Vec<FieldProblem> = unbuilt
                 .into_iter()
                 .filter(|(_, given)| *given)
                 .map(|(pointer, _)| {
                     FieldProblem::new(
                         pointer,
-                        "not built for a stick yet: plan the stick without it, or drop one cargo",
+                        "not built for a stick yet: plan the stick without it (\"optimize\": \"drop_zone\" takes \
+                         one), or drop one cargo",
                     )
                 })
                 .collect();

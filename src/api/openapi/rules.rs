@@ -345,8 +345,13 @@ fn rules() -> Vec<(&'static str, Vec<Value>)> {
     dispersion.push(json!({ "properties": { "stick": { "not": given(&["aim"]) } } }));
     let mut release_point = weather();
     release_point.extend([
-        at_most_one("stick", "optimize"),
+        // A stick takes the drop zone's heading search, not the dispersion's.
+        json!({ "not": { "required": ["stick", "optimize"], "properties": { "optimize": { "const": "dispersion" } } } }),
         at_most_one("stick", "target_radius_m"),
+        json!({ "anyOf": [
+            { "not": { "required": ["optimize"], "properties": { "optimize": { "const": "drop_zone" } } } },
+            given(&["drop_zone"])
+        ] }),
         needs("heading_range", &["optimize"]),
         needs("optimize", &["uncertainty"]),
         needs("probability", &["uncertainty"]),

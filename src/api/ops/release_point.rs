@@ -6,7 +6,9 @@ use nalgebra::Vector2;
 use super::extras::{alternatives, alternatives_cost, numerical_evaluations};
 use super::{Operation, Settings};
 use crate::api::check::plan::CheckedPlan;
-use crate::api::check::release_point::{CheckedRelease, RegionAsked, WindowAsked};
+use crate::api::check::release_point::{
+    CheckedRelease, DEFAULT_PROBABILITY, Objective, Optimize, RegionAsked, WindowAsked,
+};
 use crate::api::error::Problem;
 use crate::api::geodesy::Placement;
 use crate::api::jobs::{Cost, Halt};
@@ -22,6 +24,7 @@ use crate::ballistics::{
     AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, evaluations_per_test, plan_stick,
     stick_dispersion,
 };
+use crate::ballistics::{Aim, ZoneSearch, zone_heading, zone_heading_evaluations};
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
 use crate::ballistics::{linearization_solves, linearized_solves};
 
@@ -64,12 +67,26 @@ impl Operation for Prepared {
         let terrain_solves = u64::from(checked.terrain.is_some());
         let mut cost =
             alternatives_cost(&planned.scenario, falls).solves("", plan_solves + terrain_solves, falls, "falls");
-        if let Some(range) = optimize {
-            let headings = heading_evaluations(range) as u64;
-            cost =
-                cost.solves("/optimize", headings * (plan_solves + covariance), each, "solves of the heading search");
-        }
         let bundles = stick_plan.as_ref().map_or(1, |stick_plan| stick_plan.releases.len() as u64);
+        match (optimize, &request.zone) {
+            (Some(Optimize { objective: Objective::DropZone, range }), Some(zone)) => {
+                // Per heading: the stick's planning rounds, each bundle's linearization, and the
+                // draws (each bundle's drawn, tested against the zone and crossed along the run-in).
+                let headings = zone_heading_evaluations(range) as u64;
+                let rounds = stick_plan.as_ref().map_or(1, |stick_plan| stick_plan.rounds as u64);
+                let solves = rounds * (plan_solves + bundles) + bundles * linearized_solves(&planned.scenario);
+                cost = cost.solves("/optimize", headings * solves, each, "solves of the heading search");
+                let per_draw = bundles * (LINEARIZED_DRAW_EVALUATIONS + 2 * evaluations_per_test(zone));
+                let draws = headings * REGION_DRAWS as u64;
+                cost = cost.solves("/optimize", draws, per_draw, "draws of the heading search");
+            }
+            (Some(Optimize { range, .. }), _) => {
+                let headings = heading_evaluations(range) as u64;
+                let solves = headings * (plan_solves + covariance);
+                cost = cost.solves("/optimize", solves, each, "solves of the heading search");
+            }
+            (None, _) => {}
+        }
         if let Some(stick_plan) = &stick_plan {
             // Each round planned the first bundle and simulated every bundle.
             let rounds = stick_plan.rounds as u64;
@@ -83,7 +100,7 @@ impl Operation for Prepared {
                 cost =
                     cost.solves("/drop_zone", LINEARIZED_DRAWS as u64, per_draw, "draws tested against the drop zone");
                 if optimize.is_some() {
-                    let solves = linearized_solves(&planned.scenario);
+                    let solves = bundles * linearized_solves(&planned.scenario);
                     cost = cost.solves("/drop_zone", solves, each, "solves of the best heading's dispersion");
                 }
                 if let Some(region) = request.region.filter(|_| checked.terrain.is_none()) {
@@ -118,23 +135,47 @@ impl Operation for Prepared {
             ..
         } = self;
         let target = checked.request.target;
-        let (plan, optimization, best) = match (optimize, &checked.uncertainty) {
-            (Some(range), Some(uncertainty)) => {
+        // The stick dropped (the cargo alone without one).
+        let dropped = stick.as_ref().map_or_else(|| Stick::single(checked.request.cargo.clone()), |(s, _)| s.clone());
+        let (plan, stick_plan, optimization, best) = match (optimize, &checked.uncertainty, &zone) {
+            (Some(Optimize { objective: Objective::DropZone, range }), Some(uncertainty), Some(zone)) => {
+                let aim = stick.as_ref().map_or(Aim::First, |(_, aim)| *aim);
+                let level = region.map_or(DEFAULT_PROBABILITY, |asked| asked.probability.value());
+                let search = ZoneSearch { stick: &dropped, aim, uncertainty, zone, level };
+                let best = zone_heading(&checked.request, search, range, work)?;
+                let optimization = OptimizationOutput {
+                    heading_deg: view::values::bearing(best.best.heading_deg),
+                    cep90_m: None,
+                    probability_all_inside: Some(best.best.probability),
+                    release_window_m: Some(best.best.window_m),
+                    into_wind_heading_deg: best.into_wind.map(|h| view::values::bearing(h.heading_deg)),
+                    into_wind_cep90_m: None,
+                    into_wind_probability_all_inside: best.into_wind.map(|h| h.probability),
+                    into_wind_release_window_m: best.into_wind.map(|h| h.window_m),
+                    headings_evaluated: best.headings_evaluated,
+                };
+                let stick_plan = stick.is_some().then(|| best.plan.clone());
+                (best.plan.plan, stick_plan, Some(optimization), None)
+            }
+            (Some(Optimize { range, .. }), Some(uncertainty), _) => {
                 let best = optimal_heading(&checked.request, uncertainty, range, work)?;
                 let optimization = OptimizationOutput {
                     heading_deg: view::values::bearing(best.heading_deg),
-                    cep90_m: best.dispersion.cep_around_target.cep90_m,
+                    cep90_m: Some(best.dispersion.cep_around_target.cep90_m),
+                    probability_all_inside: None,
+                    release_window_m: None,
                     into_wind_heading_deg: best.into_wind.map(|h| view::values::bearing(h.heading_deg)),
                     into_wind_cep90_m: best.into_wind.map(|h| h.cep90_m),
+                    into_wind_probability_all_inside: None,
+                    into_wind_release_window_m: None,
                     headings_evaluated: best.headings_evaluated,
                 };
-                (best.plan, Some(optimization), Some(best.dispersion))
+                (best.plan, stick_plan, Some(optimization), Some(best.dispersion))
             }
-            _ => (planned, None, None),
+            _ => (planned, stick_plan, None, None),
         };
-        // The stick dropped (the cargo alone without one), its dispersion around the target and
-        // the probabilities inside the zone; the heading search's dispersion is its best's.
-        let dropped = stick.as_ref().map_or_else(|| Stick::single(plan.scenario.cargo().clone()), |(s, _)| s.clone());
+        // The stick's dispersion around the target and the probabilities inside the zone; the
+        // dispersion heading search's dispersion is its best's.
         let dispersed = match &checked.uncertainty {
             Some(u) if best.is_none() || zone.is_some() => {
                 Some(stick_dispersion(&plan.scenario, u, &dropped, None, Some(target), zone.as_ref(), work)?)

@@ -99,6 +99,9 @@ pub struct AircraftInput {
 pub enum OptimizeName {
     /// The landing dispersion: the heading with the smallest CEP90 around the target.
     Dispersion,
+    /// The drop zone: the heading most likely to land every bundle inside it (ties: the longest
+    /// release window along the run-in).
+    DropZone,
 }
 
 /// A clockwise arc of headings, degrees true; it may wrap through north (300 to 60).
@@ -157,8 +160,9 @@ pub struct ReleasePointRequest {
     /// the target.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub uncertainty: Option<UncertaintyInput>,
-    /// `dispersion`: with an airspeed (heading ignored) and an uncertainty, search the headings
-    /// for the release that minimises CEP90 around the target.
+    /// With an airspeed (heading ignored) and an uncertainty, search the headings for the
+    /// release that minimises CEP90 around the target (`dispersion`), or that is most likely to
+    /// land every bundle inside the drop zone (`drop_zone`, ties: the longest release window).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimize: Option<OptimizeName>,
     /// The headings the optimization may choose from (default: all).
@@ -191,7 +195,7 @@ pub struct ReleasePointRequest {
     pub region_spacing_m: Option<f64>,
     /// A stick of bundles dropped in one pass: the release point is then the first exit (the
     /// green light), placed so that the impact `aim` names lands on the target. Not with
-    /// `optimize` or `target_radius_m` (not built for a stick yet).
+    /// `"optimize": "dispersion"` or `target_radius_m` (not built for a stick yet).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stick: Option<Box<StickInput>>,
 }
@@ -377,20 +381,39 @@ pub struct ReleaseWindowOutput {
 /// The heading search of an optimized release.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct OptimizationOutput {
-    /// The heading with the smallest CEP90 around the target, degrees true.
+    /// The best heading, degrees true.
     #[schema(example = 300.0)]
     pub heading_deg: f64,
-    /// Its CEP90 around the target, m.
+    /// `dispersion`: its CEP90 around the target, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 14.1)]
-    pub cep90_m: f64,
-    /// The into-the-wind heading, for comparison (absent in calm air or outside the range).
+    pub cep90_m: Option<f64>,
+    /// `drop_zone`: the share of the search's 10,000 draws in which every bundle lands inside
+    /// the zone from its green light.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.97)]
+    pub probability_all_inside: Option<f64>,
+    /// `drop_zone`: the length of its release window along the run-in at `probability`, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 23.0)]
+    pub release_window_m: Option<f64>,
+    /// The into-the-wind heading, for comparison (absent in calm air or when it cannot be
+    /// planned; it may lie outside the range).
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 300.0)]
     pub into_wind_heading_deg: Option<f64>,
-    /// Its CEP90 around the target, m.
+    /// `dispersion`: its CEP90 around the target, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(example = 14.1)]
     pub into_wind_cep90_m: Option<f64>,
+    /// `drop_zone`: its share of the draws with every bundle inside.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.95)]
+    pub into_wind_probability_all_inside: Option<f64>,
+    /// `drop_zone`: its release window's length, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(example = 20.0)]
+    pub into_wind_release_window_m: Option<f64>,
     /// Headings evaluated.
     #[schema(example = 48)]
     pub headings_evaluated: usize,

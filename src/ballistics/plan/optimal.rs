@@ -163,32 +163,39 @@ pub fn optimal_heading(
 
     let release = plan(&with_heading(request, airspeed_mps, heading_deg), work)?;
     let dispersion = dispersion::linearized(&release.scenario, uncertainty, Some(request.target), work)?;
-    let release_wind = request.environment.wind().at(request.aircraft.up_m);
-    let into_wind = if release_wind.norm() > CALM_MPS {
-        let heading = wind::from_direction_deg(release_wind);
-        evaluated += 1;
-        match evaluate(request, airspeed_mps, heading, uncertainty, work) {
-            Ok(cep90_m) => Some(HeadingCep { heading_deg: heading, cep90_m }),
-            Err(DispersionError::Invalid(_)) => None,
-            Err(error) => return Err(error),
+    let into_wind = match into_wind_heading(request) {
+        Some(heading) => {
+            evaluated += 1;
+            match evaluate(request, airspeed_mps, heading, uncertainty, work) {
+                Ok(cep90_m) => Some(HeadingCep { heading_deg: heading, cep90_m }),
+                Err(DispersionError::Invalid(_)) => None,
+                Err(error) => return Err(error),
+            }
         }
-    } else {
-        None
+        None => None,
     };
     Ok(OptimalRelease { heading_deg, plan: release, dispersion, into_wind, headings_evaluated: evaluated })
 }
 
+/// The into-the-wind heading of `request`: where the wind at release height comes from
+/// (`None` in calm air).
+pub(super) fn into_wind_heading(request: &PlanRequest) -> Option<f64> {
+    let release_wind = request.environment.wind().at(request.aircraft.up_m);
+    (release_wind.norm() > CALM_MPS).then(|| wind::from_direction_deg(release_wind))
+}
+
 /// The coarse scan of a heading range: the arc's start and width, the scan's spacing and count.
-struct Scan {
-    start: f64,
-    width: f64,
-    step: f64,
-    count: usize,
-    full_circle: bool,
+pub(super) struct Scan {
+    pub(super) start: f64,
+    pub(super) width: f64,
+    pub(super) step: f64,
+    pub(super) count: usize,
+    pub(super) full_circle: bool,
 }
 
 impl Scan {
-    fn of(range: Option<HeadingRange>) -> Self {
+    /// The scan of `range` (`None`: the full circle).
+    pub(super) fn of(range: Option<HeadingRange>) -> Self {
         let (start, width) = match range {
             Some(range) => (range.from_deg, range.width_deg()),
             None => (0.0, 360.0),
@@ -233,7 +240,8 @@ fn evaluate(
     dispersion::linearized_cep90(&release.scenario, &nominal, uncertainty, request.target, work)
 }
 
-fn with_heading(request: &PlanRequest, airspeed_mps: f64, heading_deg: f64) -> PlanRequest {
+/// `request` flown at `airspeed_mps` on `heading_deg`.
+pub(super) fn with_heading(request: &PlanRequest, airspeed_mps: f64, heading_deg: f64) -> PlanRequest {
     let mut request = request.clone();
     request.aircraft.approach = Approach::Heading { airspeed_mps, heading_deg: Some(heading_deg) };
     request
