@@ -20,6 +20,7 @@ mod trajectory;
 mod uncertainty;
 mod velocity;
 mod weather;
+mod window;
 mod zone;
 
 pub use batch::*;
@@ -38,4 +39,5 @@ pub use trajectory::*;
 pub use uncertainty::*;
 pub use velocity::*;
 pub use weather::*;
+pub use window::*;
 pub use zone::*;

@@ -5,9 +5,9 @@ use utoipa::ToSchema;
 
 use super::keyed_forms::deserialize_forms;
 use super::position::GroundPointInput;
-use super::release_point::WindowOutput;
 use super::terrain::PolygonType;
 use super::uncertainty::PointOutput;
+use super::window::WindowOutput;
 
 /// A drop zone: a simple polygon (its ring does not cross itself) of 3 to 200 distinct vertices,
 /// at most 50 km across, in either turning sense. Vertices closer than a millimetre count as one,
