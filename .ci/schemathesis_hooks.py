@@ -77,7 +77,7 @@ POSITIVE_EXCLUSIONS = [
     ("\"ground\": \"terrain\" needs the server's loaded models, a position on the earth (the release's, the "
      "target's or an origin) and no ground_elevation_m, a release above the terrain, a path over it and a release "
      "point that reaches the target (fields together, and the models)", PLANNING,
-     r"^/(ground|ground_elevation_m|uncertainty|origin|release/position|target|aircraft/up_m)$",
+     r"^/(ground|ground_elevation_m|uncertainty|origin|release/position|target|aircraft/up_m|optimize)$",
      r"terrain|elevation model|position on the earth"),
 ]
 

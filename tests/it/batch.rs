@@ -81,3 +81,27 @@ async fn the_batch_body_limit_is_its_own() {
         .unwrap();
     send(request).await.problem(413);
 }
+
+#[tokio::test]
+async fn a_release_points_stick_zone_and_region_are_answered_in_a_batch_as_the_endpoint_would() {
+    let zone = json!({"points": [
+        {"east_m": 900, "north_m": 400}, {"east_m": 1100, "north_m": 400},
+        {"east_m": 1100, "north_m": 600}, {"east_m": 900, "north_m": 600}
+    ]});
+    let mut planned = release_point();
+    planned["uncertainty"] = json!({"wind_mps": 1.0, "release_timing_s": 0.3});
+    planned["stick"] = json!({"count": 3, "interval_s": 1, "aim": "first"});
+    planned["drop_zone"] = zone;
+    let mut bad = planned.clone();
+    bad["region_spacing_m"] = json!(0);
+    let body = json!({"items": [
+        {"kind": "release_point", "request": planned},
+        {"kind": "release_point", "request": bad},
+    ]});
+    let batch = ok("/v1/batch", &body).await;
+    let results = batch["results"].as_array().unwrap();
+    assert_eq!(results[0]["result"], ok("/v1/release-point", &planned).await);
+    assert!(results[0]["result"]["acceptability_region"]["area_m2"].as_f64().unwrap() > 0.0);
+    assert_eq!(results[0]["result"]["stick"]["bundles"].as_array().unwrap().len(), 3);
+    assert_eq!(results[1]["problem"]["errors"][0]["pointer"], "/items/1/request/region_spacing_m");
+}

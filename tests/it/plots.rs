@@ -281,3 +281,28 @@ async fn svg_is_negotiated_by_accept_and_refused_where_it_is_not_offered() {
     let bad = with(examples::trajectory_local(), "/cargo/mass_kg", json!(-1));
     assert_eq!(svg("/v1/trajectory?format=svg", &bad, "*/*").await.pointers(), ["/cargo/mass_kg"]);
 }
+
+#[tokio::test]
+async fn a_release_plan_plot_shows_the_zone_the_region_and_its_window() {
+    let mut body = examples::release_point_local();
+    // Without the aircraft's position 1 km away, the plot is the zone's.
+    body.as_object_mut().unwrap().remove("current_position");
+    body["uncertainty"] = json!({"wind_mps": 1.0, "release_timing_s": 0.3, "mass_relative": 0.02});
+    body["stick"] = json!({"count": 3, "interval_s": 1});
+    body["drop_zone"] = json!({"points": [
+        {"east_m": 960, "north_m": 470}, {"east_m": 1040, "north_m": 470},
+        {"east_m": 1040, "north_m": 530}, {"east_m": 960, "north_m": 530}
+    ]});
+    let answer = ok("/v1/release-point", &body).await;
+    let svg = plot("/v1/release-point", &body).await;
+    let texts = texts(&svg);
+    let all = num(&answer, "/drop_zone/probability_all_inside/probability");
+    has(&texts, &format!("drop zone: {:.1} % inside", 100.0 * all));
+    has(&texts, "green lights with 90 % all inside");
+    has(&texts, "green-light window");
+    has(&texts, "bundles' nominal impacts");
+    // The region's one ring, in the chart and in the legend; the zone's outline likewise.
+    assert_eq!(answer["acceptability_region"]["parts"].as_array().unwrap().len(), 1);
+    assert_eq!(svg.matches("stroke=\"#17BECF\"").count(), 2, "{svg}");
+    snapshot("release_point_region", &svg);
+}

@@ -264,4 +264,23 @@ async fn a_sticks_release_point_over_a_slope_puts_its_centre_on_the_target() {
     }
     // Over rising ground the later bundles land sooner, so the pattern is shorter than 80 m.
     assert!(num(stick, "/pattern_length_m") < 79.0, "{stick}");
+    // With a zone and an uncertainty: the probabilities, but no acceptability region (the
+    // impacts do not move rigidly with the release over terrain), and a note that says so.
+    body["uncertainty"] = json!({"wind_mps": 1.0});
+    body["drop_zone"] = json!({"points": [
+        {"east_m": 400, "north_m": -50}, {"east_m": 600, "north_m": -50},
+        {"east_m": 600, "north_m": 50}, {"east_m": 400, "north_m": 50}
+    ]});
+    let answer = ok(&config, "/v1/release-point", &body).await;
+    assert!(answer["drop_zone"]["probability_all_inside"]["probability"].is_f64(), "{}", answer["drop_zone"]);
+    assert!(answer.get("acceptability_region").is_none());
+    let notes = answer["notes"].as_array().unwrap();
+    assert!(
+        notes.iter().any(|n| n.as_str().unwrap().starts_with("the acceptability region is not computed over terrain"))
+    );
+    // Nor is the drop zone's heading search.
+    body["optimize"] = json!("drop_zone");
+    body["aircraft"]["velocity"] = json!({"airspeed_mps": 30});
+    let refused = post(&config, "/v1/release-point", &body).await;
+    assert_eq!(refused.pointers(), ["/optimize"], "{}", refused.text);
 }
