@@ -320,4 +320,22 @@ async fn a_release_points_region_as_geojson_is_a_multipolygon_at_the_release_alt
         }
     }
     assert_eq!(feature.properties.as_ref().unwrap()["probability"], 0.9);
+    // Each bundle's 2-sigma ellipse, a closed counter-clockwise ring around its mean impact.
+    let ellipses: Vec<_> =
+        collection.features.iter().filter(|f| f.properties.as_ref().unwrap()["kind"] == "ellipse_2sigma").collect();
+    assert_eq!(ellipses.len(), 2);
+    for (k, ellipse) in ellipses.iter().enumerate() {
+        assert_eq!(ellipse.properties.as_ref().unwrap()["bundle"], k);
+        let geojson::GeometryValue::Polygon { coordinates: rings } = &ellipse.geometry.as_ref().unwrap().value else {
+            panic!()
+        };
+        let ring = &rings[0];
+        assert_eq!((ring.len(), ring.first()), (97, ring.last()));
+        let twice_area: f64 = ring.windows(2).map(|p| p[0][0] * p[1][1] - p[1][0] * p[0][1]).sum();
+        assert!(twice_area > 0.0, "counter-clockwise");
+        let mean = &json["stick"]["bundles"][k]["dispersion"]["mean_impact"];
+        let (lon, lat) = (num(mean, "/lon_deg"), num(mean, "/lat_deg"));
+        let centre = ring[..96].iter().fold([0.0, 0.0], |c, p| [c[0] + p[0] / 96.0, c[1] + p[1] / 96.0]);
+        assert!((centre[0] - lon).abs() < 1e-7 && (centre[1] - lat).abs() < 1e-7, "{centre:?} against {lon}, {lat}");
+    }
 }

@@ -301,6 +301,7 @@ async fn a_release_plan_plot_shows_the_zone_the_region_and_its_window() {
     has(&texts, "green lights with 90 % all inside");
     has(&texts, "green-light window");
     has(&texts, "bundles' nominal impacts");
+    has(&texts, "2-sigma ellipses");
     // The region's one ring, in the chart and in the legend; the zone's outline likewise.
     assert_eq!(answer["acceptability_region"]["parts"].as_array().unwrap().len(), 1);
     assert_eq!(svg.matches("stroke=\"#17BECF\"").count(), 2, "{svg}");

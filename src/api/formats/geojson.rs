@@ -10,7 +10,10 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 use utoipa::ToSchema;
 
+use super::ellipse_outline;
+use super::svg::release_ellipses;
 use crate::api::error::{FieldProblem, Problem};
+use crate::api::geodesy::{GeoPoint, LocalFrame};
 use crate::api::wire::{ImpactResponse, PointOutput, PositionOutput, ReleasePointResponse, SampleOutput, StageOutput};
 
 /// A feature collection as a GeoJSON answer.
@@ -79,7 +82,8 @@ pub struct Feature {
     /// Where it is.
     pub geometry: Geometry,
     /// What it is: `kind` (release, impact, trajectory, target, release_point, predicted_impact,
-    /// run_in, stage, drop_zone, bundle_impact, aimed_impact, acceptability_region) and the figures that go with it, in the units of the JSON responses.
+    /// run_in, stage, drop_zone, ellipse_2sigma, bundle_impact, aimed_impact, acceptability_region)
+    /// and the figures that go with it, in the units of the JSON responses.
     #[schema(value_type = Object)]
     pub properties: Map<String, Value>,
 }
@@ -118,6 +122,44 @@ fn feature(geometry: Geometry, properties: Value) -> Feature {
 
 fn point(p: &PositionOutput, properties: Value) -> Result<Feature, Problem> {
     Ok(feature(Geometry::Point { coordinates: position(p)? }, properties))
+}
+
+/// The 2-sigma ellipses of a release plan (each bundle's, else the cargo's) as polygons on the
+/// ground, each with its bundle (none for one cargo) and its probability.
+fn ellipses(plan: &ReleasePointResponse) -> Result<Vec<Feature>, Problem> {
+    let mut features = Vec::new();
+    let ellipses: Vec<_> = release_ellipses(plan).collect();
+    if ellipses.is_empty() {
+        return Ok(features);
+    }
+    let frame = match &plan.frame {
+        Some(frame) => LocalFrame::new(
+            GeoPoint::new("/origin", frame.lat_deg, frame.lon_deg).map_err(Problem::invalid)?,
+            frame.ground_elevation_m,
+        ),
+        None => return Err(no_geodetic_frame()),
+    };
+    let bundled = plan.stick.as_ref().is_some_and(|stick| stick.bundles.iter().any(|b| b.dispersion.is_some()));
+    for (k, (mean, ellipse)) in ellipses.into_iter().enumerate() {
+        let mut ring: Vec<[f64; 3]> = ellipse_outline((mean.east_m, mean.north_m), ellipse)
+            .into_iter()
+            .map(|(east, north)| {
+                let at = frame.to_geodetic(east, north);
+                [at.lon_deg, at.lat_deg, mean.altitude_msl_m]
+            })
+            .collect();
+        // Counter-clockwise, as RFC 7946 asks of an outer ring: the outline turns clockwise.
+        ring.reverse();
+        features.push(feature(
+            Geometry::Polygon { coordinates: vec![ring] },
+            json!({
+                "kind": "ellipse_2sigma", "bundle": bundled.then_some(k), "probability": ellipse.probability,
+                "semi_major_m": ellipse.semi_major_m, "semi_minor_m": ellipse.semi_minor_m,
+                "orientation_deg": ellipse.orientation_deg, "stroke": "#ff7f0e", "fill-opacity": 0.0
+            }),
+        ));
+    }
+    Ok(features)
 }
 
 /// `ring` as GeoJSON positions at `altitude_msl_m`, closed (its first position repeated).
@@ -260,6 +302,7 @@ pub fn release_point(plan: &ReleasePointResponse) -> Result<FeatureCollection, P
             }),
         ));
     }
+    features.extend(ellipses(plan)?);
     if let Some(stick) = &plan.stick {
         for (k, bundle) in stick.bundles.iter().enumerate() {
             features.push(point(

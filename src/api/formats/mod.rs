@@ -14,6 +14,7 @@ use serde::Deserialize;
 use utoipa::IntoParams;
 
 use crate::api::error::Problem;
+use crate::api::wire::EllipseOutput;
 
 /// `application/json`.
 pub const JSON: &str = "application/json";
@@ -122,6 +123,20 @@ impl Format {
         }
         best.map(|(_, format)| format)
     }
+}
+
+/// The outline of `ellipse` around `center` (east, north, m), as 97 points (the last repeating the
+/// first).
+pub fn ellipse_outline(center: (f64, f64), ellipse: &EllipseOutput) -> Vec<(f64, f64)> {
+    let (sin, cos) = ellipse.orientation_deg.to_radians().sin_cos();
+    (0..=96)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 96.0;
+            let (major, minor) = (ellipse.semi_major_m * a.cos(), ellipse.semi_minor_m * a.sin());
+            // The major axis points `orientation_deg` clockwise from north.
+            (center.0 + major * sin + minor * cos, center.1 + major * cos - minor * sin)
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -15,11 +15,12 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
+use super::ellipse_outline as outline;
 use super::relief::Relief;
 use crate::api::error::Problem;
 use crate::api::wire::{
-    DispersionResponse, EllipseOutput, PointOutput, PositionOutput, ReleasePointResponse, TrajectoryResponse,
-    WindOutput, WindowOutput,
+    DispersionOutput, DispersionResponse, EllipseOutput, PointOutput, PositionOutput, ReleasePointResponse,
+    TrajectoryResponse, WindOutput, WindowOutput,
 };
 
 /// Width and height of every plot, px.
@@ -401,19 +402,6 @@ pub fn trajectory(answer: &TrajectoryResponse, bands: &[WindBand], relief: Optio
     })
 }
 
-/// The outline of `ellipse` around `center`, as points.
-fn outline(center: (f64, f64), ellipse: &EllipseOutput) -> Vec<(f64, f64)> {
-    let (sin, cos) = ellipse.orientation_deg.to_radians().sin_cos();
-    (0..=96)
-        .map(|k| {
-            let a = std::f64::consts::TAU * f64::from(k) / 96.0;
-            let (major, minor) = (ellipse.semi_major_m * a.cos(), ellipse.semi_minor_m * a.sin());
-            // The major axis points `orientation_deg` clockwise from north.
-            (center.0 + major * sin + minor * cos, center.1 + major * cos - minor * sin)
-        })
-        .collect()
-}
-
 /// A circle of `radius` around `center`, as points.
 fn circle(center: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
     (0..=96)
@@ -496,7 +484,8 @@ pub fn dispersion(answer: &DispersionResponse) -> Result<String, Problem> {
 
 /// The release plan in plan view: the target, the release point, the predicted impact, the
 /// run-in line from the current position, the release window, the wind at release; with a drop
-/// zone its outline, a stick's nominal impacts, the acceptability region and its window.
+/// zone its outline, a stick's nominal impacts, the 2-sigma ellipses (each bundle's), the
+/// acceptability region and its window.
 pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
     let aim = xy(&answer.target);
     let release = xy(&answer.release_point);
@@ -525,8 +514,11 @@ pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
     let region_segment = region.and_then(|region| region.window.as_ref()).map(on_run_in);
     let impacts: Vec<(f64, f64)> =
         answer.stick.iter().flat_map(|stick| &stick.bundles).map(|bundle| xy(&bundle.impact)).collect();
+    let ellipses: Vec<Vec<(f64, f64)>> =
+        release_ellipses(answer).map(|(mean, ellipse)| outline(xy(mean), ellipse)).collect();
     let mut extent = vec![aim, release, impact];
     extent.extend(current);
+    extent.extend(ellipses.iter().flatten());
     extent.extend(segment.iter().flatten());
     extent.extend(zone.iter().flatten());
     extent.extend(rings.iter().flatten());
@@ -562,6 +554,13 @@ pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
         }
         point(&mut plan, release, RELEASE, "release point")?;
         line(&mut plan, vec![release, impact], IMPACT.mix(0.5).stroke_width(1), "fall (release to impact)")?;
+        if !ellipses.is_empty() {
+            let style = SPREAD.mix(0.6).stroke_width(1);
+            plan.draw_series(ellipses.into_iter().map(|ring| PathElement::new(ring, style)))
+                .map_err(fault)?
+                .label("2-sigma ellipses")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
         if impacts.len() > 1 {
             plan.draw_series(impacts.iter().map(|at| Circle::new(*at, 4, IMPACT.mix(0.7).filled())))
                 .map_err(fault)?
@@ -574,4 +573,13 @@ pub fn release_point(answer: &ReleasePointResponse) -> Result<String, Problem> {
         wind_arrows(&mut plan, &[(release.0, release.1, &band)], span, "wind at release (where the air goes)")?;
         legend(&mut plan, &extent)
     })
+}
+
+/// The 2-sigma ellipses of a release plan, each with its mean impact: each bundle's of a stick,
+/// else the cargo's (none without an uncertainty).
+pub fn release_ellipses(answer: &ReleasePointResponse) -> impl Iterator<Item = (&PositionOutput, &EllipseOutput)> {
+    let bundles: Vec<&DispersionOutput> =
+        answer.stick.iter().flat_map(|stick| &stick.bundles).filter_map(|bundle| bundle.dispersion.as_ref()).collect();
+    let dispersions = if bundles.is_empty() { answer.dispersion.iter().collect() } else { bundles };
+    dispersions.into_iter().map(|d| (&d.mean_impact, &d.ellipse_2sigma))
 }

@@ -194,7 +194,8 @@ impl Operation for Prepared {
         };
         if let (Some(stick_plan), Some((stick, aim))) = (&stick_plan, &stick) {
             let exits: Vec<f64> = (0..stick.bundles().len()).map(|k| stick.exit_s(k)).collect();
-            response.stick = Some(view::stick::planned(&checked.placement, stick_plan, &exits, *aim));
+            response.stick =
+                Some(view::stick::planned(&checked.placement, stick_plan, &exits, *aim, dispersed.as_ref()));
             response.miss_distance_m = stick_plan.miss_m;
             if stick_plan.miss_m >= AIM_TOLERANCE_M {
                 response.notes.push(format!(

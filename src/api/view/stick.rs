@@ -19,14 +19,27 @@ pub fn dispersed(placement: &Placement, stick: &StickDispersion) -> StickOutput 
     pattern(bundles, None)
 }
 
-/// Each bundle of a stick's release plan, `exits` its exit times, and the impact it aimed.
-pub fn planned(placement: &Placement, plan: &StickPlan, exits: &[f64], aim: Aim) -> StickOutput {
+/// Each bundle of a stick's release plan, `exits` its exit times, with its dispersion when
+/// `dispersed` (the plan's) is given, and the impact it aimed.
+pub fn planned(
+    placement: &Placement,
+    plan: &StickPlan,
+    exits: &[f64],
+    aim: Aim,
+    dispersed: Option<&StickDispersion>,
+) -> StickOutput {
     let bundles = plan
         .releases
         .iter()
         .zip(&plan.impacts)
         .zip(exits)
-        .map(|((release, impact), &exit_s)| bundle_output(placement, exit_s, release, impact))
+        .enumerate()
+        .map(|(k, ((release, impact), &exit_s))| {
+            let mut output = bundle_output(placement, exit_s, release, impact);
+            let bundle = dispersed.and_then(|dispersed| dispersed.bundles.get(k));
+            output.dispersion = bundle.map(|bundle| placement.dispersion(&bundle.dispersion, &bundle.scenario));
+            output
+        })
         .collect();
     let aimed = AimedOutput {
         aim: match aim {

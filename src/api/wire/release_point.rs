@@ -283,8 +283,9 @@ pub struct ReleasePointResponse {
     /// uncertainty.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
-    /// With a stick: each bundle (without its own dispersion) and the pattern; the response's
-    /// other figures are the first bundle's, except `miss_distance_m` (the aimed impact's).
+    /// With a stick: each bundle (with an uncertainty, its own dispersion) and the pattern; the
+    /// response's other figures are the first bundle's, except `miss_distance_m` (the aimed
+    /// impact's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stick: Option<StickOutput>,
     /// With a drop zone: the zone and the nominal impacts in it, and with an uncertainty the

@@ -67,7 +67,8 @@ pub struct BundleOutput {
     /// Its time of fall with exact inputs, s.
     #[schema(example = 8.19)]
     pub time_of_fall_s: f64,
-    /// Its landing dispersion (on the dispersion endpoint).
+    /// Its landing dispersion (on the dispersion endpoint, and on the release point with an
+    /// uncertainty: around the target).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<DispersionOutput>,
 }
