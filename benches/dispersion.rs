@@ -11,7 +11,7 @@ use std::time::Duration;
 mod common;
 
 use airdrop_planner::ballistics::ground::Ground;
-use airdrop_planner::ballistics::region::{Grid, REGION_DRAWS, REGION_SEED, Region, along};
+use airdrop_planner::ballistics::region::{Grid, MAX_SIDE, REGION_DRAWS, REGION_SEED, Region, along};
 use airdrop_planner::ballistics::stick::Stick;
 use airdrop_planner::ballistics::zone::DropZone;
 use airdrop_planner::ballistics::{
@@ -90,7 +90,7 @@ fn benches(c: &mut Criterion) {
         .unwrap()
         .linear
         .unwrap();
-    let grid = Grid::over(&wide, 2.0);
+    let grid = Grid::over(&wide, 2.0, MAX_SIDE);
     assert_eq!((grid.columns, grid.rows), (250, 250));
     let center = Vector2::new(325.0, 5.0);
     group.bench_function("stick_4_zone_20/region_250x250", |b| {

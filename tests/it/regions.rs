@@ -146,7 +146,7 @@ async fn a_wide_zone_widens_the_spacing_and_says_so() {
         (Some(8.0), Some(250), Some(25))
     );
     let notes = reply["notes"].as_array().unwrap();
-    assert!(notes.iter().any(|n| n.as_str().unwrap().contains("8.00 m apart, not 2 m")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.as_str().unwrap().contains("8.00 m apart, not 2 m: 250 x 25 of them")), "{notes:?}");
     // The spacing asked for is kept when the zone allows it.
     let mut fine = request();
     fine["region_spacing_m"] = json!(5);

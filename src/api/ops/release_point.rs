@@ -17,12 +17,14 @@ use crate::api::wire::ReleasePointRequest;
 use crate::api::wire::{AcceptabilityRegionOutput, OptimizationOutput, ReleasePointResponse, ReleaseWindowOutput};
 use crate::ballistics::WINDOW_SOLVES;
 use crate::ballistics::heading_evaluations;
-use crate::ballistics::region::{Grid, REGION_DRAWS, REGION_SEED, Region, along};
+use crate::ballistics::region::{
+    Grid, MAX_SIDE, Planned, REGION_DRAWS, REGION_SEED, Region, TERRAIN_MAX_SIDE, along, along_simulated,
+};
 use crate::ballistics::stick::Stick;
 use crate::ballistics::zone::DropZone;
 use crate::ballistics::{
-    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, evaluations_per_test, plan_stick,
-    stick_dispersion,
+    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, Model, Scenario, StickDispersion,
+    evaluations_per_test, plan_stick, stick_dispersion,
 };
 use crate::ballistics::{Aim, ZoneSearch, zone_heading, zone_heading_evaluations};
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
@@ -103,14 +105,38 @@ impl Operation for Prepared {
                     let solves = bundles * linearized_solves(&planned.scenario);
                     cost = cost.solves("/drop_zone", solves, each, "solves of the best heading's dispersion");
                 }
-                if let Some(region) = request.region.filter(|_| checked.terrain.is_none()) {
-                    // Each draw's bundles, then per draw, row and bundle one crossing of the zone.
-                    let rows = Grid::over(zone, region.spacing_m).rows as u64;
+                if let Some(region) = request.region {
                     let draws = REGION_DRAWS as u64;
                     let drawn = bundles * LINEARIZED_DRAW_EVALUATIONS;
                     cost = cost.solves("/drop_zone", draws, drawn, "draws of the acceptability region");
-                    let crossing = bundles * evaluations_per_test(zone);
-                    cost = cost.solves("/region_spacing_m", draws * rows, crossing, "rows of the acceptability region");
+                    let layout = RegionLayout::of(
+                        zone,
+                        region,
+                        checked.terrain.is_some(),
+                        &pattern_center(&planned, stick_plan.as_ref()),
+                    );
+                    let test = bundles * evaluations_per_test(zone);
+                    if let Some(samples) = layout.samples {
+                        // Over terrain: each candidate's and each run-in sample's falls, and
+                        // every draw tested there.
+                        let candidates = (layout.grid.candidates() + samples) as u64;
+                        cost = cost.solves(
+                            "/region_spacing_m",
+                            candidates * bundles,
+                            falls,
+                            "falls of the acceptability region's candidates",
+                        );
+                        cost = cost.solves(
+                            "/region_spacing_m",
+                            candidates * draws,
+                            test,
+                            "draws tested at the acceptability region's candidates",
+                        );
+                    } else {
+                        // On the plane: per draw, row and bundle one crossing of the zone.
+                        let rows = layout.grid.rows as u64;
+                        cost = cost.solves("/region_spacing_m", draws * rows, test, "rows of the acceptability region");
+                    }
                 }
             }
         }
@@ -211,19 +237,12 @@ impl Operation for Prepared {
         if let Some(zone) = &zone {
             response.notes.extend(view::zone::outside_notes(zone, Some(target), &nominals, stick.is_some()));
         }
-        let linear = dispersed.as_ref().and_then(|dispersed| dispersed.linear.as_ref());
-        if let (Some(zone), Some(asked), Some(linear)) = (&zone, region, linear) {
-            if checked.terrain.is_some() {
-                response.notes.push(
-                    "the acceptability region is not computed over terrain yet (the impacts do not move rigidly \
-                     with the release there, so each candidate needs its own falls)"
-                        .to_owned(),
-                );
-            } else {
-                let (output, notes) = acceptability_region(&checked.placement, zone, linear, asked, &plan, &nominals);
-                response.acceptability_region = Some(output);
-                response.notes.extend(notes);
-            }
+        if let (Some(zone), Some(asked), Some(dispersed)) = (&zone, region, &dispersed) {
+            let over_terrain = checked.terrain.is_some();
+            let (output, notes) =
+                acceptability_region(&checked.placement, zone, dispersed, asked, &plan, over_terrain, work)?;
+            response.acceptability_region = output;
+            response.notes.extend(notes);
         }
         response.release_window = match window {
             Some(window) => Some(release_window_output(window, &checked, &plan, work)?),
@@ -239,28 +258,91 @@ impl Operation for Prepared {
     }
 }
 
-/// The acceptability region of the pattern whose nominal impacts are `nominals`, released as
-/// `plan` is, into `zone` with the impacts' linearized distribution `linear`: one set of draws
-/// counted over the grid of candidates and along the run-in.
+/// The candidates of an acceptability region: the grid, and over terrain the samples along the
+/// run-in (on the plane the window is exact).
+struct RegionLayout {
+    grid: Grid,
+    /// Over terrain: the run-in's samples, and their reach either side of the release, m.
+    samples: Option<usize>,
+    reach_m: f64,
+}
+
+impl RegionLayout {
+    /// The layout for `zone` as `asked`, around the pattern's `center`.
+    fn of(zone: &DropZone, asked: RegionAsked, over_terrain: bool, center: &Vector2<f64>) -> Self {
+        let max_side = if over_terrain { TERRAIN_MAX_SIDE } else { MAX_SIDE };
+        let grid = Grid::over(zone, asked.spacing_m, max_side);
+        // Beyond the farthest vertex from the pattern's centre no shift along the run-in lands it.
+        let reach_m = zone.vertices().iter().map(|v| (v - center).norm()).fold(0.0, f64::max);
+        let samples = over_terrain.then(|| 2 * (reach_m / grid.spacing_m).ceil() as usize + 1);
+        Self { grid, samples, reach_m }
+    }
+}
+
+/// The pattern's centre: the midpoint of the first and last bundles' nominal impacts (the plan's
+/// impact for one cargo).
+fn pattern_center(plan: &ReleasePlan, stick_plan: Option<&StickPlan>) -> Vector2<f64> {
+    match stick_plan.map(|stick_plan| stick_plan.impacts.as_slice()) {
+        Some([first, .., last]) => 0.5 * (first.at.position.xy() + last.at.position.xy()),
+        Some([only]) => only.at.position.xy(),
+        _ => plan.impact.at.position.xy(),
+    }
+}
+
+/// The acceptability region of `dispersed` (a stick's linearized dispersion, released as `plan`
+/// is) into `zone`: one set of draws counted over the grid of candidates and along the run-in,
+/// rigidly on the plane, from each candidate's own falls over terrain; none without a
+/// linearized distribution.
 fn acceptability_region(
     placement: &Placement,
     zone: &DropZone,
-    linear: &LinearStick,
+    dispersed: &StickDispersion,
     asked: RegionAsked,
     plan: &ReleasePlan,
-    nominals: &[Vector2<f64>],
-) -> (AcceptabilityRegionOutput, Vec<String>) {
+    over_terrain: bool,
+    work: &Work,
+) -> Result<(Option<AcceptabilityRegionOutput>, Vec<String>), Halt> {
+    let Some(linear) = &dispersed.linear else { return Ok((None, Vec::new())) };
     let draws = linear.sample(REGION_DRAWS, REGION_SEED);
+    let nominals: Vec<Vector2<f64>> =
+        dispersed.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
     let center = match (nominals.first(), nominals.last()) {
         (Some(first), Some(last)) => 0.5 * (first + last),
         _ => plan.impact.at.position.xy(),
     };
     let level = asked.probability.value();
-    let region = Region::count(zone, &draws, center, Grid::over(zone, asked.spacing_m));
+    let layout = RegionLayout::of(zone, asked, over_terrain, &center);
     let track = plan.velocity.xy();
-    let window = if track.norm() > 0.0 { along(zone, &draws, track.normalize(), level) } else { Vec::new() };
+    let direction = (track.norm() > 0.0).then(|| track.normalize());
+    let mut notes = Vec::new();
+    let (region, window) = if over_terrain {
+        let releases: Vec<Scenario> = dispersed.bundles.iter().map(|bundle| bundle.scenario.clone()).collect();
+        let planned = Planned { releases: &releases, impacts: &nominals, model: Model::Numerical };
+        let region = Region::simulated(zone, &draws, planned, center, layout.grid, work)?;
+        let window = match direction {
+            Some(direction) => {
+                let sampling = (layout.grid.spacing_m, layout.reach_m);
+                along_simulated(zone, &draws, planned, direction, level, sampling, work)?
+            }
+            None => Vec::new(),
+        };
+        notes.push(format!(
+            "over terrain each of the acceptability region's candidates is simulated (every bundle's nominal fall \
+             from it, with the errors linearized at the planned release), on at most {TERRAIN_MAX_SIDE} candidates \
+             a side, and its window is sampled every {:.2} m along the run-in",
+            layout.grid.spacing_m
+        ));
+        (region, window)
+    } else {
+        let region = Region::count(zone, &draws, center, layout.grid);
+        let window = direction.map_or_else(Vec::new, |direction| along(zone, &draws, direction, level));
+        (region, window)
+    };
     let release = plan.scenario.position().xy();
-    view::zone::acceptability_region(placement, &region, level, asked.spacing_m, release, track, &window)
+    let (output, more) =
+        view::zone::acceptability_region(placement, &region, level, asked.spacing_m, release, track, &window);
+    notes.extend(more);
+    Ok((Some(output), notes))
 }
 
 /// The release window around `plan`.

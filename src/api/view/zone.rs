@@ -129,8 +129,9 @@ pub fn acceptability_region(
     }
     if spacing > spacing_m {
         notes.push(format!(
-            "the acceptability region's candidates are {spacing:.2} m apart, not {spacing_m} m: at most 250 a \
-             side cover the zone"
+            "the acceptability region's candidates are {spacing:.2} m apart, not {spacing_m} m: {} x {} of them \
+             cover the zone",
+            region.grid.columns, region.grid.rows
         ));
     }
     let output = AcceptabilityRegionOutput {

@@ -16,7 +16,12 @@
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
+use super::dispersion::DispersionError;
+use super::inputs::{Errors, Input, perturb};
+use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::zone::DropZone;
+use crate::ballistics::solve::outcome::{Model, SolveError};
+use crate::ballistics::solve::work::Work;
 
 /// Draws of the impacts an acceptability region is counted over (a probability of 0.9 then has a
 /// standard error of 0.003).
@@ -25,6 +30,8 @@ pub const REGION_DRAWS: usize = 10_000;
 pub const REGION_SEED: u64 = 1;
 /// Most candidates along either side of the grid.
 pub const MAX_SIDE: usize = 250;
+/// Most candidates along either side over terrain, where each candidate's falls are simulated.
+pub const TERRAIN_MAX_SIDE: usize = 30;
 /// The grid's spacing when the request names none, m.
 pub const DEFAULT_SPACING_M: f64 = 2.0;
 /// Draws per parallel chunk (each chunk counts into its own difference array).
@@ -74,12 +81,13 @@ pub struct Grid {
 impl Grid {
     /// The grid over the extent of `zone`, a candidate at the centre of each square of side
     /// `spacing_m` (a positive finite number) covering it, the squares widened so that neither
-    /// side holds more than [`MAX_SIDE`] candidates.
-    pub fn over(zone: &DropZone, spacing_m: f64) -> Self {
+    /// side holds more than `max_side` candidates ([`MAX_SIDE`] on the plane,
+    /// [`TERRAIN_MAX_SIDE`] over terrain).
+    pub fn over(zone: &DropZone, spacing_m: f64, max_side: usize) -> Self {
         let (low, high) = extent(zone.vertices());
         let size = high - low;
-        let spacing_m = spacing_m.max(size.x.max(size.y) / MAX_SIDE as f64);
-        let count = |length: f64| ((length / spacing_m).ceil() as usize).clamp(1, MAX_SIDE);
+        let spacing_m = spacing_m.max(size.x.max(size.y) / max_side as f64);
+        let count = |length: f64| ((length / spacing_m).ceil() as usize).clamp(1, max_side);
         let (columns, rows) = (count(size.x), count(size.y));
         let used = Vector2::new((columns - 1) as f64, (rows - 1) as f64) * spacing_m;
         Self { first: low + 0.5 * (size - used), spacing_m, columns, rows }
@@ -226,6 +234,107 @@ impl Region {
             })
             .collect()
     }
+}
+
+/// The bundles' releases and nominal impacts at the planned green light, for counting each
+/// candidate over terrain from its own falls.
+#[derive(Debug, Clone, Copy)]
+pub struct Planned<'a> {
+    /// Each bundle's release, in exit order.
+    pub releases: &'a [Scenario],
+    /// Each bundle's nominal impact (east, north), m.
+    pub impacts: &'a [Vector2<f64>],
+    /// The model of the falls.
+    pub model: Model,
+}
+
+impl Region {
+    /// Over terrain, where the impacts do not move rigidly with the release: for each candidate
+    /// of `grid` every bundle's release is moved by the candidate's shift from `center` and its
+    /// nominal fall simulated; a draw lands its bundles at those impacts plus its deviations from
+    /// the `planned` ones (the errors linearized at the planned release). A candidate whose
+    /// release cannot be made there (at or under the terrain, or off the models) counts none.
+    pub fn simulated(
+        zone: &DropZone,
+        draws: &Draws,
+        planned: Planned<'_>,
+        center: Vector2<f64>,
+        grid: Grid,
+        work: &Work,
+    ) -> Result<Self, DispersionError> {
+        let counts = (0..grid.candidates())
+            .into_par_iter()
+            .map(|i| {
+                let shift = grid.at(i % grid.columns, i / grid.columns) - center;
+                count_moved(zone, draws, planned, shift, work)
+            })
+            .collect::<Result<Vec<u32>, _>>()?;
+        Ok(Self { grid, center, draws: draws.len(), counts })
+    }
+}
+
+/// Over terrain, the shifts along `direction` (a unit vector) reaching `level`, sampled every
+/// `spacing_m` within `reach_m` either side of the planned release, each from its own falls as
+/// [`Region::simulated`] counts them: the intervals between the first and last sample of each run
+/// reaching the level, in order.
+pub fn along_simulated(
+    zone: &DropZone,
+    draws: &Draws,
+    planned: Planned<'_>,
+    direction: Vector2<f64>,
+    level: f64,
+    (spacing_m, reach_m): (f64, f64),
+    work: &Work,
+) -> Result<Vec<(f64, f64)>, DispersionError> {
+    let steps = (reach_m / spacing_m).ceil() as i64;
+    let offsets: Vec<f64> = (-steps..=steps).map(|i| i as f64 * spacing_m).collect();
+    let needed = (level * draws.len() as f64).ceil().max(1.0) as u32;
+    let reached = offsets
+        .par_iter()
+        .map(|&t| count_moved(zone, draws, planned, direction * t, work).map(|count| count >= needed))
+        .collect::<Result<Vec<bool>, _>>()?;
+    let mut intervals: Vec<(f64, f64)> = Vec::new();
+    let mut run: Option<(f64, f64)> = None;
+    for (&t, reached) in offsets.iter().zip(reached) {
+        run = match (run, reached) {
+            (None, true) => Some((t, t)),
+            (Some((start, _)), true) => Some((start, t)),
+            (Some(done), false) => {
+                intervals.push(done);
+                None
+            }
+            (None, false) => None,
+        };
+    }
+    intervals.extend(run);
+    Ok(intervals)
+}
+
+/// The draws in which every bundle lands inside `zone` when the planned releases are moved by
+/// `shift` and their falls simulated (none when a release cannot be made there).
+fn count_moved(
+    zone: &DropZone,
+    draws: &Draws,
+    planned: Planned<'_>,
+    shift: Vector2<f64>,
+    work: &Work,
+) -> Result<u32, DispersionError> {
+    let moved = Errors::only(Input::ReleaseEast, shift.x).with(Input::ReleaseNorth, shift.y);
+    let mut offsets = Vec::with_capacity(planned.releases.len());
+    for (release, nominal) in planned.releases.iter().zip(planned.impacts) {
+        let Ok(release) = perturb(release, &moved) else { return Ok(0) };
+        match work.simulate(&release, planned.model) {
+            Ok(impact) => offsets.push(impact.at.position.xy() - nominal),
+            Err(SolveError::OffTerrain(_)) => return Ok(0),
+            Err(error) => return Err(error.into()),
+        }
+    }
+    let inside = draws
+        .impacts
+        .chunks_exact(draws.bundles.max(1))
+        .filter(|pattern| pattern.iter().zip(&offsets).all(|(&at, offset)| zone.contains(at + offset)))
+        .count();
+    Ok(u32::try_from(inside).unwrap_or(u32::MAX))
 }
 
 /// The shifts along `direction` (a unit vector) of the release from which every bundle of a draw
@@ -490,7 +599,7 @@ mod tests {
         // 15 m inside the east and west edges.
         let zone = rectangle(0.0, 0.0, 100.0, 40.0);
         let draws = one_draw(vec![Vector2::new(-15.0, 0.0), Vector2::new(15.0, 0.0)]);
-        let grid = Grid::over(&zone, 1.0);
+        let grid = Grid::over(&zone, 1.0, MAX_SIDE);
         assert_eq!((grid.columns, grid.rows, grid.first), (100, 40, Vector2::new(0.5, 0.5)));
         let region = Region::count(&zone, &draws, Vector2::zeros(), grid);
         let reached: Vec<(usize, usize)> = region.reaching(0.5).collect();
@@ -513,11 +622,11 @@ mod tests {
     #[test]
     fn a_grid_never_holds_more_than_250_candidates_a_side() {
         let zone = rectangle(0.0, 0.0, 2000.0, 300.0);
-        let grid = Grid::over(&zone, 2.0);
+        let grid = Grid::over(&zone, 2.0, MAX_SIDE);
         assert_eq!((grid.columns, grid.rows, grid.spacing_m), (MAX_SIDE, 38, 8.0));
         assert_eq!((grid.at(0, 0).x, grid.at(grid.columns - 1, 0).x), (4.0, 1996.0));
         // A zone small enough keeps the spacing asked for.
-        assert_eq!(Grid::over(&rectangle(0.0, 0.0, 300.0, 100.0), 2.0).spacing_m, 2.0);
+        assert_eq!(Grid::over(&rectangle(0.0, 0.0, 300.0, 100.0), 2.0, MAX_SIDE).spacing_m, 2.0);
     }
 
     #[test]
@@ -543,7 +652,7 @@ mod tests {
         )
         .unwrap();
         let draws = one_draw(vec![Vector2::new(0.0, -5.0), Vector2::new(0.0, 5.0)]);
-        let region = Region::count(&zone, &draws, Vector2::zeros(), Grid::over(&zone, 1.0));
+        let region = Region::count(&zone, &draws, Vector2::zeros(), Grid::over(&zone, 1.0, MAX_SIDE));
         let polygons = region.polygons(0.5);
         assert_eq!(polygons.len(), 2, "{polygons:?}");
         assert!(polygons.iter().all(|p| p.holes.is_empty()));
@@ -576,7 +685,7 @@ mod tests {
         let draws = stick.sample(REGION_DRAWS, REGION_SEED);
         assert_eq!((draws.len(), draws.bundles), (REGION_DRAWS, 3));
         assert_eq!(draws, stick.sample(REGION_DRAWS, REGION_SEED), "seeded");
-        let region = Region::count(&zone, &draws, Vector2::zeros(), Grid::over(&zone, 2.0));
+        let region = Region::count(&zone, &draws, Vector2::zeros(), Grid::over(&zone, 2.0, MAX_SIDE));
         // The closed form: the candidate c reaches the level when the mass of N(c, diag(sx, sy))
         // over [-70, 70] x [-30, 30] does; its area integrated on a 0.1 m grid.
         let mass = |c: Vector2<f64>| {

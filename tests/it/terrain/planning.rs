@@ -264,23 +264,65 @@ async fn a_sticks_release_point_over_a_slope_puts_its_centre_on_the_target() {
     }
     // Over rising ground the later bundles land sooner, so the pattern is shorter than 80 m.
     assert!(num(stick, "/pattern_length_m") < 79.0, "{stick}");
-    // With a zone and an uncertainty: the probabilities, but no acceptability region (the
-    // impacts do not move rigidly with the release over terrain), and a note that says so.
+    // With a zone and an uncertainty: the probabilities, and the acceptability region from each
+    // candidate's own falls (20 m apart: 10 x 5 of them), with a note that says so.
     body["uncertainty"] = json!({"wind_mps": 1.0});
-    body["drop_zone"] = json!({"points": [
-        {"east_m": 400, "north_m": -50}, {"east_m": 600, "north_m": -50},
-        {"east_m": 600, "north_m": 50}, {"east_m": 400, "north_m": 50}
-    ]});
+    body["drop_zone"] = zone();
+    body["region_spacing_m"] = json!(20);
     let answer = ok(&config, "/v1/release-point", &body).await;
     assert!(answer["drop_zone"]["probability_all_inside"]["probability"].is_f64(), "{}", answer["drop_zone"]);
-    assert!(answer.get("acceptability_region").is_none());
+    let region = &answer["acceptability_region"];
+    assert_eq!((region["columns"].as_u64(), region["rows"].as_u64()), (Some(10), Some(5)), "{region}");
+    assert!(num(region, "/area_m2") > 0.0 && num(region, "/window/length_m") > 0.0, "{region}");
     let notes = answer["notes"].as_array().unwrap();
-    assert!(
-        notes.iter().any(|n| n.as_str().unwrap().starts_with("the acceptability region is not computed over terrain"))
-    );
-    // Nor is the drop zone's heading search.
+    assert!(notes.iter().any(|n| n.as_str().unwrap().starts_with("over terrain each of the acceptability region's")));
+    // Not the drop zone's heading search.
     body["optimize"] = json!("drop_zone");
     body["aircraft"]["velocity"] = json!({"airspeed_mps": 30});
     let refused = post(&config, "/v1/release-point", &body).await;
     assert_eq!(refused.pointers(), ["/optimize"], "{}", refused.text);
+}
+
+/// A 200 by 100 m drop zone around the point 500 m east of the origin.
+fn zone() -> Value {
+    json!({"points": [
+        {"east_m": 400, "north_m": -50}, {"east_m": 600, "north_m": -50},
+        {"east_m": 600, "north_m": 50}, {"east_m": 400, "north_m": 50}
+    ]})
+}
+
+#[tokio::test]
+async fn over_flat_terrain_the_simulated_region_is_the_planes() {
+    // Terrain at 1000 m everywhere: each candidate's falls land where the plane's rigid shift
+    // puts them, so the two regions (on the same grid, from the same draws) agree.
+    let config = config(&[tilted("flat-region", 0.0)]);
+    let mut body = release_point(500.0, "numerical");
+    body["stick"] = json!({"count": 3, "interval_s": 1});
+    body["uncertainty"] = json!({"wind_mps": 1.0, "release_timing_s": 0.3});
+    body["drop_zone"] = zone();
+    body["region_spacing_m"] = json!(12.5);
+    let terrain = ok(&config, "/v1/release-point", &body).await;
+    let mut plane = body.clone();
+    plane.as_object_mut().unwrap().remove("ground");
+    plane["ground_elevation_m"] = json!(column_height(0.0, 0.0));
+    let plane = ok(&config, "/v1/release-point", &plane).await;
+    let (a, b) = (&terrain["acceptability_region"], &plane["acceptability_region"]);
+    assert_eq!((a["columns"].as_u64(), a["rows"].as_u64()), (Some(16), Some(8)));
+    for key in ["columns", "rows", "spacing_m", "draws"] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    // Candidates whose share sits within a draw or two of the level may fall either way.
+    let cell = 12.5 * 12.5;
+    assert!(
+        (num(a, "/area_m2") - num(b, "/area_m2")).abs() <= 2.0 * cell,
+        "{} against {}",
+        num(a, "/area_m2"),
+        num(b, "/area_m2")
+    );
+    assert!(num(b, "/area_m2") > 20.0 * cell, "{b}");
+    assert!((num(a, "/best_probability") - num(b, "/best_probability")).abs() < 1e-3);
+    // The terrain's window is sampled every 12.5 m, the plane's exact.
+    for end in ["/window/start_m", "/window/end_m"] {
+        assert!((num(a, end) - num(b, end)).abs() <= 12.5, "{end}: {} against {}", num(a, end), num(b, end));
+    }
 }
