@@ -38,7 +38,7 @@ pub use uncertainty::dispersion::{
 };
 pub use uncertainty::inputs::{Input, SIGMA_LIMITS, Sigmas, Uncertainty, with_member};
 pub use uncertainty::inside::{
-    LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, StickInside, evaluations_per_test,
+    LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, LinearStick, StickInside, evaluations_per_test, spend_tests,
 };
 pub use uncertainty::normal2d::Ellipse;
 pub use uncertainty::region;

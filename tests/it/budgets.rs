@@ -318,8 +318,8 @@ async fn an_impossible_sample_count_is_a_422_not_a_refusal_of_the_pool() {
 
 #[tokio::test]
 async fn an_acceptability_regions_rows_are_charged_to_the_work_budget() {
-    // A 200 m square zone at 2 m: 100 rows of 10,000 draws, each row a crossing of the zone
-    // (1 evaluation for 4 vertices): a million evaluations for the rows alone.
+    // A 200 m square zone at 2 m: 100 rows and the window's line of 10,000 draws, each a crossing
+    // of the zone (1 evaluation for 4 vertices): a million evaluations for the rows alone.
     let zone = json!({"points": [
         {"east_m": 900, "north_m": 400}, {"east_m": 1100, "north_m": 400},
         {"east_m": 1100, "north_m": 600}, {"east_m": 900, "north_m": 600}
@@ -333,7 +333,10 @@ async fn an_acceptability_regions_rows_are_charged_to_the_work_budget() {
     let pointers: Vec<&str> = errors.iter().map(|e| e["pointer"].as_str().unwrap()).collect();
     assert!(pointers.contains(&"/region_spacing_m"), "{problem}");
     let message = problem.to_string();
-    assert!(message.contains("1000000 rows of the acceptability region of about 1 evaluations each"), "{message}");
+    assert!(
+        message.contains("1010000 rows of the acceptability region and its window of about 1 evaluations each"),
+        "{message}"
+    );
     // A coarser grid has fewer rows, and fits.
     body["region_spacing_m"] = json!(10);
     assert_eq!(call(&router, "/v1/release-point", &body, None).await.status, 200);

@@ -96,13 +96,6 @@ impl CheckedRelease {
                 if objective == Objective::DropZone && request.drop_zone.is_none() {
                     return Err(vec![FieldProblem::new("/drop_zone", "optimizing for a drop zone needs a drop_zone")]);
                 }
-                if objective == Objective::DropZone && plan.terrain.is_some() {
-                    return Err(vec![FieldProblem::new(
-                        "/optimize",
-                        "optimizing for a drop zone is not built over terrain yet (its release windows need every \
-                         candidate's own falls there): plan the heading on the plane, or give it",
-                    )]);
-                }
                 let range =
                     range.as_ref().map(|r| HeadingRange::new(r.from_deg, r.to_deg)).transpose().map_err(|errors| {
                         let prefix = Pointer::from("/heading_range");

@@ -24,7 +24,7 @@ use crate::ballistics::stick::Stick;
 use crate::ballistics::zone::DropZone;
 use crate::ballistics::{
     AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, Model, Scenario, StickDispersion,
-    evaluations_per_test, plan_stick, stick_dispersion,
+    evaluations_per_test, plan_stick, spend_tests, stick_dispersion,
 };
 use crate::ballistics::{Aim, ZoneSearch, zone_heading, zone_heading_evaluations};
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
@@ -81,6 +81,16 @@ impl Operation for Prepared {
                 let per_draw = bundles * (LINEARIZED_DRAW_EVALUATIONS + 2 * evaluations_per_test(zone));
                 let draws = headings * REGION_DRAWS as u64;
                 cost = cost.solves("/optimize", draws, per_draw, "draws of the heading search");
+                if let (Some(_), Some(region)) = (&checked.terrain, request.region) {
+                    // Over terrain each heading's window is sampled along its run-in, each
+                    // sample's falls simulated and every draw tested there.
+                    let center = pattern_center(&planned, stick_plan.as_ref());
+                    let samples = headings * RegionLayout::of(zone, region, true, &center).samples.unwrap_or(0) as u64;
+                    cost = cost.solves("/optimize", samples * bundles, falls, "falls of the heading search's windows");
+                    let tests = samples * REGION_DRAWS as u64;
+                    let test = bundles * evaluations_per_test(zone);
+                    cost = cost.solves("/optimize", tests, test, "draws tested along the heading search's windows");
+                }
             }
             (Some(Optimize { range, .. }), _) => {
                 let headings = heading_evaluations(range) as u64;
@@ -133,9 +143,11 @@ impl Operation for Prepared {
                             "draws tested at the acceptability region's candidates",
                         );
                     } else {
-                        // On the plane: per draw, row and bundle one crossing of the zone.
-                        let rows = layout.grid.rows as u64;
-                        cost = cost.solves("/region_spacing_m", draws * rows, test, "rows of the acceptability region");
+                        // On the plane: per draw, row and bundle one crossing of the zone, and one
+                        // more along the run-in.
+                        let rows = layout.grid.rows as u64 + 1;
+                        let what = "rows of the acceptability region and its window";
+                        cost = cost.solves("/region_spacing_m", draws * rows, test, what);
                     }
                 }
             }
@@ -167,7 +179,11 @@ impl Operation for Prepared {
             (Some(Optimize { objective: Objective::DropZone, range }), Some(uncertainty), Some(zone)) => {
                 let aim = stick.as_ref().map_or(Aim::First, |(_, aim)| *aim);
                 let level = region.map_or(DEFAULT_PROBABILITY, |asked| asked.probability.value());
-                let search = ZoneSearch { stick: &dropped, aim, uncertainty, zone, level };
+                let terrain_spacing_m = match (&checked.terrain, region) {
+                    (Some(_), Some(asked)) => Some(Grid::over(zone, asked.spacing_m, TERRAIN_MAX_SIDE).spacing_m),
+                    _ => None,
+                };
+                let search = ZoneSearch { stick: &dropped, aim, uncertainty, zone, level, terrain_spacing_m };
                 let best = zone_heading(&checked.request, search, range, work)?;
                 let optimization = OptimizationOutput {
                     heading_deg: view::values::bearing(best.best.heading_deg),
@@ -304,6 +320,7 @@ fn acceptability_region(
 ) -> Result<(Option<AcceptabilityRegionOutput>, Vec<String>), Halt> {
     let Some(linear) = &dispersed.linear else { return Ok((None, Vec::new())) };
     let draws = linear.sample(REGION_DRAWS, REGION_SEED);
+    spend_tests(work, zone, 0, draws.impacts.len() as u64)?;
     let nominals: Vec<Vector2<f64>> =
         dispersed.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
     let center = match (nominals.first(), nominals.last()) {
@@ -336,6 +353,9 @@ fn acceptability_region(
     } else {
         let region = Region::count(zone, &draws, center, layout.grid);
         let window = direction.map_or_else(Vec::new, |direction| along(zone, &draws, direction, level));
+        // Per draw, row and bundle one crossing of the zone; the window's crossings once more.
+        let crossings = draws.impacts.len() as u64 * (layout.grid.rows as u64 + 1);
+        spend_tests(work, zone, crossings, 0)?;
         (region, window)
     };
     let release = plan.scenario.position().xy();

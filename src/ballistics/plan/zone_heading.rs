@@ -3,23 +3,28 @@
 //! For each heading, [`plan_stick`] puts the stick's aimed impact on the target, the bundles'
 //! linearized joint impacts are drawn ([`REGION_DRAWS`], seeded), and the heading scores the share
 //! of draws in which every bundle lands inside the zone from the planned green light; ties (often
-//! at 1 for a roomy zone) go to the longer release window along the run-in at the level asked for.
+//! at 1 for a roomy zone) go to the longer release window along the run-in at the level asked for
+//! (exact on the plane; over terrain sampled, each sample's falls simulated).
 //! The score is a step function of the heading (a share of fixed draws), so the search scans:
 //! every [`COARSE_STEP_DEG`](super::optimal::COARSE_STEP_DEG) at most over the range, then every [`FINE_STEP_DEG`] within one coarse
 //! step either side of the best.
 
+use nalgebra::Vector2;
 use rayon::prelude::*;
 
 use super::optimal::{HeadingRange, Scan, into_wind_heading, with_heading};
 use super::planner::{Approach, PlanRequest};
 use super::stick::{Aim, StickPlan, plan_stick};
 use crate::ballistics::model::limits::{Param, ParamError, Part};
+use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::stick::Stick;
 use crate::ballistics::model::zone::DropZone;
+use crate::ballistics::solve::outcome::Model;
 use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::DispersionError;
 use crate::ballistics::uncertainty::inputs::Uncertainty;
-use crate::ballistics::uncertainty::region::{REGION_DRAWS, REGION_SEED, along};
+use crate::ballistics::uncertainty::inside::spend_tests;
+use crate::ballistics::uncertainty::region::{Planned, REGION_DRAWS, REGION_SEED, along, along_simulated};
 use crate::ballistics::uncertainty::stick::stick_dispersion;
 
 /// Spacing of the fine scan around the coarse scan's best, degrees.
@@ -71,6 +76,9 @@ pub struct ZoneSearch<'a> {
     pub zone: &'a DropZone,
     /// The level of the release window, in (0, 1).
     pub level: f64,
+    /// Over terrain, the spacing of the release window's samples along the run-in, m (each
+    /// simulated; on the plane the window is exact).
+    pub terrain_spacing_m: Option<f64>,
 }
 
 /// Searches the headings of `request` (its approach must be [`Approach::Heading`]; the heading
@@ -163,20 +171,35 @@ fn evaluate(
     let plan = plan_stick(request, search.stick, search.aim, work)?;
     let scenario = &plan.plan.scenario;
     let dispersed = stick_dispersion(scenario, search.uncertainty, search.stick, None, None, None, work)?;
-    let linear = dispersed.linear.ok_or_else(|| ParamError::new(Param::Whole, "no linearized dispersion"))?;
+    let linear = dispersed.linear.as_ref().ok_or_else(|| ParamError::new(Param::Whole, "no linearized dispersion"))?;
     let draws = linear.sample(REGION_DRAWS, REGION_SEED);
+    // The draws, each tested at the green light and crossed along the run-in on the plane.
+    let tests = draws.impacts.len() as u64;
+    let crossed = if search.terrain_spacing_m.is_none() { tests } else { 0 };
+    spend_tests(work, search.zone, tests + crossed, tests)?;
     let inside = draws
         .impacts
         .chunks_exact(draws.bundles.max(1))
         .filter(|pattern| pattern.iter().all(|&at| search.zone.contains(at)))
         .count();
     let track = plan.plan.velocity.xy();
-    let window_m = if track.norm() > 0.0 {
-        let intervals = along(search.zone, &draws, track.normalize(), search.level);
-        intervals.first().zip(intervals.last()).map_or(0.0, |(first, last)| last.1 - first.0)
-    } else {
-        0.0
+    let intervals = match (track.norm() > 0.0, search.terrain_spacing_m) {
+        (false, _) => Vec::new(),
+        (true, None) => along(search.zone, &draws, track.normalize(), search.level),
+        (true, Some(spacing_m)) => {
+            let releases: Vec<Scenario> = dispersed.bundles.iter().map(|bundle| bundle.scenario.clone()).collect();
+            let impacts: Vec<Vector2<f64>> =
+                dispersed.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
+            let center = match (impacts.first(), impacts.last()) {
+                (Some(first), Some(last)) => 0.5 * (first + last),
+                _ => plan.aimed,
+            };
+            let reach_m = search.zone.vertices().iter().map(|v| (v - center).norm()).fold(0.0, f64::max);
+            let planned = Planned { releases: &releases, impacts: &impacts, model: Model::Numerical };
+            along_simulated(search.zone, &draws, planned, track.normalize(), search.level, (spacing_m, reach_m), work)?
+        }
     };
+    let window_m = intervals.first().zip(intervals.last()).map_or(0.0, |(first, last)| last.1 - first.0);
     let probability = if draws.is_empty() { 0.0 } else { inside as f64 / draws.len() as f64 };
     Ok((ZoneScore { heading_deg, probability, window_m }, plan))
 }

@@ -12,6 +12,8 @@ use rayon::prelude::*;
 use super::inputs::{Input, SHARED_INPUTS, pick};
 use super::region::Draws;
 use crate::ballistics::model::zone::{DropZone, Share};
+use crate::ballistics::solve::outcome::SolveError;
+use crate::ballistics::solve::work::Work;
 
 /// Draws of the linearized distribution that a drop zone's probabilities are counted over.
 pub const LINEARIZED_DRAWS: usize = 100_000;
@@ -34,6 +36,15 @@ const CHUNK: usize = 1_000;
 /// [`LINEARIZED_DRAW_EVALUATIONS`]).
 pub fn evaluations_per_test(zone: &DropZone) -> u64 {
     zone.vertices().len().div_ceil(VERTICES_PER_EVALUATION) as u64
+}
+
+/// Counts on `work` the evaluations that `tests` point tests against `zone` and `drawn` linearized
+/// bundle draws stand for, as the budget charged them (their own work is not the solver's, so it
+/// is counted here: the meter then agrees with the charge, and the pool's rate stays true).
+pub fn spend_tests(work: &Work, zone: &DropZone, tests: u64, drawn: u64) -> Result<(), SolveError> {
+    let evaluations =
+        tests.saturating_mul(evaluations_per_test(zone)) + drawn.saturating_mul(LINEARIZED_DRAW_EVALUATIONS);
+    work.spend(evaluations).map_err(SolveError::Stopped)
 }
 
 /// What share of the passes lands inside a drop zone: each bundle, and every bundle of a pass.

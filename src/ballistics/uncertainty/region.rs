@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use super::dispersion::DispersionError;
 use super::inputs::{Errors, Input, perturb};
+use super::inside::spend_tests;
 use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::zone::DropZone;
 use crate::ballistics::solve::outcome::{Model, SolveError};
@@ -334,6 +335,7 @@ fn count_moved(
         .chunks_exact(draws.bundles.max(1))
         .filter(|pattern| pattern.iter().zip(&offsets).all(|(&at, offset)| zone.contains(at + offset)))
         .count();
+    spend_tests(work, zone, draws.impacts.len() as u64, 0)?;
     Ok(u32::try_from(inside).unwrap_or(u32::MAX))
 }
 

@@ -15,7 +15,7 @@ use super::dispersion::{
     Dispersion, DispersionError, MonteCarloOptions, linearized_parts, monte_carlo_parts, sample_passes, sampled,
 };
 use super::inputs::{Errors, Input, Uncertainty, perturb};
-use super::inside::{LinearBundle, LinearStick, StickInside};
+use super::inside::{LINEARIZED_DRAWS, LinearBundle, LinearStick, StickInside, spend_tests};
 use crate::ballistics::model::limits::{ParamError, Part};
 use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::stick::Stick;
@@ -90,6 +90,10 @@ pub fn stick_dispersion(
             let centers: Vec<Vector2<f64>> = nominals.iter().map(|(nominal, _)| nominal.at.position.xy()).collect();
             let deviations = sample_passes(&releases, &centers, uncertainty, stick.exit_jitter_s(), options, work)?;
             let inside = zone.map(|zone| StickInside::of_passes(zone, &centers, &deviations));
+            if let Some(zone) = zone {
+                let tests = (options.samples() * releases.len()) as u64;
+                spend_tests(work, zone, tests, 0)?;
+            }
             let dispersions = releases
                 .iter()
                 .zip(nominals)
@@ -121,6 +125,10 @@ pub fn stick_dispersion(
                 dispersions.push(dispersion);
             }
             let inside = zone.map(|zone| StickInside::of_linear(zone, &linear));
+            if let Some(zone) = zone {
+                let tests = (LINEARIZED_DRAWS * releases.len()) as u64;
+                spend_tests(work, zone, tests, tests)?;
+            }
             (dispersions, inside, Some(linear))
         }
     };

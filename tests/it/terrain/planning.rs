@@ -276,11 +276,23 @@ async fn a_sticks_release_point_over_a_slope_puts_its_centre_on_the_target() {
     assert!(num(region, "/area_m2") > 0.0 && num(region, "/window/length_m") > 0.0, "{region}");
     let notes = answer["notes"].as_array().unwrap();
     assert!(notes.iter().any(|n| n.as_str().unwrap().starts_with("over terrain each of the acceptability region's")));
-    // Not the drop zone's heading search.
+    // The drop zone's heading search over terrain: its windows sampled like the region's, so
+    // the best heading's is the answer's region's.
     body["optimize"] = json!("drop_zone");
-    body["aircraft"]["velocity"] = json!({"airspeed_mps": 30});
-    let refused = post(&config, "/v1/release-point", &body).await;
-    assert_eq!(refused.pointers(), ["/optimize"], "{}", refused.text);
+    // In calm air a heading is required; the search replaces it.
+    body["aircraft"]["velocity"] = json!({"airspeed_mps": 40, "heading_deg": 90});
+    body["heading_range"] = json!({"from_deg": 80, "to_deg": 100});
+    let answer = ok(&config, "/v1/release-point", &body).await;
+    let best = &answer["optimization"];
+    assert!((80.0..=100.0).contains(&num(best, "/heading_deg")), "{best}");
+    // Three 10 degrees apart, then 1 degree apart within 10 of the best (and within the range);
+    // calm air has no into-the-wind heading to compare.
+    let evaluated = best["headings_evaluated"].as_u64().unwrap();
+    assert!((3 + 10..=3 + 20).contains(&evaluated), "{evaluated}");
+    assert!(best.get("into_wind_heading_deg").is_none());
+    let window = num(&answer, "/acceptability_region/window/length_m");
+    assert!((num(best, "/release_window_m") - window).abs() < 1e-9, "{best} against {window}");
+    assert!(num(best, "/probability_all_inside") > 0.5, "{best}");
 }
 
 /// A 200 by 100 m drop zone around the point 500 m east of the origin.
