@@ -152,6 +152,18 @@
         "tgt-east": 0, "tgt-north": 0, "ac-height": 800,
       },
     },
+    {
+      id: "stick",
+      label: "A stick of three bundles into a 200 m drop zone (release point)",
+      action: "release-point",
+      values: {
+        "rel-height": 150, "rel-vel": "track", "vel-gs": 24, "vel-track": 300,
+        "cargo-mass": 10, "cargo-cd": 1.05, "cargo-area": 0.09,
+        "wind-form": "from", "wind-speed": 6, "wind-from-deg": 300, "atm-form": "isa",
+        "zone-form": "points", "zone-pos": "local", "stick-count": 3, "stick-interval": 1,
+      },
+      points: [{ east: 900, north: 400 }, { east: 1100, north: 400 }, { east: 1100, north: 600 }, { east: 900, north: 600 }],
+    },
   ];
 
   /** Fills the form with an example: everything else back to empty. */
@@ -160,8 +172,7 @@
     const chosen = $("#example").value;
     form.reset();
     $("#example").value = chosen;
-    $("#chute-rows").replaceChildren();
-    $("#layer-rows").replaceChildren();
+    for (const spec of Object.values(ROWS)) $(spec.list).replaceChildren();
     state.sounding = null;
     $("#sounding-info").textContent = "";
     for (const [name, value] of Object.entries({ ...COMMON, ...example.values })) {
@@ -171,13 +182,12 @@
     }
     for (const values of example.chutes || []) addRow("chute", values);
     for (const values of example.layers || []) addRow("layer", values);
+    for (const values of example.points || []) addRow("point", values);
     refresh();
   }
 
   function setValue(input, value) {
-    if (!input) return;
-    if (input.type === "checkbox") input.checked = Boolean(value);
-    else input.value = String(value);
+    if (input) input.value = String(value);
   }
 
   // -------------------------------------------------------------------------------------------
@@ -194,7 +204,7 @@
     downloadUrls: [],
     errors: new Map(), // input -> its error message element
     errorSerial: 0,
-    inputProblems: [], // inputs that hold no number, found while building a body
+    inputProblems: [], // inputs that could not be read (no number, a bad paste), found while building a body
   };
 
   const ACTIONS = {
@@ -301,6 +311,7 @@
   const ROWS = {
     chute: { template: "#chute-template", list: "#chute-rows", add: "#add-chute", path: "/cargo/parachutes", max: 4 },
     layer: { template: "#layer-template", list: "#layer-rows", add: "#add-layer", path: "/wind/layers", max: 100 },
+    point: { template: "#zone-point-template", list: "#zone-rows", add: "#add-zone-point", path: "/drop_zone/points", max: 200 },
   };
 
   /** Adds a parachute stage or a wind layer from its template, with unique ids. */
@@ -351,9 +362,8 @@
     return !input.closest("[hidden]") && !input.matches(":disabled");
   }
 
-  /** One input's value: a number, a string, the checkbox's `data-on`, or undefined when empty. */
+  /** One input's value: a number, a string, or undefined when empty. */
   function readValue(input) {
-    if (input.type === "checkbox") return input.checked ? input.dataset.on : undefined;
     if (input.type === "number") {
       const text = input.value.trim();
       if (input.validity.badInput || (text !== "" && !Number.isFinite(Number(text)))) {
@@ -429,9 +439,69 @@
     return body;
   }
 
-  /** The body of /v1/dispersion: the scenario, its uncertainty and the method. */
+  /**
+   * The drop zone, or undefined for none: the vertex rows, or the pasted GeoJSON Polygon. A paste
+   * that is not one is an input problem of the textarea (nothing is sent).
+   */
+  function dropZone() {
+    switch (variantValue("zone-form")) {
+      case "points":
+        return { points: rowsOf("point").map(collect) };
+      case "geojson":
+        return pastedPolygon($("#zone-geojson"));
+      default:
+        return undefined;
+    }
+  }
+
+  /** The Polygon geometry pasted in a textarea (a Feature's, or a one-feature collection's). */
+  function pastedPolygon(textarea) {
+    const problem = (detail) => {
+      state.inputProblems.push({ input: textarea, detail });
+      return undefined;
+    };
+    const text = textarea.value.trim();
+    if (!text) return problem("paste a GeoJSON Polygon geometry here, or choose no drop zone");
+    let geometry;
+    try {
+      geometry = JSON.parse(text);
+    } catch (error) {
+      return problem(`this is not JSON (${error.message})`);
+    }
+    if (geometry && geometry.type === "FeatureCollection" && Array.isArray(geometry.features) && geometry.features.length === 1) {
+      geometry = geometry.features[0];
+    }
+    if (geometry && geometry.type === "Feature") geometry = geometry.geometry;
+    if (!geometry || typeof geometry !== "object" || Array.isArray(geometry)) {
+      return problem("this is JSON but not a GeoJSON object: paste a Polygon geometry, {\"type\": \"Polygon\", \"coordinates\": [[[lon, lat], ...]]}");
+    }
+    if (geometry.type !== "Polygon") {
+      const what = typeof geometry.type === "string" ? `a ${geometry.type}` : "an object without a GeoJSON type";
+      return problem(`this is ${what}; the drop zone must be one Polygon geometry`);
+    }
+    return geometry;
+  }
+
+  /** The stick, when a count is given; `aim` only where it is taken (the release point). */
+  function stick(withAim) {
+    const body = collect($("#stick"));
+    if (body.count === undefined) return undefined;
+    if (!withAim) delete body.aim;
+    return body;
+  }
+
+  /** Adds the drop zone and the stick, when given. */
+  function addZoneAndStick(body, withAim) {
+    const zone = dropZone();
+    if (zone) body.drop_zone = zone;
+    const bundles = stick(withAim);
+    if (bundles) body.stick = bundles;
+    return body;
+  }
+
+  /** The body of /v1/dispersion: the scenario, its uncertainty and the method, zone and stick. */
   function dispersionBody() {
-    return Object.assign(addUncertainty(scenario()), collect($("#dispersion-options")));
+    return addZoneAndStick(Object.assign(addUncertainty(scenario()), collect($("#dispersion-options"))), false);
   }
 
   /** The body of /v1/release-point: target, aircraft, current position and the scenario's rest. */
@@ -445,18 +515,21 @@
     const current = collect($("#current"));
     if (!isEmpty(current)) body.current_position = current;
     Object.assign(body, rest, collect($("#rp-options")));
-    return addUncertainty(body);
+    return addZoneAndStick(addUncertainty(body), true);
   }
 
   /** The trajectory of a scenario (the impact and dispersion bodies, less their extra fields). */
   function trajectoryOf(body) {
-    const { uncertainty, method, samples, seed, keep_points, ...scenarioOnly } = body;
+    const { uncertainty, method, samples, seed, keep_points, drop_zone, stick: bundles, ...scenarioOnly } = body;
     return scenarioOnly;
   }
 
   /** The trajectory of the drop a release plan describes: released at its point and velocity. */
   function plannedTrajectory(body, answer) {
-    const { target, aircraft, current_position, optimize, target_radius_m, probability, uncertainty, ...rest } = body;
+    const {
+      target, aircraft, current_position, optimize, target_radius_m, probability, region_spacing_m, uncertainty, drop_zone,
+      stick: bundles, ...rest
+    } = body;
     const point = answer.release_point;
     const velocity = answer.release_velocity;
     const position = point.lat_deg !== undefined
@@ -546,6 +619,8 @@
     if (exact) return exact;
     // The levels of a sounding come from the pasted table: their errors belong to it.
     if (pointer.startsWith("/sounding") && variantValue("wind-form") === "sounding") return $("#sounding-text");
+    // So do a pasted zone's.
+    if (pointer.startsWith("/drop_zone") && variantValue("zone-form") === "geojson") return $("#zone-geojson");
     return null;
   }
 
@@ -625,7 +700,7 @@
     summary.hidden = false;
   }
 
-  /** Inputs that hold no number: shown like the server's errors, nothing is sent. */
+  /** Inputs that could not be read (no number, a bad paste): shown like the server's errors, nothing is sent. */
   function showInputProblems() {
     for (const { input, detail } of state.inputProblems) showFieldError(input, detail);
     state.inputProblems[0].input.focus();
@@ -733,6 +808,73 @@
     ];
   }
 
+  /** A probability from draws with its standard error (two significant digits). */
+  const probability = (p) => (p ? `${fmt(p.probability, 4)} ± ${p.standard_error.toPrecision(2)} (standard error)` : "–");
+
+  /** The rows of a drop zone: its area, the probabilities of landing inside and the edge's distances. */
+  function zoneRows(z) {
+    const inside = z.probability_inside || [];
+    const edges = z.edge_distances;
+    return [
+      { section: "Drop zone" },
+      ["Zone area", `${fmt(z.area_m2, 0)} m² (${z.vertices.length} vertices)`, "drop_zone.area_m2"],
+      ["Nominal impact inside", z.nominal_inside ? "yes (exact inputs)" : "no: with exact inputs a bundle lands outside", "drop_zone.nominal_inside"],
+      inside.length === 0 && ["Probability inside", "needs an uncertainty", "drop_zone.probability_inside"],
+      ...inside.map((p, i) => [inside.length === 1 ? "Probability inside" : `Bundle ${i + 1} inside`, probability(p), `drop_zone.probability_inside.${i}`]),
+      inside.length > 1 && ["Every bundle inside", probability(z.probability_all_inside), "drop_zone.probability_all_inside"],
+      z.draws !== undefined && ["Draws counted", String(z.draws), "drop_zone.draws"],
+      ["Edge from the nominal impact", edges
+        ? `${fmt(edges.ahead_m)} m ahead, ${fmt(edges.behind_m)} m behind, ${fmt(edges.left_m)} m left, ${fmt(edges.right_m)} m right`
+        : "none: a nominal impact is outside the zone", "drop_zone.edge_distances"],
+    ];
+  }
+
+  /** The rows of a stick: its pattern, the aimed impact (release point) and each bundle. */
+  function stickRows(s) {
+    const direction = s.pattern_direction_deg !== undefined ? `, toward ${fmt(s.pattern_direction_deg, 1)}°` : "";
+    const aimed = s.aimed;
+    const bundle = (b) => {
+      const spread = b.dispersion ? `; spread σ ${fmt(b.dispersion.sigma_east_m)} m east, ${fmt(b.dispersion.sigma_north_m)} m north` : "";
+      return `exits at ${fmt(b.exit_s, 2)} s, falls ${fmt(b.time_of_fall_s, 3)} s; released at ${position(b.release)}; lands at ${position(b.impact)}${spread}`;
+    };
+    return [
+      { section: `Stick of ${s.bundles.length} bundles` },
+      ["Pattern length", `${fmt(s.pattern_length_m)} m${direction}`, "stick.pattern_length_m"],
+      aimed && ["Aimed", `the ${aimed.aim === "center" ? "middle of the pattern" : `${aimed.aim} bundle's impact`}: ${position(aimed.impact)} (misses the target by ${fmtSmall(aimed.miss_distance_m)} m)`, "stick.aimed"],
+      ...s.bundles.map((b, i) => [`Bundle ${i + 1}`, bundle(b), `stick.bundles.${i}`]),
+    ];
+  }
+
+  /** The rows of an acceptability region, or the word that it is empty. */
+  function regionRows(r) {
+    const w = r.window;
+    const across = r.across_track;
+    const grid = `${r.columns} × ${r.rows} candidates ${fmt(r.spacing_m, 1)} m apart, ${r.draws} draws`;
+    return [
+      { section: `Acceptability region: every bundle inside with probability ${fmt(r.probability, 2)} or more` },
+      ["Region area", r.parts.length
+        ? `${fmt(r.area_m2, 0)} m² in ${r.parts.length} part${r.parts.length === 1 ? "" : "s"} (${grid})`
+        : `empty: no green light reaches the probability (${grid})`, "acceptability_region.area_m2"],
+      ["Best probability", `${fmt(r.best_probability, 4)} at ${position(r.best_release_point)}`, "acceptability_region.best_probability"],
+      ["Green-light window", w
+        ? `${fmt(w.start_m)} to ${fmt(w.end_m)} m along the run-in (${fmt(w.start_s, 2)} to ${fmt(w.end_s, 2)} s from the release point; ${fmt(w.length_m)} m, ${fmt(w.duration_s, 2)} s)`
+        : "none along the run-in", "acceptability_region.window"],
+      across && ["Across the track", `${fmt(across.left_m)} m left, ${fmt(across.right_m)} m right of the run-in line`, "acceptability_region.across_track"],
+    ];
+  }
+
+  /** The heading search: by CEP90 (`dispersion`) or by the chance of landing inside (`drop_zone`). */
+  function optimizationRow(o) {
+    const tried = `${o.headings_evaluated} headings tried`;
+    if (o.probability_all_inside !== undefined) {
+      const intoWind = o.into_wind_heading_deg !== undefined
+        ? `into the wind ${fmt(o.into_wind_heading_deg, 1)}°: ${fmt(o.into_wind_probability_all_inside, 4)}, ${fmt(o.into_wind_release_window_m)} m; `
+        : "";
+      return ["Best heading", `${fmt(o.heading_deg, 1)}°: every bundle inside in ${fmt(o.probability_all_inside, 4)} of the draws, release window ${fmt(o.release_window_m)} m (${intoWind}${tried})`, "optimization"];
+    }
+    return ["Best heading", `${fmt(o.heading_deg, 1)}°, CEP90 ${fmt(o.cep90_m)} m (into the wind ${fmt(o.into_wind_heading_deg, 1)}°: ${fmt(o.into_wind_cep90_m)} m; ${tried})`, "optimization"];
+  }
+
   function impactTable(a) {
     return [...fallRows(a), ...(a.dispersion ? dispersionRows(a.dispersion) : []), notesRow(a.notes)].filter(Boolean);
   }
@@ -753,13 +895,17 @@
       ["Air at release", air(a.air.release), "air.release"],
       ["Air at the ground", air(a.air.ground), "air.ground"],
       terrainRow(a.terrain),
-      a.optimization && ["Best heading", `${fmt(a.optimization.heading_deg, 1)}°, CEP90 ${fmt(a.optimization.cep90_m)} m (into the wind ${fmt(a.optimization.into_wind_heading_deg, 1)}°: ${fmt(a.optimization.into_wind_cep90_m)} m; ${a.optimization.headings_evaluated} headings tried)`, "optimization"],
+      a.optimization && optimizationRow(a.optimization),
       a.release_window && ["Release window", list(windowLines(a.release_window)), "release_window"],
       ...stageRows(a.stages),
-      ...(a.dispersion ? dispersionRows(a.dispersion) : []),
       a.frame && ["Frame origin", `${fmt(a.frame.lat_deg, 6)}° N, ${fmt(a.frame.lon_deg, 6)}° E`, "frame"],
       ["Model", a.model, "model"],
       notesRow(a.notes),
+      // The sections, after the notes of the whole answer.
+      ...(a.dispersion ? dispersionRows(a.dispersion) : []),
+      ...(a.stick ? stickRows(a.stick) : []),
+      ...(a.drop_zone ? zoneRows(a.drop_zone) : []),
+      ...(a.acceptability_region ? regionRows(a.acceptability_region) : []),
     ];
     return rows.filter(Boolean);
   }
@@ -774,7 +920,13 @@
   }
 
   function dispersionTable(a) {
-    return [...fallRows(a.nominal), ...dispersionRows(a.dispersion), notesRow(a.nominal.notes)].filter(Boolean);
+    return [
+      ...fallRows(a.nominal),
+      notesRow(a.nominal.notes),
+      ...dispersionRows(a.dispersion),
+      ...(a.stick ? stickRows(a.stick) : []),
+      ...(a.drop_zone ? zoneRows(a.drop_zone) : []),
+    ].filter(Boolean);
   }
 
   /** Draws the answer's table: rows of [label, value, field] and {section} headings. */
@@ -796,9 +948,11 @@
   /** A one-line summary for the live region. */
   function summaryOf(action, a) {
     if (action === "impact") return `Lands ${position(a.impact)} after ${fmt(a.time_of_fall_s, 2)} s at ${fmt(a.impact_velocity.speed_mps, 1)} m/s.`;
-    if (action === "release-point") return `Release at ${position(a.release_point)}; ${fmt(a.time_of_fall_s, 2)} s fall.`;
+    const all = a.drop_zone && a.drop_zone.probability_all_inside;
+    const inside = all ? ` Inside the drop zone with probability ${fmt(all.probability, 4)}.` : "";
+    if (action === "release-point") return `Release at ${position(a.release_point)}; ${fmt(a.time_of_fall_s, 2)} s fall.${inside}`;
     const d = a.dispersion;
-    return `Mean impact ${position(d.mean_impact)}; CEP50 ${fmt(d.cep_around_mean.cep50_m)} m, CEP90 ${fmt(d.cep_around_mean.cep90_m)} m.`;
+    return `Mean impact ${position(d.mean_impact)}; CEP50 ${fmt(d.cep_around_mean.cep50_m)} m, CEP90 ${fmt(d.cep_around_mean.cep90_m)} m.${inside}`;
   }
 
   function announce(text) {
@@ -824,20 +978,26 @@
       alt: `Trajectory, side and plan view: falls ${fmt(fall.time_of_fall_s, 2)} s and lands ${position(impact)}.`,
     };
     if (action === "impact") return [trajectoryPlot];
+    // The plots of a body with a zone or a stick draw them too (the zone, the bundles, the region).
+    const zone = answer.drop_zone;
+    const extras = [answer.stick && `the ${answer.stick.bundles.length} bundles`, zone && "the drop zone", answer.acceptability_region && "the acceptability region"].filter(Boolean);
+    const drawn = extras.length ? `, ${extras.join(", ")}` : "";
+    const all = zone && zone.probability_all_inside;
+    const inside = all ? ` Probability of landing inside the zone: ${fmt(all.probability, 4)}.` : "";
     if (action === "dispersion") {
       const d = answer.dispersion;
       return [{
         path: "/v1/dispersion?format=svg",
         body,
-        caption: "Landing dispersion: the 1σ and 2σ ellipses",
-        alt: `Landing ellipses around ${position(d.mean_impact)}: 2σ semi-axes ${fmt(d.ellipse_2sigma.semi_major_m)} by ${fmt(d.ellipse_2sigma.semi_minor_m)} m, CEP90 ${fmt(d.cep_around_mean.cep90_m)} m.`,
+        caption: `Landing dispersion: the 1σ and 2σ ellipses${drawn}`,
+        alt: `Landing ellipses around ${position(d.mean_impact)}: 2σ semi-axes ${fmt(d.ellipse_2sigma.semi_major_m)} by ${fmt(d.ellipse_2sigma.semi_minor_m)} m, CEP90 ${fmt(d.cep_around_mean.cep90_m)} m.${inside}`,
       }, trajectoryPlot];
     }
     return [{
       path: "/v1/release-point?format=svg",
       body,
-      caption: "Release plan: target, release point and run-in",
-      alt: `Release plan: release at ${position(answer.release_point)} on track ${fmt(answer.track_deg, 0)}°, impact ${position(answer.predicted_impact)}.`,
+      caption: `Release plan: target, release point and run-in${drawn}`,
+      alt: `Release plan: release at ${position(answer.release_point)} on track ${fmt(answer.track_deg, 0)}°, impact ${position(answer.predicted_impact)}.${inside}`,
     }, trajectoryPlot];
   }
 
@@ -1047,7 +1207,7 @@
       const body = spec.build();
       if (state.inputProblems.length) {
         showInputProblems();
-        announce(`${spec.label}: not sent, ${state.inputProblems.length} field(s) hold no number.`);
+        announce(`${spec.label}: not sent, ${state.inputProblems.length} field(s) could not be read; see the message by each.`);
         return;
       }
       showCurl(spec.path, body);
@@ -1104,8 +1264,9 @@
       run(action);
     });
     $("#load-example").addEventListener("click", () => {
-      applyExample(EXAMPLES.find((example) => example.id === select.value) || EXAMPLES[0]);
-      run("impact");
+      const example = EXAMPLES.find((candidate) => candidate.id === select.value) || EXAMPLES[0];
+      applyExample(example);
+      run(example.action || "impact");
     });
     $("#add-chute").addEventListener("click", () => {
       const row = addRow("chute", { name: `stage ${rowsOf("chute").length + 1}` });
@@ -1114,6 +1275,10 @@
     $("#add-layer").addEventListener("click", () => {
       const row = addRow("layer");
       if (row) $("input", row).focus();
+    });
+    $("#add-zone-point").addEventListener("click", () => {
+      const row = addRow("point");
+      if (row) $$("input", row).find(isActive).focus();
     });
     $("#read-sounding").addEventListener("click", async () => {
       clearErrors();

@@ -188,3 +188,36 @@ fn every_field_the_forms_send_is_a_field_of_the_api() {
         assert!(properties.contains(key), "`{key}` is no field of the API");
     }
 }
+
+#[test]
+fn every_value_a_select_sends_is_one_the_api_takes() {
+    // A <select data-key="field"> sends its option's value as the field's value: each (but the
+    // empty "not sent") must be in the enum of a request property of that name.
+    let document: Value = serde_json::from_str(include_str!("../../openapi/openapi.json")).expect("the document");
+    let schemas = document["components"]["schemas"].as_object().expect("schemas");
+    let enum_of = |property: &Value| -> Vec<String> {
+        let schema = match property["$ref"].as_str() {
+            Some(reference) => &schemas[reference.trim_start_matches("#/components/schemas/")],
+            None => property,
+        };
+        schema["enum"].as_array().into_iter().flatten().filter_map(|v| v.as_str().map(str::to_owned)).collect()
+    };
+    let mut checked = 0;
+    for select in tags(INDEX, "select") {
+        let Some(key) = attribute(select, "data-key") else { continue };
+        let taken: BTreeSet<String> = schemas
+            .iter()
+            .filter(|(name, _)| name.ends_with("Request") || name.ends_with("Input"))
+            .filter_map(|(_, schema)| schema["properties"].get(key))
+            .flat_map(enum_of)
+            .collect();
+        let start = INDEX.find(select).expect("the select") + select.len();
+        let options = &INDEX[start..start + INDEX[start..].find("</select>").expect("closed")];
+        for value in attributes(options, "value").into_iter().filter(|value| !value.is_empty()) {
+            assert!(taken.contains(value), "`{key}`: `{value}` is not one of {taken:?}");
+            checked += 1;
+        }
+    }
+    // ground, model, method, optimize (dispersion, drop_zone) and aim (center, first, last).
+    assert!(checked >= 11, "{checked} values");
+}
