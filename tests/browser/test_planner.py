@@ -75,6 +75,100 @@ def shown_number(driver, field):
     return float(re.search(r"-?\d+(?:\.\d+)?", text).group())
 
 
+NUMBER = r"-?\d+(?:\.\d+)?(?:e-?\d+)?"
+
+
+def shown_numbers(driver, field):
+    """Every number in the answer table's cell of `field`, in order."""
+    text = driver.find_element(By.CSS_SELECTOR, f'#answer-table td[data-field="{field}"]').text
+    return [float(number) for number in re.findall(NUMBER, text)]
+
+
+def cell_text(driver, field):
+    return driver.find_element(By.CSS_SELECTOR, f'#answer-table td[data-field="{field}"]').text
+
+
+def assert_shown(shown, exact, digits):
+    """A number shown with `digits` decimals is the exact one rounded."""
+    assert abs(shown - exact) <= 0.5 * 10**-digits + 1e-9, (shown, exact, digits)
+
+
+def assert_probability_shown(shown, exact):
+    """A probability shown as `p ± e`: p with 4 decimals, its standard error with 2 significant digits."""
+    assert len(shown) == 2, shown
+    assert_shown(shown[0], exact["probability"], 4)
+    error = exact["standard_error"]
+    assert abs(shown[1] - error) <= (0.051 * error if error else 0), (shown[1], error)
+
+
+def click(driver, element_id):
+    """Clicks a control after scrolling it to the middle of the view: at the bottom edge the sticky
+    buttons would take the click."""
+    element = driver.find_element(By.ID, element_id)
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", element)
+    element.click()
+
+
+def enter_zone_points(driver, points):
+    """Enters a drop zone as local vertices, one row per (east, north)."""
+    click(driver, "zone-form-points")
+    for index, (east, north) in enumerate(points):
+        click(driver, "add-zone-point")
+        for key, value in (("east_m", east), ("north_m", north)):
+            field = driver.find_element(By.CSS_SELECTOR, f'[data-pointer="/drop_zone/points/{index}/{key}"]')
+            field.send_keys(Keys.CONTROL, "a")
+            field.send_keys(str(value))
+
+
+def paste_zone(driver, text):
+    """Pastes text into the GeoJSON textarea of the drop zone."""
+    click(driver, "zone-form-geojson")
+    area = driver.find_element(By.ID, "zone-geojson")
+    area.send_keys(Keys.CONTROL, "a")
+    area.send_keys(Keys.DELETE)
+    area.send_keys(text)
+
+
+def enter_stick(driver, count, interval_s, exit_jitter_s=None, aim=None):
+    set_number(driver, "stick-count", count)
+    set_number(driver, "stick-interval", interval_s)
+    if exit_jitter_s is not None:
+        set_number(driver, "stick-jitter", exit_jitter_s)
+    if aim is not None:
+        Select(driver.find_element(By.ID, "stick-aim")).select_by_value(aim)
+
+
+def field_message(driver, element_id):
+    """The text of the messages an input is described by."""
+    described = driver.find_element(By.ID, element_id).get_attribute("aria-describedby") or ""
+    return " ".join(driver.find_element(By.ID, i).text for i in described.split())
+
+
+def requested(driver, path):
+    """Whether the page has fetched `path` (the browser's resource timing entries)."""
+    names = driver.execute_script("return performance.getEntriesByType('resource').map((e) => e.name)")
+    return BASE + path in names
+
+
+def assert_zone_shown(driver, zone):
+    """Every figure of the answer's drop_zone as the table shows it."""
+    assert_shown(shown_numbers(driver, "drop_zone.area_m2")[0], zone["area_m2"], 0)
+    assert shown_numbers(driver, "drop_zone.area_m2")[1] == len(zone["vertices"])
+    assert cell_text(driver, "drop_zone.nominal_inside").startswith("yes" if zone["nominal_inside"] else "no")
+    inside = zone["probability_inside"]
+    for index, probability in enumerate(inside):
+        assert_probability_shown(shown_numbers(driver, f"drop_zone.probability_inside.{index}"), probability)
+    if len(inside) > 1:
+        assert_probability_shown(shown_numbers(driver, "drop_zone.probability_all_inside"), zone["probability_all_inside"])
+    assert shown_numbers(driver, "drop_zone.draws") == [zone["draws"]]
+    edges = zone.get("edge_distances")
+    if edges is None:
+        assert cell_text(driver, "drop_zone.edge_distances") == "none: a nominal impact is outside the zone"
+        return
+    for shown, key in zip(shown_numbers(driver, "drop_zone.edge_distances"), ("ahead_m", "behind_m", "left_m", "right_m"), strict=True):
+        assert_shown(shown, edges[key], 1)
+
+
 def severe_entries(driver, allowed=()):
     """The browser's SEVERE console entries, less those matching an `allowed` pattern."""
     entries = [entry for entry in driver.get_log("browser") if entry["level"] == "SEVERE"]
@@ -292,6 +386,219 @@ def test_release_point_and_dispersion_answer_as_the_api_does(page):
         assert plot_images(page)
         WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
     assert "CEP90" in page.find_element(By.ID, "answer-table").text
+    assert severe_entries(page) == []
+
+
+ZONE = [(960, 460), (1040, 460), (1040, 540), (960, 540)]
+
+
+def test_a_zone_of_vertices_and_a_stick_on_the_release_point_answer_as_the_api_does(page):
+    """The first view's release point (target 1000 m east, 500 m north) into an 80 m square."""
+    enter_zone_points(page, ZONE)
+    enter_stick(page, 3, 1, exit_jitter_s=0.1)
+    press(page, "btn-release")
+    path, body = sent_request(page)
+    assert path == "/v1/release-point"
+    assert body["drop_zone"] == {"points": [{"east_m": east, "north_m": north} for east, north in ZONE]}, body
+    assert body["stick"] == {"count": 3, "interval_s": 1, "exit_jitter_s": 0.1, "aim": "center"}, body
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    answer = json.loads(answer)
+    zone = answer["drop_zone"]
+    assert len(zone["probability_inside"]) == 3 and zone["probability_all_inside"]["probability"] < 1, zone
+    assert_zone_shown(page, zone)
+
+    stick = answer["stick"]
+    length, direction = shown_numbers(page, "stick.pattern_length_m")
+    assert_shown(length, stick["pattern_length_m"], 1)
+    assert_shown(direction, stick["pattern_direction_deg"], 1)
+    aimed = shown_numbers(page, "stick.aimed")
+    assert_shown(aimed[0], stick["aimed"]["impact"]["east_m"], 1)
+    assert_shown(aimed[1], stick["aimed"]["impact"]["north_m"], 1)
+    assert abs(aimed[2] - stick["aimed"]["miss_distance_m"]) <= 0.051 * stick["aimed"]["miss_distance_m"] + 1e-12
+    for index, bundle in enumerate(stick["bundles"]):
+        exact = [
+            (bundle["exit_s"], 2), (bundle["time_of_fall_s"], 3),
+            (bundle["release"]["east_m"], 1), (bundle["release"]["north_m"], 1), (bundle["release"]["up_m"], 1),
+            (bundle["impact"]["east_m"], 1), (bundle["impact"]["north_m"], 1),
+        ]
+        shown = shown_numbers(page, f"stick.bundles.{index}")
+        assert len(shown) == len(exact), (shown, bundle)
+        for number, (value, digits) in zip(shown, exact):
+            assert_shown(number, value, digits)
+
+    region = answer["acceptability_region"]
+    assert region["parts"], region
+    area, parts, columns, rows, spacing, draws = shown_numbers(page, "acceptability_region.area_m2")
+    assert_shown(area, region["area_m2"], 0)
+    assert (parts, columns, rows, draws) == (len(region["parts"]), region["columns"], region["rows"], region["draws"])
+    assert_shown(spacing, region["spacing_m"], 1)
+    best, east, north = shown_numbers(page, "acceptability_region.best_probability")
+    assert_shown(best, region["best_probability"], 4)
+    assert_shown(east, region["best_release_point"]["east_m"], 1)
+    assert_shown(north, region["best_release_point"]["north_m"], 1)
+    window = region["window"]
+    keys = (("start_m", 1), ("end_m", 1), ("start_s", 2), ("end_s", 2), ("length_m", 1), ("duration_s", 2))
+    for number, (key, digits) in zip(shown_numbers(page, "acceptability_region.window"), keys, strict=True):
+        assert_shown(number, window[key], digits)
+    for number, key in zip(shown_numbers(page, "acceptability_region.across_track"), ("left_m", "right_m"), strict=True):
+        assert_shown(number, region["across_track"][key], 1)
+
+    # The plan's plot is the SVG of that body, which draws the zone, the region and the bundles.
+    status, content_type, svg = api(path + "?format=svg", body)
+    assert status == 200 and content_type.startswith("image/svg+xml")
+    for legend in ("drop zone:", "green lights with", "nominal impacts"):
+        assert legend in svg.decode(), legend
+    assert requested(page, "/v1/release-point?format=svg")
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
+    assert f"{zone['probability_all_inside']['probability']:.4f}" in plot_images(page)[0].get_attribute("alt")
+
+    # Aimed at the first bundle's impact; then a probability no green light reaches: the region is empty.
+    Select(page.find_element(By.ID, "stick-aim")).select_by_value("first")
+    set_number(page, "rp-probability", 0.9999)
+    press(page, "btn-release")
+    path, body = sent_request(page)
+    assert body["stick"]["aim"] == "first" and body["probability"] == 0.9999, body
+    answer = json.loads(api(path, body)[2])
+    assert answer["stick"]["aimed"]["aim"] == "first"
+    assert "first bundle's impact" in cell_text(page, "stick.aimed")
+    region = answer["acceptability_region"]
+    assert region["parts"] == [] and region["best_probability"] < 0.9999, region
+    assert cell_text(page, "acceptability_region.area_m2").startswith("empty: no green light reaches the probability")
+    assert_shown(shown_numbers(page, "acceptability_region.best_probability")[0], region["best_probability"], 4)
+    assert cell_text(page, "acceptability_region.window") == "none along the run-in"
+    assert any("no green light" in note for note in answer["notes"]) and "no green light" in cell_text(page, "notes")
+    assert_zone_shown(page, answer["drop_zone"])
+    assert severe_entries(page) == []
+
+
+def test_the_heading_most_likely_to_land_inside_the_zone_is_the_one_the_api_finds(page):
+    enter_zone_points(page, ZONE)
+    enter_stick(page, 2, 1)
+    Select(page.find_element(By.ID, "rp-optimize")).select_by_value("drop_zone")
+    press(page, "btn-release")
+    path, body = sent_request(page)
+    assert body["optimize"] == "drop_zone", body
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    search = json.loads(answer)["optimization"]
+    exact = [
+        (search["heading_deg"], 1), (search["probability_all_inside"], 4), (search["release_window_m"], 1),
+        (search["into_wind_heading_deg"], 1), (search["into_wind_probability_all_inside"], 4),
+        (search["into_wind_release_window_m"], 1), (search["headings_evaluated"], 0),
+    ]
+    shown = shown_numbers(page, "optimization")
+    assert len(shown) == len(exact), (shown, search)
+    for number, (value, digits) in zip(shown, exact):
+        assert_shown(number, value, digits)
+    # Without a search the select sends nothing.
+    Select(page.find_element(By.ID, "rp-optimize")).select_by_value("")
+    press(page, "btn-release")
+    assert "optimize" not in sent_request(page)[1]
+    assert severe_entries(page) == []
+
+
+def geodetic_dispersion(page):
+    """The first view's drop on the earth (an origin at Zurich): its dispersion's answer."""
+    set_number(page, "origin-lat", 47.3769)
+    set_number(page, "origin-lon", 8.5417)
+    press(page, "btn-dispersion")
+    path, body = sent_request(page)
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    return json.loads(answer)
+
+
+def square_around(lat, lon, half_deg=0.0008):
+    """A closed GeoJSON ring of a square around a position."""
+    corners = [(-1, -1), (1, -1), (1, 1), (-1, 1), (-1, -1)]
+    return [[lon + dx * half_deg, lat + dy * half_deg] for dx, dy in corners]
+
+
+def test_a_pasted_geojson_polygon_is_sent_as_such_and_answered(page):
+    impact = geodetic_dispersion(page)["nominal"]["impact"]
+    polygon = {"type": "Polygon", "coordinates": [square_around(impact["lat_deg"], impact["lon_deg"])]}
+    paste_zone(page, json.dumps(polygon, indent=2))
+    # The dispersion takes a stick but no aim: the page leaves it out.
+    enter_stick(page, 2, 0.5, aim="last")
+    press(page, "btn-dispersion")
+    path, body = sent_request(page)
+    assert path == "/v1/dispersion"
+    assert body["drop_zone"] == polygon, body["drop_zone"]
+    assert body["stick"] == {"count": 2, "interval_s": 0.5}, body["stick"]
+    status, _, answer = api(path, body)
+    assert status == 200, answer
+    answer = json.loads(answer)
+    zone = answer["drop_zone"]
+    assert zone["nominal_inside"] and len(zone["probability_inside"]) == 2, zone
+    assert_zone_shown(page, zone)
+    for index, bundle in enumerate(answer["stick"]["bundles"]):
+        exit_s, fall_s = shown_numbers(page, f"stick.bundles.{index}")[:2]
+        assert_shown(exit_s, bundle["exit_s"], 2)
+        assert_shown(fall_s, bundle["time_of_fall_s"], 3)
+    assert "spread σ" in cell_text(page, "stick.bundles.1")
+    status, _, svg = api(path + "?format=svg", body)
+    assert status == 200 and "drop zone:" in svg.decode()
+    assert requested(page, "/v1/dispersion?format=svg")
+    WebDriverWait(page, TIMEOUT_S).until(lambda d: all(loaded(d, image) for image in plot_images(d)))
+    # A Feature is taken for its geometry.
+    paste_zone(page, json.dumps({"type": "Feature", "properties": {"name": "DZ"}, "geometry": polygon}))
+    press(page, "btn-dispersion")
+    assert sent_request(page)[1]["drop_zone"] == polygon
+    assert severe_entries(page) == []
+
+
+def test_a_bad_geojson_paste_is_shown_at_the_textarea_and_sends_nothing(page):
+    impact = geodetic_dispersion(page)["nominal"]["impact"]
+    curl = page.find_element(By.ID, "curl").text
+    for text, message in (
+        ('{"type": "Polygon", "coordinates": [[[8.54, 47.37], [8.55', "this is not JSON"),
+        ('{"type": "Point", "coordinates": [8.54, 47.37]}', "this is a Point; the drop zone must be one Polygon geometry"),
+        ("[[8.54, 47.37], [8.55, 47.37], [8.55, 47.38]]", "not a GeoJSON object"),
+        ("", "paste a GeoJSON Polygon geometry here"),
+    ):
+        paste_zone(page, text)
+        press(page, "btn-release")
+        area = page.find_element(By.ID, "zone-geojson")
+        assert area.get_attribute("aria-invalid") == "true", text
+        assert message in field_message(page, "zone-geojson"), (text, field_message(page, "zone-geojson"))
+        assert page.switch_to.active_element == area
+        assert "not sent" in page.find_element(By.ID, "status").text
+        assert page.find_element(By.ID, "curl").text == curl, "a request was sent"
+    # A polygon with a hole is JSON the server refuses: its message is shown at the textarea too.
+    outer = square_around(impact["lat_deg"], impact["lon_deg"])
+    paste_zone(page, json.dumps({"type": "Polygon", "coordinates": [outer, square_around(impact["lat_deg"], impact["lon_deg"], 0.0002)]}))
+    press(page, "btn-dispersion")
+    path, body = sent_request(page)
+    status, _, problem = api(path, body)
+    assert status == 422, problem
+    errors = json.loads(problem)["errors"]
+    assert [e["pointer"] for e in errors] == ["/drop_zone/coordinates/1"], errors
+    assert page.find_element(By.ID, "zone-geojson").get_attribute("aria-invalid") == "true"
+    assert errors[0]["detail"] in field_message(page, "zone-geojson")
+    # No zone: sent without one, the message gone.
+    click(page, "zone-form-none")
+    press(page, "btn-dispersion")
+    assert "drop_zone" not in sent_request(page)[1]
+    assert page.find_element(By.ID, "zone-geojson").get_attribute("aria-invalid") is None
+    assert severe_entries(page, (r"/v1/dispersion - Failed to load resource: the server responded with a status of 422",)) == []
+
+
+@pytest.mark.skipif(not AXE_JS, reason="AXE_JS is not set (.ci/browser.sh sets it)")
+def test_axe_finds_no_violation_with_the_zone_and_the_stick(page):
+    # The example: the zone's vertex rows, the stick, and the release point's answer with the region.
+    Select(page.find_element(By.ID, "example")).select_by_value("stick")
+    press(page, "load-example")
+    path, body = sent_request(page)
+    assert path == "/v1/release-point" and len(body["drop_zone"]["points"]) == 4 and body["stick"]["count"] == 3, body
+    assert page.find_element(By.ID, "zone-rows").is_displayed() and page.find_element(By.ID, "stick-count").is_displayed()
+    assert page.find_element(By.CSS_SELECTOR, '#answer-table td[data-field="acceptability_region.area_m2"]')
+    assert axe_violations(page) == []
+    # The GeoJSON textarea with its message.
+    paste_zone(page, "{")
+    press(page, "btn-release")
+    assert page.find_element(By.ID, "zone-geojson").get_attribute("aria-invalid") == "true"
+    assert axe_violations(page) == []
     assert severe_entries(page) == []
 
 
