@@ -314,7 +314,7 @@
     point: { template: "#zone-point-template", list: "#zone-rows", add: "#add-zone-point", path: "/drop_zone/points", max: 200 },
   };
 
-  /** Adds a parachute stage or a wind layer from its template, with unique ids. */
+  /** Adds a parachute stage, a wind layer or a zone vertex from its template, with unique ids. */
   function addRow(kind, values = {}) {
     const spec = ROWS[kind];
     const list = $(spec.list);
@@ -674,8 +674,9 @@
       if (input) showFieldError(input, error.detail);
       else unmatched.push(error);
     }
+    const shownByFields = errors.length - unmatched.length;
     if (!errors.length) unmatched.push({ pointer: "", detail: problem.detail || problem.title || "no detail" });
-    if (unmatched.length) showSummary(reply, unmatched, errors.length - unmatched.length);
+    if (unmatched.length) showSummary(reply, unmatched, shownByFields);
     const first = unmatched.length ? $("#error-summary") : state.errors.keys().next().value;
     if (first) first.focus();
   }
