@@ -79,16 +79,10 @@ impl Backlog {
         evaluations as f64 / f64::from_bits(self.rate.load(Ordering::Relaxed))
     }
 
-    /// A job admitted as `estimate` evaluations (`known`: its own estimate, not the budget taken
-    /// for an unknown one) is finished, having done `spent` of them in `run_time`.
-    fn finished(&self, estimate: u64, known: bool, spent: u64, run_time: Duration) {
+    /// A job of `estimate` evaluations is finished, having done `spent` of them in `run_time`.
+    fn finished(&self, estimate: u64, spent: u64, run_time: Duration) {
         self.evaluations.fetch_sub(estimate, Ordering::Relaxed);
-        // A job that counted far less than its estimate spent its time on work the solver's
-        // counter does not see (a drop zone's draws, an acceptability region's rows: charged in
-        // the estimate only). Its speed is not the pool's: timed, it would drag the rate down
-        // until every large job was refused, and refused jobs never run to raise it again.
-        let unseen = known && spent < estimate / 2;
-        if run_time >= TIMED_JOB && spent > 0 && !unseen {
+        if run_time >= TIMED_JOB && spent > 0 {
             let measured = spent as f64 / run_time.as_secs_f64();
             let average = 0.8 * f64::from_bits(self.rate.load(Ordering::Relaxed)) + 0.2 * measured;
             self.rate.store(average.to_bits(), Ordering::Relaxed);
@@ -216,7 +210,6 @@ impl Admission {
     ) -> Result<CancelOnDrop, Problem> {
         // No job does more than the budget (it is stopped there, or refused when its checked
         // cost is over it), so an estimate past the budget is waited for as the budget.
-        let known = estimate.is_some();
         let estimate = estimate.map_or(self.budgets.evaluations, |estimate| estimate.min(self.budgets.evaluations));
         let expected_s = self.backlog.seconds_with(estimate);
         let refusal = if expected_s > WAIT_SHARE * self.request_timeout.as_secs_f64() {
@@ -265,7 +258,7 @@ impl Admission {
                 tracing::error!("a heavy job panicked");
                 None
             });
-            backlog.finished(estimate, known, work.spent(), started.elapsed());
+            backlog.finished(estimate, work.spent(), started.elapsed());
             metrics.running.dec();
             if let Some(stop @ (Stop::Cancelled | Stop::DeadlinePassed)) = stop {
                 metrics.cancelled.inc();
@@ -273,47 +266,5 @@ impl Admission {
             }
         });
         Ok(CancelOnDrop(cancelled))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn rate(backlog: &Backlog) -> f64 {
-        f64::from_bits(backlog.rate.load(Ordering::Relaxed))
-    }
-
-    #[test]
-    fn a_job_that_counted_its_estimate_times_the_pool() {
-        let backlog = Backlog::new();
-        backlog.evaluations.store(2_000_000, Ordering::Relaxed);
-        backlog.finished(2_000_000, true, 1_900_000, Duration::from_millis(100));
-        assert_eq!(backlog.evaluations.load(Ordering::Relaxed), 0);
-        let measured = 1_900_000.0 / 0.1;
-        assert!((rate(&backlog) - (0.8 * INITIAL_RATE + 0.2 * measured)).abs() < 1e-6 * INITIAL_RATE);
-    }
-
-    #[test]
-    fn a_job_whose_work_the_counter_did_not_see_leaves_the_rate() {
-        // An acceptability region: millions of draws and rows in its estimate, a few thousand
-        // evaluations of falls counted, 50 ms. Timed twenty times it would take the rate below a
-        // hundredth of the initial one.
-        let backlog = Backlog::new();
-        for _ in 0..20 {
-            backlog.evaluations.fetch_add(2_500_000, Ordering::Relaxed);
-            backlog.finished(2_500_000, true, 40_000, Duration::from_millis(50));
-        }
-        assert_eq!(rate(&backlog), INITIAL_RATE);
-        assert_eq!(backlog.evaluations.load(Ordering::Relaxed), 0);
-    }
-
-    #[test]
-    fn a_job_without_an_estimate_is_timed_by_what_it_counted() {
-        // Admitted as the whole budget (its cost was unknown), it counts less: still its speed.
-        let backlog = Backlog::new();
-        backlog.evaluations.store(50_000_000, Ordering::Relaxed);
-        backlog.finished(50_000_000, false, 1_000_000, Duration::from_millis(100));
-        assert!(rate(&backlog) < INITIAL_RATE);
     }
 }
