@@ -388,3 +388,45 @@ fn release_window_output(
         best_probability: probable.as_ref().map(|p| p.best_probability),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use serde_json::json;
+
+    use super::*;
+    use crate::api::openapi::examples;
+
+    /// The work a request counts as it runs against what its cost charged: the heavy pool times
+    /// jobs by what they count, so a job counting far less than its charge would make the pool
+    /// believe itself slower than it is (and refuse large requests on an idle server).
+    fn counted_and_charged(body: serde_json::Value) -> (u64, u64) {
+        let request: ReleasePointRequest = serde_json::from_value(body).expect("a request");
+        let settings = Settings { max_trajectory_points: 10_000, terrain: Arc::default() };
+        let prepared = Prepared::prepare(&request, &settings, &Work::unlimited()).ok().expect("prepared");
+        let charged = prepared.cost().evaluations();
+        let work = Work::unlimited();
+        prepared.answer(&work).ok().expect("answered");
+        (work.spent(), charged)
+    }
+
+    #[test]
+    fn a_zones_and_a_regions_work_is_counted_as_it_was_charged() {
+        let mut body = examples::release_point_local();
+        body["uncertainty"] = json!({"wind_mps": 1.0, "release_timing_s": 0.3});
+        body["stick"] = json!({"count": 3, "interval_s": 1});
+        body["drop_zone"] = json!({"points": [
+            {"east_m": 900, "north_m": 400}, {"east_m": 1100, "north_m": 400},
+            {"east_m": 1100, "north_m": 600}, {"east_m": 900, "north_m": 600}
+        ]});
+        let (counted, charged) = counted_and_charged(body.clone());
+        // The zone's draws and the region's rows are most of it: millions, not the falls' few
+        // hundred thousand.
+        assert!(charged > 4_000_000, "{charged}");
+        assert!(counted * 10 >= charged * 9 && counted <= charged, "{counted} counted against {charged} charged");
+        body["optimize"] = json!("drop_zone");
+        let (counted, charged) = counted_and_charged(body);
+        assert!(counted * 2 >= charged && counted <= charged, "{counted} counted against {charged} charged");
+    }
+}
