@@ -404,10 +404,10 @@ mod tests {
     fn counted_and_charged(body: serde_json::Value) -> (u64, u64) {
         let request: ReleasePointRequest = serde_json::from_value(body).expect("a request");
         let settings = Settings { max_trajectory_points: 10_000, terrain: Arc::default() };
-        let prepared = Prepared::prepare(&request, &settings, &Work::unlimited()).ok().expect("prepared");
+        let Ok(prepared) = Prepared::prepare(&request, &settings, &Work::unlimited()) else { panic!("not prepared") };
         let charged = prepared.cost().evaluations();
         let work = Work::unlimited();
-        prepared.answer(&work).ok().expect("answered");
+        assert!(prepared.answer(&work).is_ok(), "not answered");
         (work.spent(), charged)
     }
 
