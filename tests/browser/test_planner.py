@@ -422,6 +422,9 @@ def test_a_zone_of_vertices_and_a_stick_on_the_release_point_answer_as_the_api_d
             (bundle["release"]["east_m"], 1), (bundle["release"]["north_m"], 1), (bundle["release"]["up_m"], 1),
             (bundle["impact"]["east_m"], 1), (bundle["impact"]["north_m"], 1),
         ]
+        # With an uncertainty each bundle has its own dispersion, whose spread the page shows.
+        if "dispersion" in bundle:
+            exact += [(bundle["dispersion"]["sigma_east_m"], 1), (bundle["dispersion"]["sigma_north_m"], 1)]
         shown = shown_numbers(page, f"stick.bundles.{index}")
         assert len(shown) == len(exact), (shown, bundle)
         for number, (value, digits) in zip(shown, exact):
