@@ -10,7 +10,6 @@ use rand_distr::{Distribution, StandardNormal, StandardUniform};
 use rayon::prelude::*;
 
 use super::inputs::{Input, SHARED_INPUTS, pick};
-use super::region::Draws;
 use crate::ballistics::model::zone::{DropZone, Share};
 use crate::ballistics::solve::outcome::SolveError;
 use crate::ballistics::solve::work::Work;
@@ -45,6 +44,28 @@ pub fn spend_tests(work: &Work, zone: &DropZone, tests: u64, drawn: u64) -> Resu
     let evaluations =
         tests.saturating_mul(evaluations_per_test(zone)) + drawn.saturating_mul(LINEARIZED_DRAW_EVALUATIONS);
     work.spend(evaluations).map_err(SolveError::Stopped)
+}
+
+/// The bundles' impacts in each draw (east, north), m: draw `i`'s bundle `k` is
+/// `impacts[i * bundles + k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draws {
+    /// Bundles per draw.
+    pub bundles: usize,
+    /// The impacts, draw by draw.
+    pub impacts: Vec<Vector2<f64>>,
+}
+
+impl Draws {
+    /// How many draws there are.
+    pub fn len(&self) -> usize {
+        self.impacts.len().checked_div(self.bundles).unwrap_or(0)
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
 /// What share of the passes lands inside a drop zone: each bundle, and every bundle of a pass.

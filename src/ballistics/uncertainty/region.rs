@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use super::dispersion::DispersionError;
 use super::inputs::{Errors, Input, perturb};
-use super::inside::spend_tests;
+use super::inside::{Draws, spend_tests};
 use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::zone::DropZone;
 use crate::ballistics::solve::outcome::{Model, SolveError};
@@ -37,34 +37,6 @@ pub const TERRAIN_MAX_SIDE: usize = 30;
 pub const DEFAULT_SPACING_M: f64 = 2.0;
 /// Draws per parallel chunk (each chunk counts into its own difference array).
 const CHUNK: usize = 500;
-
-/// The bundles' impacts in each draw (east, north), m: draw `i`'s bundle `k` is
-/// `impacts[i * bundles + k]`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Draws {
-    /// Bundles per draw.
-    pub bundles: usize,
-    /// The impacts, draw by draw.
-    pub impacts: Vec<Vector2<f64>>,
-}
-
-impl Draws {
-    /// How many draws there are.
-    pub fn len(&self) -> usize {
-        self.impacts.len().checked_div(self.bundles).unwrap_or(0)
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The same draws seen in a frame turned so that `direction` (a unit vector) is its first
-    /// axis and its left the second.
-    fn turned(&self, direction: Vector2<f64>) -> Self {
-        Self { bundles: self.bundles, impacts: self.impacts.iter().map(|&p| turn(p, direction)).collect() }
-    }
-}
 
 /// The candidates: where the pattern's centre is moved to, a square grid over the zone's extent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -344,7 +316,7 @@ fn count_moved(
 /// order), exact up to the draws.
 pub fn along(zone: &DropZone, draws: &Draws, direction: Vector2<f64>, level: f64) -> Vec<(f64, f64)> {
     let vertices: Vec<Vector2<f64>> = zone.vertices().iter().map(|&v| turn(v, direction)).collect();
-    let turned = draws.turned(direction);
+    let turned = Draws { bundles: draws.bundles, impacts: draws.impacts.iter().map(|&p| turn(p, direction)).collect() };
     let mut rows = Rows::default();
     let mut events: Vec<(f64, i32)> = Vec::new();
     for pattern in turned.impacts.chunks_exact(draws.bundles.max(1)) {
