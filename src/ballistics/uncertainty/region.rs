@@ -677,7 +677,13 @@ mod tests {
             * step;
         let spacing = region.grid.spacing_m;
         let area = region.reaching(level).count() as f64 * spacing * spacing;
-        assert!((area / exact - 1.0).abs() < 0.02, "{area} m^2 against {exact}");
+        // On a 1 m grid the area is the closed form's to 0.5 % (over seeds 1 to 9, -0.2 to +1.4 %).
+        // On the 2 m grid a side of the rectangular region can flip a whole column or row of
+        // cells: +1.9 % here, and -2.3 to +2.7 % over those seeds.
+        let fine = Region::count(&zone, &draws, Vector2::zeros(), Grid::over(&zone, 1.0, MAX_SIDE));
+        let fine_area = fine.reaching(level).count() as f64;
+        assert!((fine_area / exact - 1.0).abs() < 0.02, "{fine_area} m^2 against {exact}");
+        assert!((area / exact - 1.0).abs() < 0.03, "{area} m^2 against {exact}");
         // The polygons hold the same area, in one part.
         let polygons = region.polygons(level);
         assert_eq!(polygons.len(), 1);
