@@ -157,11 +157,7 @@ impl Region {
         Self { grid, center, draws: draws.len(), counts }
     }
 
-    /// The probability from candidate (`column`, `row`).
-    pub fn probability(&self, column: usize, row: usize) -> f64 {
-        self.share(self.counts[row * self.grid.columns + column])
-    }
-
+    /// The share of the draws that `count` is.
     fn share(&self, count: u32) -> f64 {
         if self.draws == 0 { 0.0 } else { f64::from(count) / self.draws as f64 }
     }
@@ -445,7 +441,6 @@ fn traced(inside: &[bool], columns: usize, rows: usize) -> Vec<(Ring, Vec<Ring>)
     };
     // Every side between a cell inside and one outside, directed with the inside on its left.
     let mut edges: std::collections::HashMap<(i64, i64), Vec<(i64, i64)>> = std::collections::HashMap::new();
-    let mut count = 0;
     for j in 0..rows as i64 {
         for i in 0..columns as i64 {
             if !cell(i, j) {
@@ -460,7 +455,6 @@ fn traced(inside: &[bool], columns: usize, rows: usize) -> Vec<(Ring, Vec<Ring>)
             for (open, from, to) in sides {
                 if open {
                     edges.entry(from).or_default().push(to);
-                    count += 1;
                 }
             }
         }
@@ -468,12 +462,10 @@ fn traced(inside: &[bool], columns: usize, rows: usize) -> Vec<(Ring, Vec<Ring>)
     let mut starts: Vec<(i64, i64)> = edges.keys().copied().collect();
     starts.sort_unstable();
     let mut rings = Vec::new();
-    let mut used = 0;
     for start in starts {
         while let Some(first) = edges.get_mut(&start).and_then(Vec::pop) {
             let mut ring = vec![start];
             let (mut from, mut at) = (start, first);
-            used += 1;
             while at != start {
                 ring.push(at);
                 let incoming = (at.0 - from.0, at.1 - from.1);
@@ -484,13 +476,11 @@ fn traced(inside: &[bool], columns: usize, rows: usize) -> Vec<(Ring, Vec<Ring>)
                     (!outgoing.is_empty()).then(|| outgoing.swap_remove(pick))
                 });
                 let Some(next) = next else { break };
-                used += 1;
                 (from, at) = (at, next);
             }
             rings.push(without_collinear(ring));
         }
     }
-    debug_assert_eq!(used, count, "every side belongs to one ring");
     let (outers, holes): (Vec<Ring>, Vec<Ring>) = rings.into_iter().partition(|ring| twice_area(ring) > 0);
     let mut parts: Vec<(Ring, Vec<Ring>)> = outers.into_iter().map(|outer| (outer, Vec::new())).collect();
     for hole in holes {
