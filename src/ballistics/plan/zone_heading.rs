@@ -136,15 +136,17 @@ pub fn zone_heading(
     Ok(ZoneRelease { plan, best, into_wind, headings_evaluated: evaluated })
 }
 
+/// A heading of the scan: its offset from the range's start, its score and its plan.
+type Scored = (f64, ZoneScore, StickPlan);
+
 /// The best of the headings at `offsets` (in parallel; ties to the first), how many were
 /// evaluated and the first refusal.
-#[allow(clippy::type_complexity)]
 fn best_of(
     offsets: &[f64],
     evaluate: &(impl Fn(f64) -> Result<(ZoneScore, StickPlan), DispersionError> + Sync),
-) -> Result<(Option<(f64, ZoneScore, StickPlan)>, usize, Option<DispersionError>), DispersionError> {
+) -> Result<(Option<Scored>, usize, Option<DispersionError>), DispersionError> {
     let results: Vec<_> = offsets.par_iter().map(|&offset| evaluate(offset)).collect();
-    let mut best: Option<(f64, ZoneScore, StickPlan)> = None;
+    let mut best: Option<Scored> = None;
     let mut first_error = None;
     for (&offset, result) in offsets.iter().zip(results) {
         match result {
