@@ -50,13 +50,7 @@ fn benches(c: &mut Criterion) {
     // A stick of 4 bundles 1 s apart over a 20-vertex zone: an ellipse of 180 by 60 m around
     // the pattern (the seed's impact, then 50 m on per bundle).
     let stick = Stick::new(vec![Cargo::new(10.0, 1.05, 0.09).unwrap(); 4], 1.0, 0.2).unwrap();
-    let ring: Vec<Vector2<f64>> = (0..20)
-        .map(|i| {
-            let angle = std::f64::consts::TAU * f64::from(i) / 20.0;
-            Vector2::new(250.0 + 180.0 * angle.cos(), 5.0 + 60.0 * angle.sin())
-        })
-        .collect();
-    let zone = DropZone::new(&ring).unwrap();
+    let zone = ellipse_zone(180.0, 60.0);
     group.bench_function("stick_4_zone_20/monte_carlo_10000", |b| {
         b.iter(|| {
             stick_dispersion(
@@ -79,13 +73,7 @@ fn benches(c: &mut Criterion) {
     });
     // Its acceptability region over a 20-vertex zone 500 m across: 250 x 250 candidates 2 m
     // apart, 10,000 draws of the four impacts, and the window along the track.
-    let ring: Vec<Vector2<f64>> = (0..20)
-        .map(|i| {
-            let angle = std::f64::consts::TAU * f64::from(i) / 20.0;
-            Vector2::new(250.0 + 250.0 * angle.cos(), 5.0 + 250.0 * angle.sin())
-        })
-        .collect();
-    let wide = DropZone::new(&ring).unwrap();
+    let wide = ellipse_zone(250.0, 250.0);
     let linear = stick_dispersion(&scenario, &uncertainty, &stick, None, None, Some(&wide), &Work::unlimited())
         .unwrap()
         .linear
@@ -117,6 +105,17 @@ fn benches(c: &mut Criterion) {
         b.iter(|| optimal_heading(black_box(&request), &uncertainty, None, &Work::unlimited()).unwrap())
     });
     group.finish();
+}
+
+/// A 20-vertex zone around (250, 5) m inscribed in the ellipse of semi-axes `east_m` and `north_m`.
+fn ellipse_zone(east_m: f64, north_m: f64) -> DropZone {
+    let ring: Vec<Vector2<f64>> = (0..20)
+        .map(|i| {
+            let angle = std::f64::consts::TAU * f64::from(i) / 20.0;
+            Vector2::new(250.0 + east_m * angle.cos(), 5.0 + north_m * angle.sin())
+        })
+        .collect();
+    DropZone::new(&ring).unwrap()
 }
 
 criterion_group!(dispersion, benches);

@@ -11,6 +11,17 @@ use super::*;
 /// Standard gravity, m/s^2.
 pub const G: f64 = STANDARD_GRAVITY;
 
+/// The standard normal distribution function.
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * libm::erfc(-x * std::f64::consts::FRAC_1_SQRT_2)
+}
+
+/// The drop zone of the rectangle between `west` and `east`, `south` and `north` (m).
+pub fn rectangle(west: f64, south: f64, east: f64, north: f64) -> zone::DropZone {
+    let corners = [(west, south), (east, south), (east, north), (west, north)];
+    zone::DropZone::new(&corners.map(|(x, y)| Vector2::new(x, y))).unwrap()
+}
+
 /// |a - b| / |b|.
 pub fn relative(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()

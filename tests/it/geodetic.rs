@@ -236,18 +236,23 @@ async fn release_plans_come_out_as_geojson() {
     post_accept("/v1/release-point", "text/csv", &request).await.problem(406);
 }
 
-#[tokio::test]
-async fn a_sticks_release_point_as_geojson_has_the_zone_and_every_bundles_impact() {
+/// A release point onto the target at (LAT, LON) dropping `stick` into a geodetic zone around it.
+fn zoned_release_point(stick: Value) -> Value {
     let corners = [(8.5400, 47.3760), (8.5435, 47.3760), (8.5435, 47.3778), (8.5400, 47.3778)];
     let points: Vec<Value> = corners.iter().map(|(lon, lat)| json!({"lat_deg": lat, "lon_deg": lon})).collect();
-    let request = json!({
+    json!({
         "target": {"lat_deg": LAT, "lon_deg": LON},
         "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
         "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
         "wind": {"speed_mps": 6, "from_deg": 300},
-        "stick": {"count": 3, "interval_s": 1, "aim": "center"},
+        "stick": stick,
         "drop_zone": {"points": points}
-    });
+    })
+}
+
+#[tokio::test]
+async fn a_sticks_release_point_as_geojson_has_the_zone_and_every_bundles_impact() {
+    let request = zoned_release_point(json!({"count": 3, "interval_s": 1, "aim": "center"}));
     let json = ok("/v1/release-point", &request).await;
     let reply = post_accept("/v1/release-point", "application/geo+json", &request).await;
     assert_eq!(reply.status, 200, "{}", reply.text);
@@ -283,17 +288,8 @@ async fn a_sticks_release_point_as_geojson_has_the_zone_and_every_bundles_impact
 
 #[tokio::test]
 async fn a_release_points_region_as_geojson_is_a_multipolygon_at_the_release_altitude() {
-    let corners = [(8.5400, 47.3760), (8.5435, 47.3760), (8.5435, 47.3778), (8.5400, 47.3778)];
-    let points: Vec<Value> = corners.iter().map(|(lon, lat)| json!({"lat_deg": lat, "lon_deg": lon})).collect();
-    let request = json!({
-        "target": {"lat_deg": LAT, "lon_deg": LON},
-        "aircraft": {"up_m": 150, "velocity": {"airspeed_mps": 30}},
-        "cargo": {"mass_kg": 10, "drag_coefficient": 1.05, "reference_area_m2": 0.09},
-        "wind": {"speed_mps": 6, "from_deg": 300},
-        "uncertainty": {"wind_mps": 1.0, "release_timing_s": 0.3},
-        "stick": {"count": 2, "interval_s": 1},
-        "drop_zone": {"points": points}
-    });
+    let mut request = zoned_release_point(json!({"count": 2, "interval_s": 1}));
+    request["uncertainty"] = json!({"wind_mps": 1.0, "release_timing_s": 0.3});
     let json = ok("/v1/release-point", &request).await;
     let region = &json["acceptability_region"];
     let reply = post_accept("/v1/release-point", "application/geo+json", &request).await;

@@ -18,13 +18,14 @@ use crate::api::wire::{AcceptabilityRegionOutput, OptimizationOutput, ReleasePoi
 use crate::ballistics::WINDOW_SOLVES;
 use crate::ballistics::heading_evaluations;
 use crate::ballistics::region::{
-    Grid, MAX_SIDE, Planned, REGION_DRAWS, REGION_SEED, Region, TERRAIN_MAX_SIDE, along, along_simulated,
+    Grid, MAX_SIDE, REGION_DRAWS, REGION_SEED, Region, TERRAIN_MAX_SIDE, along, along_simulated, pattern_center,
+    reach_m,
 };
 use crate::ballistics::stick::Stick;
 use crate::ballistics::zone::DropZone;
 use crate::ballistics::{
-    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, Model, Scenario, StickDispersion,
-    evaluations_per_test, plan_stick, spend_tests, stick_dispersion,
+    AIM_TOLERANCE_M, LINEARIZED_DRAW_EVALUATIONS, LINEARIZED_DRAWS, StickDispersion, evaluations_per_test, plan_stick,
+    spend_tests, stick_dispersion,
 };
 use crate::ballistics::{Aim, ZoneSearch, zone_heading, zone_heading_evaluations};
 use crate::ballistics::{ReleasePlan, StickPlan, Work, optimal_heading, plan, probable_release_window, release_window};
@@ -84,8 +85,8 @@ impl Operation for Prepared {
                 if let (Some(_), Some(region)) = (&checked.terrain, request.region) {
                     // Over terrain each heading's window is sampled along its run-in, each
                     // sample's falls simulated and every draw tested there.
-                    let center = pattern_center(&planned, stick_plan.as_ref());
-                    let samples = headings * RegionLayout::of(zone, region, true, &center).samples.unwrap_or(0) as u64;
+                    let center = planned_center(&planned, stick_plan.as_ref());
+                    let samples = headings * RegionLayout::of(zone, region, true, center).samples.unwrap_or(0) as u64;
                     cost = cost.solves("/optimize", samples * bundles, falls, "falls of the heading search's windows");
                     let tests = samples * REGION_DRAWS as u64;
                     let test = bundles * evaluations_per_test(zone);
@@ -119,12 +120,8 @@ impl Operation for Prepared {
                     let draws = REGION_DRAWS as u64;
                     let drawn = bundles * LINEARIZED_DRAW_EVALUATIONS;
                     cost = cost.solves("/drop_zone", draws, drawn, "draws of the acceptability region");
-                    let layout = RegionLayout::of(
-                        zone,
-                        region,
-                        checked.terrain.is_some(),
-                        &pattern_center(&planned, stick_plan.as_ref()),
-                    );
+                    let center = planned_center(&planned, stick_plan.as_ref());
+                    let layout = RegionLayout::of(zone, region, checked.terrain.is_some(), center);
                     let test = bundles * evaluations_per_test(zone);
                     if let Some(samples) = layout.samples {
                         // Over terrain: each candidate's and each run-in sample's falls, and
@@ -278,31 +275,28 @@ impl Operation for Prepared {
 /// run-in (on the plane the window is exact).
 struct RegionLayout {
     grid: Grid,
-    /// Over terrain: the run-in's samples, and their reach either side of the release, m.
+    /// Over terrain: how many samples the run-in has.
     samples: Option<usize>,
-    reach_m: f64,
 }
 
 impl RegionLayout {
     /// The layout for `zone` as `asked`, around the pattern's `center`.
-    fn of(zone: &DropZone, asked: RegionAsked, over_terrain: bool, center: &Vector2<f64>) -> Self {
+    fn of(zone: &DropZone, asked: RegionAsked, over_terrain: bool, center: Vector2<f64>) -> Self {
         let max_side = if over_terrain { TERRAIN_MAX_SIDE } else { MAX_SIDE };
         let grid = Grid::over(zone, asked.spacing_m, max_side);
-        // Beyond the farthest vertex from the pattern's centre no shift along the run-in lands it.
-        let reach_m = zone.vertices().iter().map(|v| (v - center).norm()).fold(0.0, f64::max);
-        let samples = over_terrain.then(|| 2 * (reach_m / grid.spacing_m).ceil() as usize + 1);
-        Self { grid, samples, reach_m }
+        let samples = over_terrain.then(|| 2 * (reach_m(zone, center) / grid.spacing_m).ceil() as usize + 1);
+        Self { grid, samples }
     }
 }
 
-/// The pattern's centre: the midpoint of the first and last bundles' nominal impacts (the plan's
-/// impact for one cargo).
-fn pattern_center(plan: &ReleasePlan, stick_plan: Option<&StickPlan>) -> Vector2<f64> {
-    match stick_plan.map(|stick_plan| stick_plan.impacts.as_slice()) {
-        Some([first, .., last]) => 0.5 * (first.at.position.xy() + last.at.position.xy()),
-        Some([only]) => only.at.position.xy(),
-        _ => plan.impact.at.position.xy(),
-    }
+/// The planned pattern's centre (see [`pattern_center`]): of a stick's nominal impacts, else the
+/// plan's impact.
+fn planned_center(plan: &ReleasePlan, stick_plan: Option<&StickPlan>) -> Vector2<f64> {
+    let impacts: Vec<Vector2<f64>> = match stick_plan {
+        Some(stick_plan) => stick_plan.impacts.iter().map(|impact| impact.at.position.xy()).collect(),
+        None => vec![plan.impact.at.position.xy()],
+    };
+    pattern_center(&impacts).unwrap_or_else(|| plan.impact.at.position.xy())
 }
 
 /// The acceptability region of `dispersed` (a stick's linearized dispersion, released as `plan`
@@ -323,24 +317,17 @@ fn acceptability_region(
     spend_tests(work, zone, 0, draws.impacts.len() as u64)?;
     let nominals: Vec<Vector2<f64>> =
         dispersed.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
-    let center = match (nominals.first(), nominals.last()) {
-        (Some(first), Some(last)) => 0.5 * (first + last),
-        _ => plan.impact.at.position.xy(),
-    };
+    let center = pattern_center(&nominals).unwrap_or_else(|| plan.impact.at.position.xy());
     let level = asked.probability.value();
-    let layout = RegionLayout::of(zone, asked, over_terrain, &center);
+    let layout = RegionLayout::of(zone, asked, over_terrain, center);
     let track = plan.velocity.xy();
     let direction = (track.norm() > 0.0).then(|| track.normalize());
     let mut notes = Vec::new();
     let (region, window) = if over_terrain {
-        let releases: Vec<Scenario> = dispersed.bundles.iter().map(|bundle| bundle.scenario.clone()).collect();
-        let planned = Planned { releases: &releases, impacts: &nominals, model: Model::Numerical };
-        let region = Region::simulated(zone, &draws, planned, center, layout.grid, work)?;
+        let bundles = &dispersed.bundles;
+        let region = Region::simulated(zone, &draws, bundles, center, layout.grid, work)?;
         let window = match direction {
-            Some(direction) => {
-                let sampling = (layout.grid.spacing_m, layout.reach_m);
-                along_simulated(zone, &draws, planned, direction, level, sampling, work)?
-            }
+            Some(direction) => along_simulated(zone, &draws, bundles, direction, level, layout.grid.spacing_m, work)?,
             None => Vec::new(),
         };
         notes.push(format!(

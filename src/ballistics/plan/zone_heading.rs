@@ -9,22 +9,19 @@
 //! every [`COARSE_STEP_DEG`](super::optimal::COARSE_STEP_DEG) at most over the range, then every [`FINE_STEP_DEG`] within one coarse
 //! step either side of the best.
 
-use nalgebra::Vector2;
 use rayon::prelude::*;
 
 use super::optimal::{HeadingRange, Scan, into_wind_heading, with_heading};
 use super::planner::{Approach, PlanRequest};
 use super::stick::{Aim, StickPlan, plan_stick};
 use crate::ballistics::model::limits::{Param, ParamError, Part};
-use crate::ballistics::model::scenario::Scenario;
 use crate::ballistics::model::stick::Stick;
 use crate::ballistics::model::zone::DropZone;
-use crate::ballistics::solve::outcome::Model;
 use crate::ballistics::solve::work::Work;
 use crate::ballistics::uncertainty::dispersion::DispersionError;
 use crate::ballistics::uncertainty::inputs::Uncertainty;
 use crate::ballistics::uncertainty::inside::spend_tests;
-use crate::ballistics::uncertainty::region::{Planned, REGION_DRAWS, REGION_SEED, along, along_simulated};
+use crate::ballistics::uncertainty::region::{REGION_DRAWS, REGION_SEED, along, along_simulated};
 use crate::ballistics::uncertainty::stick::stick_dispersion;
 
 /// Spacing of the fine scan around the coarse scan's best, degrees.
@@ -189,16 +186,8 @@ fn evaluate(
         (false, _) => Vec::new(),
         (true, None) => along(search.zone, &draws, track.normalize(), search.level),
         (true, Some(spacing_m)) => {
-            let releases: Vec<Scenario> = dispersed.bundles.iter().map(|bundle| bundle.scenario.clone()).collect();
-            let impacts: Vec<Vector2<f64>> =
-                dispersed.bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
-            let center = match (impacts.first(), impacts.last()) {
-                (Some(first), Some(last)) => 0.5 * (first + last),
-                _ => plan.aimed,
-            };
-            let reach_m = search.zone.vertices().iter().map(|v| (v - center).norm()).fold(0.0, f64::max);
-            let planned = Planned { releases: &releases, impacts: &impacts, model: Model::Numerical };
-            along_simulated(search.zone, &draws, planned, track.normalize(), search.level, (spacing_m, reach_m), work)?
+            let bundles = &dispersed.bundles;
+            along_simulated(search.zone, &draws, bundles, track.normalize(), search.level, spacing_m, work)?
         }
     };
     let window_m = intervals.first().zip(intervals.last()).map_or(0.0, |(first, last)| last.1 - first.0);

@@ -216,15 +216,7 @@ mod tests {
     use std::f64::consts::{FRAC_1_SQRT_2, TAU};
 
     use super::*;
-
-    fn normal_cdf(x: f64) -> f64 {
-        0.5 * libm::erfc(-x * FRAC_1_SQRT_2)
-    }
-
-    fn rectangle(west: f64, south: f64, east: f64, north: f64) -> DropZone {
-        let corners = [(west, south), (east, south), (east, north), (west, north)];
-        DropZone::new(&corners.map(|(x, y)| Vector2::new(x, y))).unwrap()
-    }
+    use crate::ballistics::testing::{normal_cdf, rectangle};
 
     fn bundle(center: Vector2<f64>, shared: Vec<(Input, Vector2<f64>)>, own: Vec<Vector2<f64>>) -> LinearBundle {
         LinearBundle { center, shared, own }

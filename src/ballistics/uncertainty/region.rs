@@ -19,9 +19,9 @@ use rayon::prelude::*;
 use super::dispersion::DispersionError;
 use super::inputs::{Errors, Input, perturb};
 use super::inside::{Draws, spend_tests};
-use crate::ballistics::model::scenario::Scenario;
+use super::stick::Bundle;
 use crate::ballistics::model::zone::DropZone;
-use crate::ballistics::solve::outcome::{Model, SolveError};
+use crate::ballistics::solve::outcome::SolveError;
 use crate::ballistics::solve::work::Work;
 
 /// Draws of the impacts an acceptability region is counted over (a probability of 0.9 then has a
@@ -205,28 +205,28 @@ impl Region {
     }
 }
 
-/// The bundles' releases and nominal impacts at the planned green light, for counting each
-/// candidate over terrain from its own falls.
-#[derive(Debug, Clone, Copy)]
-pub struct Planned<'a> {
-    /// Each bundle's release, in exit order.
-    pub releases: &'a [Scenario],
-    /// Each bundle's nominal impact (east, north), m.
-    pub impacts: &'a [Vector2<f64>],
-    /// The model of the falls.
-    pub model: Model,
+/// The pattern's centre: the midpoint of the first and last of the bundles' nominal `impacts`
+/// (none without any).
+pub fn pattern_center(impacts: &[Vector2<f64>]) -> Option<Vector2<f64>> {
+    Some(0.5 * (impacts.first()? + impacts.last()?))
+}
+
+/// How far a shift of the release can move the pattern's `center` and still land it in `zone`:
+/// to the zone's farthest vertex, m.
+pub fn reach_m(zone: &DropZone, center: Vector2<f64>) -> f64 {
+    zone.vertices().iter().map(|v| (v - center).norm()).fold(0.0, f64::max)
 }
 
 impl Region {
     /// Over terrain, where the impacts do not move rigidly with the release: for each candidate
-    /// of `grid` every bundle's release is moved by the candidate's shift from `center` and its
-    /// nominal fall simulated; a draw lands its bundles at those impacts plus its deviations from
-    /// the `planned` ones (the errors linearized at the planned release). A candidate whose
+    /// of `grid` every one of the planned `bundles`' releases is moved by the candidate's shift
+    /// from `center` and its nominal fall simulated; a draw lands its bundles at those impacts
+    /// plus its deviations from the planned ones (the errors linearized at the planned release). A candidate whose
     /// release cannot be made there (at or under the terrain, or off the models) counts none.
     pub fn simulated(
         zone: &DropZone,
         draws: &Draws,
-        planned: Planned<'_>,
+        bundles: &[Bundle],
         center: Vector2<f64>,
         grid: Grid,
         work: &Work,
@@ -235,32 +235,32 @@ impl Region {
             .into_par_iter()
             .map(|i| {
                 let shift = grid.at(i % grid.columns, i / grid.columns) - center;
-                count_moved(zone, draws, planned, shift, work)
+                count_moved(zone, draws, bundles, shift, work)
             })
             .collect::<Result<Vec<u32>, _>>()?;
         Ok(Self { grid, center, draws: draws.len(), counts })
     }
 }
 
-/// Over terrain, the shifts along `direction` (a unit vector) reaching `level`, sampled every
-/// `spacing_m` within `reach_m` either side of the planned release, each from its own falls as
-/// [`Region::simulated`] counts them: the intervals between the first and last sample of each run
+/// Over terrain, the shifts along `direction` (a unit vector) of the planned `bundles`' releases
+/// reaching `level`, sampled every `spacing_m` within [`reach_m`] of the pattern's centre either
+/// side of the planned release, each from its own falls as [`Region::simulated`] counts them: the intervals between the first and last sample of each run
 /// reaching the level, in order.
 pub fn along_simulated(
     zone: &DropZone,
     draws: &Draws,
-    planned: Planned<'_>,
+    bundles: &[Bundle],
     direction: Vector2<f64>,
     level: f64,
-    (spacing_m, reach_m): (f64, f64),
+    spacing_m: f64,
     work: &Work,
 ) -> Result<Vec<(f64, f64)>, DispersionError> {
-    let steps = (reach_m / spacing_m).ceil() as i64;
+    let steps = (run_in_reach_m(zone, bundles) / spacing_m).ceil() as i64;
     let offsets: Vec<f64> = (-steps..=steps).map(|i| i as f64 * spacing_m).collect();
     let needed = (level * draws.len() as f64).ceil().max(1.0) as u32;
     let reached = offsets
         .par_iter()
-        .map(|&t| count_moved(zone, draws, planned, direction * t, work).map(|count| count >= needed))
+        .map(|&t| count_moved(zone, draws, bundles, direction * t, work).map(|count| count >= needed))
         .collect::<Result<Vec<bool>, _>>()?;
     let mut intervals: Vec<(f64, f64)> = Vec::new();
     let mut run: Option<(f64, f64)> = None;
@@ -279,21 +279,29 @@ pub fn along_simulated(
     Ok(intervals)
 }
 
-/// The draws in which every bundle lands inside `zone` when the planned releases are moved by
-/// `shift` and their falls simulated (none when a release cannot be made there).
+/// How far either side of the planned release the run-in's samples over terrain reach: the
+/// [`reach_m`] of the `bundles`' pattern, m.
+pub fn run_in_reach_m(zone: &DropZone, bundles: &[Bundle]) -> f64 {
+    let impacts: Vec<Vector2<f64>> = bundles.iter().map(|bundle| bundle.dispersion.nominal.at.position.xy()).collect();
+    pattern_center(&impacts).map_or(0.0, |center| reach_m(zone, center))
+}
+
+/// The draws in which every bundle lands inside `zone` when the planned `bundles`' releases are
+/// moved by `shift` and their falls simulated (none when a release cannot be made there).
 fn count_moved(
     zone: &DropZone,
     draws: &Draws,
-    planned: Planned<'_>,
+    bundles: &[Bundle],
     shift: Vector2<f64>,
     work: &Work,
 ) -> Result<u32, DispersionError> {
     let moved = Errors::only(Input::ReleaseEast, shift.x).with(Input::ReleaseNorth, shift.y);
-    let mut offsets = Vec::with_capacity(planned.releases.len());
-    for (release, nominal) in planned.releases.iter().zip(planned.impacts) {
-        let Ok(release) = perturb(release, &moved) else { return Ok(0) };
-        match work.simulate(&release, planned.model) {
-            Ok(impact) => offsets.push(impact.at.position.xy() - nominal),
+    let mut offsets = Vec::with_capacity(bundles.len());
+    for bundle in bundles {
+        let Ok(release) = perturb(&bundle.scenario, &moved) else { return Ok(0) };
+        let nominal = &bundle.dispersion.nominal;
+        match work.simulate(&release, nominal.model) {
+            Ok(impact) => offsets.push(impact.at.position.xy() - nominal.at.position.xy()),
             Err(SolveError::OffTerrain(_)) => return Ok(0),
             Err(error) => return Err(error.into()),
         }
@@ -538,20 +546,10 @@ fn encloses(ring: &Ring, probe: (i64, i64)) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use std::f64::consts::FRAC_1_SQRT_2;
-
     use super::*;
+    use crate::ballistics::testing::{normal_cdf, rectangle};
     use crate::ballistics::uncertainty::inputs::Input;
     use crate::ballistics::uncertainty::inside::{LinearBundle, LinearStick};
-
-    fn normal_cdf(x: f64) -> f64 {
-        0.5 * libm::erfc(-x * FRAC_1_SQRT_2)
-    }
-
-    fn rectangle(west: f64, south: f64, east: f64, north: f64) -> DropZone {
-        let corners = [(west, south), (east, south), (east, north), (west, north)];
-        DropZone::new(&corners.map(|(x, y)| Vector2::new(x, y))).unwrap()
-    }
 
     fn one_draw(impacts: Vec<Vector2<f64>>) -> Draws {
         Draws { bundles: impacts.len(), impacts }

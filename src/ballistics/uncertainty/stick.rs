@@ -182,11 +182,6 @@ mod tests {
         scenario(cargo(), 200.0, Vector3::new(50.0, 0.0, 0.0), environment(1.225, wind))
     }
 
-    fn rectangle(west: f64, south: f64, east: f64, north: f64) -> DropZone {
-        let corners = [(west, south), (east, south), (east, north), (west, north)];
-        DropZone::new(&corners.map(|(x, y)| Vector2::new(x, y))).unwrap()
-    }
-
     #[test]
     fn a_stick_of_one_is_the_single_cargo_bit_for_bit() {
         let (s, u, work) = (level(), small(), Work::unlimited());
