@@ -21,6 +21,7 @@ pub mod check;
 pub mod error;
 pub mod formats;
 pub mod geodesy;
+pub mod ground_map;
 pub mod http;
 pub mod jobs;
 pub mod metrics;

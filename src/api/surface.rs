@@ -1,8 +1,9 @@
 //! The loaded elevation models as a ground surface of one request's local frame: heights above
 //! its reference plane at local east and north, and the pieces the solver bounds a path over.
 //!
-//! A local point is the ground point of the frame's geodesy ([`LocalFrame::to_geodetic`]); its
-//! height is the models' bilinear surface there, minus the reference elevation. Over a small
+//! A local point is the ground point of the frame's geodesy ([`LocalFrame::to_geodetic`], through
+//! the fast [`GroundMap`] near the frame's origin); its height is the models' bilinear surface
+//! there, minus the reference elevation. Over a small
 //! rectangle the map from the local frame to a model's grid is affine to within the curvature
 //! of the earth (a departure of about `d^2 / R` over a distance `d`); that departure, times the
 //! surface's gradient, is added to the remainder a [`Patch::Smooth`] states, and the rectangle's
@@ -11,8 +12,9 @@
 use std::sync::Arc;
 
 use super::geodesy::{GeoPoint, LocalFrame};
+use super::ground_map::GroundMap;
 use crate::ballistics::ground::{OffSurface, Patch, Rectangle, Surface};
-use crate::terrain::{Bounds, Lookup, Piece, Terrain, metres_per_degree};
+use crate::terrain::{Bounds, Lookup, Piece, Terrain};
 
 /// Mean earth radius, for the curvature margin, m.
 const EARTH_RADIUS_M: f64 = 6_371_000.0;
@@ -28,19 +30,19 @@ const MAX_LINES: usize = MAX_SPANNED as usize + 2;
 #[derive(Debug)]
 pub struct FrameSurface {
     terrain: Arc<Terrain>,
-    frame: LocalFrame,
+    map: GroundMap,
     reference_m: f64,
 }
 
 impl FrameSurface {
     /// The surface of `terrain` in `frame`, heights above `reference_m` (above mean sea level).
     pub fn new(terrain: Arc<Terrain>, frame: LocalFrame, reference_m: f64) -> Self {
-        Self { terrain, frame, reference_m }
+        Self { terrain, map: GroundMap::new(frame), reference_m }
     }
 
     /// The piece of the surface under a local point.
     fn piece(&self, east_m: f64, north_m: f64) -> Result<(GeoPoint, Piece), OffSurface> {
-        let point = self.frame.to_geodetic(east_m, north_m);
+        let point = self.map.point(east_m, north_m);
         match self.terrain.piece(point.lat_deg, point.lon_deg) {
             Ok(piece) => Ok((point, piece)),
             Err(lookup) => Err(OffSurface { east_m, north_m, void: matches!(lookup, Lookup::Void { .. }) }),
@@ -123,14 +125,15 @@ impl Surface for FrameSurface {
         let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
         // The rectangle's image in degrees: affine about the centre, by the map's derivatives
         // there, within the curvature margin.
-        let centre = self.frame.to_geodetic(centre_east, centre_north);
-        let [lat_per, lon_per] = self.frame.ground_jacobian(centre);
+        let (centre, [lat_per, lon_per]) = self.map.point_with_jacobian(centre_east, centre_north);
         let (half_east, half_north) =
             (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
         let reach = |[along_east, along_north]: [f64; 2]| along_east.abs() * half_east + along_north.abs() * half_north;
         let (reach_lon, reach_lat) = (reach(lon_per), reach(lat_per));
-        let (per_lon, per_lat) = metres_per_degree(centre.lat_deg);
-        let (margin_lon, margin_lat) = (curvature_m / per_lon.max(1.0), curvature_m / per_lat);
+        // A displacement of `curvature_m` in any direction moves latitude and longitude by at
+        // most that times the sum of their derivatives' sizes.
+        let spread = |[along_east, along_north]: [f64; 2]| curvature_m * (along_east.abs() + along_north.abs());
+        let (margin_lon, margin_lat) = (spread(lon_per), spread(lat_per));
         let bounds = Bounds {
             west_deg: centre.lon_deg - reach_lon - margin_lon,
             east_deg: centre.lon_deg + reach_lon + margin_lon,
@@ -161,13 +164,15 @@ impl Surface for FrameSurface {
         let slope = (per_x * xe + per_y * ye, per_x * xn + per_y * yn);
         let [z00, z10, z01, z11] = piece.corners;
         let twist = (z00 - z10 - z01 + z11).abs() * 0.25 * (east - west) * (south - north);
-        let remainder_m = twist + slope.0.hypot(slope.1) * curvature_m;
+        let remainder_m = twist + (slope.0 * slope.0 + slope.1 * slope.1).sqrt() * curvature_m;
         // The gradient in the grid is bilinear's: its parts lie between their values on the
         // cell's edges; the map's derivatives vary over the rectangle by about its size over the
         // earth's radius (a margin of STEEPEST_MARGIN covers that for rectangles of kilometres).
         let (most_x, most_y) = ((z10 - z00).abs().max((z11 - z01).abs()), (z01 - z00).abs().max((z11 - z10).abs()));
-        let steepest = (most_x * xe.abs() + most_y * ye.abs()).hypot(most_x * xn.abs() + most_y * yn.abs())
-            * (1.0 + STEEPEST_MARGIN);
+        let (steepest_east, steepest_north) =
+            (most_x * xe.abs() + most_y * ye.abs(), most_x * xn.abs() + most_y * yn.abs());
+        let steepest =
+            (steepest_east * steepest_east + steepest_north * steepest_north).sqrt() * (1.0 + STEEPEST_MARGIN);
         Ok(Patch::Smooth { height_m: height - self.reference_m, slope, remainder_m, steepest })
     }
 }

@@ -36,7 +36,8 @@ impl Rectangle {
 
     /// The length of the diagonal, m.
     pub fn diagonal(&self) -> f64 {
-        (self.east.1 - self.east.0).hypot(self.north.1 - self.north.0)
+        let (east, north) = (self.east.1 - self.east.0, self.north.1 - self.north.0);
+        (east * east + north * north).sqrt()
     }
 
     /// This rectangle widened by `margin_m` on every side.

@@ -8,14 +8,16 @@
 //! `up - height` is bounded below by a bound of `up - slope . (east, north)` minus the plane's
 //! offset and the remainder: a bound that tightens quadratically as the interval shrinks, even
 //! where the path grazes the surface. Where the rectangle spans pieces, the highest the surface
-//! gets there serves. An interval whose bound excludes a contact is dropped; any other is
+//! gets there serves. A step is first bounded by its powers alone (every power of the fraction
+//! lies in [0, 1] over the step): most pass high above the highest the surface gets around
+//! them and need nothing more. An interval whose bound excludes a contact is dropped; any other is
 //! halved, earliest half first, until the bound is within [`TOUCH_M`] (plus the remainder the
 //! patch states, which the earth's curvature keeps from vanishing) of the clearance at its
 //! middle: then either the clearance there is above that (no contact: the bound proves it
 //! positive) or there is a contact, located exactly on the path (a crossing by regula falsi on
 //! the clearance, a touch at the point nearest the surface). Touching counts as contact.
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::Vector3;
 
 use super::dynamics::{STATE_LEN, UP};
 use super::integrator::{DENSE_DEGREE, DenseStep};
@@ -36,8 +38,8 @@ const NORTH: usize = 5;
 pub(crate) trait Curve {
     /// `origin` and `scale` of the fraction.
     fn fraction(&self) -> (f64, f64);
-    /// The coefficients, in the fraction, of `weights . (east, north, up)`.
-    fn combination(&self, weights: [f64; 3]) -> Powers;
+    /// The coefficients, in the fraction, of east, north and up.
+    fn coordinates(&self) -> [Powers; 3];
     /// The position (east, north, up) at `t`, m.
     fn position(&self, t: f64) -> Vector3<f64>;
 }
@@ -47,10 +49,8 @@ impl Curve for DenseStep<STATE_LEN> {
         (self.start(), self.size())
     }
 
-    fn combination(&self, [east, north, up]: [f64; 3]) -> Powers {
-        let mut weights = SVector::<f64, STATE_LEN>::zeros();
-        (weights[EAST], weights[NORTH], weights[UP]) = (east, north, up);
-        DenseStep::combination(self, &weights)
+    fn coordinates(&self) -> [Powers; 3] {
+        [self.component(EAST), self.component(NORTH), self.component(UP)]
     }
 
     fn position(&self, t: f64) -> Vector3<f64> {
@@ -111,15 +111,17 @@ impl Bernstein {
                 scaled *= width;
             }
         }
-        // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j.
+        // b_k = sum_{j <= k} C(k, j) / C(n, j) a_j; each term is at most |a_j| (the weights
+        // are at most 1), which bounds the sums' rounding.
         let mut coefficients = [0.0; DENSE_DEGREE + 1];
-        let mut magnitude = 0.0_f64;
-        for (k, (coefficient, weights)) in coefficients.iter_mut().zip(&BERNSTEIN).enumerate() {
-            for (weight, term) in weights.iter().zip(&shifted).take(k + 1) {
-                *coefficient += weight * term;
-                magnitude = magnitude.max((weight * term).abs());
+        for k in 0..=DENSE_DEGREE {
+            let mut sum = 0.0;
+            for j in 0..=k {
+                sum += BERNSTEIN[k][j] * shifted[j];
             }
+            coefficients[k] = sum;
         }
+        let magnitude = shifted.iter().fold(0.0_f64, |most, a| most.max(a.abs()));
         Self { coefficients, rounding: 64.0 * f64::EPSILON * magnitude }
     }
 
@@ -158,6 +160,22 @@ fn range(powers: &Powers, fraction: (f64, f64), a: f64, b: f64) -> (f64, f64) {
     Bernstein::new(powers, fraction, a, b).range()
 }
 
+/// Bounds of a polynomial in powers of a fraction over the fraction's `[0, 1]`, where every power
+/// lies in `[0, 1]`: looser than the Bernstein bounds, but a few additions.
+fn power_range(powers: &Powers) -> (f64, f64) {
+    let (mut low, mut high, mut magnitude) = (powers[0], powers[0], powers[0].abs());
+    for &c in &powers[1..] {
+        if c < 0.0 {
+            low += c;
+        } else {
+            high += c;
+        }
+        magnitude += c.abs();
+    }
+    let rounding = 8.0 * f64::EPSILON * magnitude;
+    (low - rounding, high + rounding)
+}
+
 /// Whether a path whose coordinates (east, north, up) are `polynomials` (in `fraction`) surely
 /// descends, over `[a, b]`, faster than a surface of gradient at most `steepest` can rise under
 /// it: then its clearance only decreases there.
@@ -176,7 +194,8 @@ fn falls_through(polynomials: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, 
         return false;
     }
     let widest = |(low, high): (f64, f64)| low.abs().max(high.abs());
-    sinking + steepest * widest(east).hypot(widest(north)) < 0.0
+    let (east, north) = (widest(east), widest(north));
+    sinking + steepest * (east * east + north * north).sqrt() < 0.0
 }
 
 /// Why a search gave no contact.
@@ -272,11 +291,16 @@ impl<'a> Search<'a> {
     ) -> Result<Option<f64>, ContactError> {
         self.above_m = above_m;
         let fraction = curve.fraction();
-        let polynomials = [
-            curve.combination([1.0, 0.0, 0.0]),
-            curve.combination([0.0, 1.0, 0.0]),
-            curve.combination([0.0, 0.0, 1.0]),
-        ];
+        let polynomials = curve.coordinates();
+        // Most steps pass high above the ceiling: their powers' bounds over the whole fraction
+        // (which holds the interval) clear them.
+        if fraction.0 <= t0 && t1 <= fraction.0 + fraction.1 {
+            let [east, north, up] = polynomials.each_ref().map(power_range);
+            self.count()?;
+            if up.0 - above_m > self.ceiling_over(&Rectangle { east, north })? {
+                return Ok(None);
+            }
+        }
         let mut pending = [(0.0, 0.0); DEPTH + 1];
         pending[0] = (t0, t1);
         let mut count = 1;
@@ -466,8 +490,8 @@ mod tests {
             (0.0, 1.0)
         }
 
-        fn combination(&self, [_, _, up]: [f64; 3]) -> Powers {
-            [0.0, -up, 0.0, up, 0.0, 0.0, 0.0]
+        fn coordinates(&self) -> [Powers; 3] {
+            [[0.0; 7], [0.0; 7], [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0]]
         }
 
         fn position(&self, t: f64) -> Vector3<f64> {
@@ -477,7 +501,7 @@ mod tests {
 
     #[test]
     fn bernstein_bounds_hold_the_polynomial_and_tighten() {
-        let powers = Cubic.combination([0.0, 0.0, 1.0]);
+        let powers = Cubic.coordinates()[2];
         for (a, b) in [(0.0, 1.0), (-1.0, 2.0), (0.5, 0.6), (0.57, 0.58)] {
             let (low, high) = range(&powers, (0.0, 1.0), a, b);
             for i in 0..=100 {

@@ -144,13 +144,12 @@ impl<const N: usize> DenseStep<N> {
         self.h
     }
 
-    /// The coefficients of `weights . y` in powers of the step fraction, the constant first: for
-    /// bounds of a combination of components over part of the step.
-    pub fn combination(&self, weights: &SVector<f64, N>) -> [f64; DENSE_DEGREE + 1] {
-        let mut powers = [0.0; DENSE_DEGREE + 1];
-        powers[0] = weights.dot(&self.start);
+    /// The coefficients of component `i` in powers of the step fraction, the constant first: for
+    /// bounds of it over part of the step.
+    pub fn component(&self, i: usize) -> [f64; DENSE_DEGREE + 1] {
+        let mut powers = [self.start[i]; DENSE_DEGREE + 1];
         for (power, coefficient) in powers[1..].iter_mut().zip(&self.coefficients) {
-            *power = weights.dot(coefficient);
+            *power = coefficient[i];
         }
         powers
     }
@@ -326,9 +325,18 @@ impl<const N: usize> Step<N> {
         self.k[11] = system.derivative(t + method.c[11] * h, &state);
         let state = stage_state::<N, 12>(S::COUPLED, y, &self.k, &method.a[12], h);
         self.k[12] = system.derivative(t + method.c[12] * h, &state);
-        let coefficients = std::array::from_fn(|j| {
-            SVector::from_fn(|c, _| h * (0..DENSE_STAGES).map(|i| method.dense[i][j] * self.k[i][c]).sum::<f64>())
-        });
+        // Stage by stage, each coefficient's sum in the stages' order, then scaled by h.
+        let mut coefficients = [SVector::<f64, N>::zeros(); DENSE_DEGREE];
+        for (weights, k) in method.dense.iter().zip(&self.k) {
+            for (coefficient, weight) in coefficients.iter_mut().zip(weights) {
+                for c in 0..N {
+                    coefficient[c] += weight * k[c];
+                }
+            }
+        }
+        for coefficient in &mut coefficients {
+            *coefficient *= h;
+        }
         DenseStep { t, h, end: t + h, start: *y, coefficients }
     }
 }

@@ -103,13 +103,16 @@ impl Curve for Fall {
         (0.0, 1.0)
     }
 
-    fn combination(&self, [east, north, up]: [f64; 3]) -> Powers {
-        let weights = Vector3::new(east, north, up);
-        let mut powers = [0.0; 7];
-        powers[0] = weights.dot(&self.position);
-        powers[1] = weights.dot(&self.velocity);
-        powers[2] = -0.5 * self.gravity * up;
-        powers
+    fn coordinates(&self) -> [Powers; 3] {
+        std::array::from_fn(|i| {
+            let mut powers = [0.0; 7];
+            powers[0] = self.position[i];
+            powers[1] = self.velocity[i];
+            if i == 2 {
+                powers[2] = -0.5 * self.gravity;
+            }
+            powers
+        })
     }
 
     fn position(&self, t: f64) -> Vector3<f64> {
