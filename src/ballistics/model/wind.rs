@@ -321,6 +321,23 @@ impl Wind {
         }
     }
 
+    /// The fastest the wind blows at any height up to `up_m`, m/s (a bound: over layers, the
+    /// fastest layer at any height).
+    pub fn fastest_below(&self, up_m: f64) -> f64 {
+        match self {
+            Self::Calm => 0.0,
+            Self::Constant(v) => v.norm(),
+            // Linear between the layers and held beyond them: fastest at a layer.
+            Self::Layers(layers) => layers.iter().map(|layer| layer.velocity.norm()).fold(0.0, f64::max),
+            // Both laws grow with height.
+            Self::Shear { .. } => self.at(up_m).norm(),
+            // A weighted mean is no faster than its fastest member.
+            Self::Ensemble(ensemble) => {
+                ensemble.members().iter().map(|member| member.fastest_below(up_m)).fold(0.0, f64::max)
+            }
+        }
+    }
+
     /// Whether the wind is the same at every height.
     pub fn is_uniform(&self) -> bool {
         match self {

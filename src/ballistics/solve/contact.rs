@@ -8,9 +8,11 @@
 //! `up - height` is bounded below by a bound of `up - slope . (east, north)` minus the plane's
 //! offset and the remainder: a bound that tightens quadratically as the interval shrinks, even
 //! where the path grazes the surface. Where the rectangle spans pieces, the highest the surface
-//! gets there serves. A step is first bounded by its powers alone (every power of the fraction
-//! lies in [0, 1] over the step): most pass high above the highest the surface gets around
-//! them and need nothing more. An interval whose bound excludes a contact is dropped; any other is
+//! gets there serves. Before its dense output is built, a step of the full model may be cleared
+//! from a rectangle and a lowest height its two ends bound ([`Search::clears`]; why they bound
+//! it, in `numerical`): most steps of a fall pass so high above the surface there. A step that
+//! is not is first bounded by its powers alone (every power of the fraction lies in [0, 1] over
+//! the step). An interval whose bound excludes a contact is dropped; any other is
 //! halved, earliest half first, until the bound is within [`TOUCH_M`] (plus the remainder the
 //! patch states, which the earth's curvature keeps from vanishing) of the clearance at its
 //! middle: then either the clearance there is above that (no contact: the bound proves it
@@ -19,7 +21,7 @@
 
 use nalgebra::Vector3;
 
-use super::dynamics::{STATE_LEN, UP};
+use super::dynamics::{EAST, NORTH, STATE_LEN, UP};
 use super::integrator::{DENSE_DEGREE, DenseStep};
 use super::outcome::SolveError;
 use crate::ballistics::model::ground::{OffSurface, Patch, Rectangle, Surface};
@@ -29,10 +31,6 @@ pub const TOUCH_M: f64 = 1e-6;
 
 /// Coefficients of a polynomial in powers of its variable, the constant first.
 pub(crate) type Powers = [f64; DENSE_DEGREE + 1];
-
-/// Index of the east and north components of the full model's state.
-const EAST: usize = 4;
-const NORTH: usize = 5;
 
 /// A path over an interval of time as polynomials of a fraction `(t - origin) / scale`.
 pub(crate) trait Curve {
@@ -198,6 +196,15 @@ fn falls_through(polynomials: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, 
     sinking + steepest * (east * east + north * north).sqrt() < 0.0
 }
 
+/// A bound of the surface's height over `rectangle` from its patch there: a smooth piece rises
+/// from its centre by at most its steepest gradient times the distance.
+fn highest(patch: &Patch, rectangle: &Rectangle) -> f64 {
+    match *patch {
+        Patch::Highest(highest) => highest,
+        Patch::Smooth { height_m, steepest, .. } => height_m + steepest * 0.5 * rectangle.diagonal(),
+    }
+}
+
 /// Why a search gave no contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactError {
@@ -255,15 +262,24 @@ impl<'a> Search<'a> {
             _ => {
                 self.count()?;
                 let area = rectangle.widened(CEILING_MARGIN_M);
-                let height = match self.surface.patch(&area) {
-                    Ok(Patch::Highest(highest)) => highest,
-                    Ok(Patch::Smooth { height_m, steepest, .. }) => height_m + steepest * 0.5 * area.diagonal(),
-                    Err(_) => f64::INFINITY,
-                };
+                let height = self.surface.patch(&area).map_or(f64::INFINITY, |patch| highest(&patch, &area));
                 self.ceiling = Some((area, height));
                 Ok(height)
             }
         }
+    }
+
+    /// Whether the surface surely stays below `lowest_m`, less the height the search looks for
+    /// (`above_m`), over `rectangle`: by the ceiling, else by the rectangle's own patch (a check
+    /// each).
+    pub(crate) fn clears(&mut self, rectangle: &Rectangle, lowest_m: f64, above_m: f64) -> Result<bool, ContactError> {
+        let lowest = lowest_m - above_m;
+        self.count()?;
+        if lowest > self.ceiling_over(rectangle)? {
+            return Ok(true);
+        }
+        self.count()?;
+        Ok(self.surface.patch(rectangle).is_ok_and(|patch| lowest > highest(&patch, rectangle)))
     }
 
     /// Counts one surface check; an error once the limit is passed.
@@ -684,6 +700,46 @@ mod tests {
     }
 
     #[test]
+    fn a_load_dropped_at_rest_is_carried_by_the_wind_onto_a_narrow_ridge() {
+        // Released with no speed of its own in a 25 m/s wind, the load picks up the wind's speed
+        // step by step: within a step it goes further than its speed at the step's start would
+        // take it. A ridge 4 cm wide in that stretch of a step must be met. (A step cleared from
+        // its ends that bounded the motion by the start's speed alone would pass it by.)
+        let windy = |ground: Ground| {
+            let s = scenario(
+                Cargo::new(10.0, 1.05, 0.5).unwrap(),
+                200.0,
+                Vector3::zeros(),
+                environment(1.225, Wind::constant_vector(25.0, 0.0).unwrap()),
+            );
+            s.on_ground(ground).unwrap()
+        };
+        let (_, path) = simulate_path(&windy(Ground::Plane), Model::Numerical, &Tolerances::default()).unwrap();
+        let crate::ballistics::solve::impact::Path::Numerical(steps) = &path else { panic!("the numerical path") };
+        // The first step that outruns its start's speed by 20 cm (at most 24 cm here), and a ridge 4 cm
+        // wide 10 cm beyond that reach.
+        let (step, at_east_m) = steps
+            .iter()
+            .find_map(|step| {
+                let (start, end) = (step.state_at(step.start()), step.state_at(step.end()));
+                let reach = start[EAST] + start[1] * (step.end() - step.start());
+                (end[EAST] - reach > 0.2 && end[UP] > 20.0).then_some((step, reach + 0.1))
+            })
+            .expect("a step that picks up speed");
+        let (crossing, height) = over(&windy(Ground::Plane), Model::Numerical, at_east_m);
+        assert!(step.start() < crossing && crossing < step.end(), "the ridge is crossed inside that step");
+        for (miss, lands_on_ridge) in [(0.01, false), (-0.01, true)] {
+            let ridge = Ridge { at_east_m, peak_m: height - miss, half_width_m: 0.02 };
+            let impact = simulate(&windy(Ground::Terrain(Arc::new(ridge))), Model::Numerical).unwrap();
+            let on_ridge = (impact.at.position.x - at_east_m).abs() < 0.02;
+            assert_eq!(on_ridge, lands_on_ridge, "{miss} m: lands at {} m east", impact.at.position.x);
+            if lands_on_ridge {
+                assert!(impact.time_of_fall_s() <= crossing + 1e-9);
+            }
+        }
+    }
+
+    #[test]
     fn a_path_that_dips_into_a_slope_and_out_again_within_a_step_stops_at_the_dip() {
         // Thrown down at 60 m/s and east at 40 m/s, in a wind of 15 m/s east, over ground
         // falling 1.3 m a metre east: the height above the slope first falls (-60 + 1.3 x 40
@@ -853,13 +909,22 @@ mod tests {
             north_mps in -40.0..40.0_f64,
             up_mps in -10.0..15.0_f64,
             density in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.3..1.3_f64],
+            wind_mps in 0.0..30.0_f64,
+            from_deg in 0.0..360.0_f64,
         ) {
             let surface = Bumpy::new(seed, cell_m, relief_m);
+            // A wind that turns and weakens with height, faster than the cargo's own speed at
+            // times: what carries it sideways between a step's ends.
+            let wind = Wind::layers(vec![
+                Layer::new(0.0, wind_mps, from_deg).unwrap(),
+                Layer::new(400.0, 0.5 * wind_mps, (from_deg + 120.0) % 360.0).unwrap(),
+            ])
+            .unwrap();
             let s = scenario(
                 Cargo::new(10.0, 1.05, 0.09).unwrap(),
                 up_m,
                 Vector3::new(east_mps, north_mps, up_mps),
-                environment(density, Wind::Calm),
+                environment(density, wind),
             )
             .on_ground(Ground::Terrain(Arc::new(Bumpy { cell_m, heights: surface.heights.clone() })))
             .unwrap();

@@ -22,6 +22,10 @@ use crate::ballistics::model::wind::WindProfile;
 pub const STATE_LEN: usize = 8;
 /// Index of the height component, the one that reaches zero at impact.
 pub const UP: usize = 0;
+/// Index of the east position component.
+pub const EAST: usize = 4;
+/// Index of the north position component.
+pub const NORTH: usize = 5;
 
 /// The state vector of the full model.
 pub type State = SVector<f64, STATE_LEN>;

@@ -374,9 +374,17 @@ pub fn integrate<S: System<N>, const N: usize>(
     integrate_to_contact(system, t0, y0, end, tolerances, observer, None)
 }
 
-/// A contact event: given the dense output of each accepted step in turn, the first time in it
-/// at which the integration is to end (a ground contact found on the extension), if any.
-pub type Contact<'a, const N: usize> = &'a mut dyn FnMut(&DenseStep<N>) -> Option<f64>;
+/// A contact event (a ground contact found on the extension), asked of each accepted step in
+/// turn.
+pub trait Contact<const N: usize> {
+    /// Whether the step from `y0` at `t0` to `y1` at `t1` surely holds no contact, from its ends
+    /// alone: then its dense output is not built for this event.
+    fn clear(&mut self, t0: f64, y0: &SVector<f64, N>, t1: f64, y1: &SVector<f64, N>) -> bool;
+
+    /// The first time in the step whose dense output is `step` at which the integration is to
+    /// end, if any.
+    fn first(&mut self, step: &DenseStep<N>) -> Option<f64>;
+}
 
 /// [`integrate`], ending also at the first time `contact` finds in a step (before the level's
 /// crossing in the same step, if that comes later); the state there is the dense output's, and
@@ -388,7 +396,7 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
     end: End,
     tolerances: &Tolerances,
     mut observer: Option<&mut dyn FnMut(&DenseStep<N>)>,
-    mut contact: Option<Contact<'_, N>>,
+    mut contact: Option<&mut dyn Contact<N>>,
 ) -> Result<Ending<N>, IntegrationError> {
     let method = &*METHOD;
     let mut stats = Stats::default();
@@ -443,7 +451,8 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
         rejected_last = false;
         let exit = piece.and_then(|piece| Some((piece.component, piece.exit(&step.y1, &end)?)));
         let crossed = step.y1[watch] <= end.level;
-        if crossed || exit.is_some() || observer.is_some() || contact.is_some() {
+        let clear = contact.as_mut().is_none_or(|contact| contact.clear(t, &y, t + h, &step.y1));
+        if crossed || exit.is_some() || observer.is_some() || !clear {
             let mut dense = step.dense(system, method, t, &y, h);
             stats.evaluations += DENSE_STAGES - STAGES - 1;
             // Where the step left its piece: it is valid only up to there.
@@ -469,7 +478,7 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
             if let Some(observe) = observer.as_mut() {
                 observe(&dense);
             }
-            let touched = contact.as_mut().and_then(|contact| contact(&dense));
+            let touched = if clear { None } else { contact.as_mut().and_then(|contact| contact.first(&dense)) };
             let level =
                 if crossed { Some(locate_crossing(system, &dense, watch, end.level, reach, stats)?) } else { None };
             match (touched, level) {

@@ -12,6 +12,7 @@ use super::contact::{ContactError, Search};
 use super::dynamics::{self, DragLaw, Dynamics, STATE_LEN, State, UP};
 use super::integrator::{self, Contact, DenseStep, End, Ending, IntegrationError, Stats, Tolerances};
 use super::outcome::{Impact, Inflation, Model, Opening, Sample, SolveError, StageOutcome};
+use crate::ballistics::model::ground::Rectangle;
 use crate::ballistics::model::parachute::{Stage, Trigger};
 use crate::ballistics::model::scenario::Scenario;
 
@@ -45,12 +46,9 @@ fn integrate(
             return Ok((ending, Vec::new()));
         }
         let end = End { watch: UP, level: watch.level, time: f64::INFINITY };
-        let result = {
-            let mut on_step = |step: &DenseStep<STATE_LEN>| watch.on_step(step);
-            integrator::integrate_to_contact(&system, 0.0, start, end, tolerances, observer, Some(&mut on_step))
-                .map(|ending| (ending, Vec::new()))
-                .map_err(SolveError::from)
-        };
+        let result = integrator::integrate_to_contact(&system, 0.0, start, end, tolerances, observer, Some(&mut watch))
+            .map(|ending| (ending, Vec::new()))
+            .map_err(SolveError::from);
         return watch.finish(result);
     }
     let mut descent = Descent { system, stages: scenario.cargo().stages(), tolerances, observer, watch };
@@ -71,13 +69,24 @@ struct GroundWatch<'a> {
     /// The last contact found in a step (with the surface raised by `above_m`).
     contact: Option<f64>,
     stopped: Option<ContactError>,
+    /// The fastest wind the fall can meet, m/s.
+    wind_mps: f64,
 }
+
+/// How far above the surface the ends of a step must bound its path for the step to be cleared
+/// without its dense output, m: the dense output keeps within the integration's tolerance (a
+/// micrometre or so) of the path the ends bound.
+const CLEAR_MARGIN_M: f64 = 1.0;
 
 impl<'a> GroundWatch<'a> {
     fn new(scenario: &'a Scenario, max_checks: usize) -> Self {
         let search = scenario.ground().surface().map(|surface| Search::new(surface, max_checks));
         let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
-        Self { search, level, above_m: 0.0, contact: None, stopped: None }
+        // Rising, the cargo decelerates at least by gravity: no higher than this.
+        let rise = scenario.velocity().z.max(0.0);
+        let top = scenario.position().z + rise * rise / (2.0 * scenario.environment().gravity_mps2());
+        let wind_mps = scenario.environment().wind().fastest_below(top);
+        Self { search, level, above_m: 0.0, contact: None, stopped: None, wind_mps }
     }
 
     fn on_step(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
@@ -117,6 +126,30 @@ impl<'a> GroundWatch<'a> {
             ending.stats.evaluations += checks;
             (ending, stages)
         })
+    }
+}
+
+impl Contact<STATE_LEN> for GroundWatch<'_> {
+    /// A step is clear when its ends bound its path more than [`CLEAR_MARGIN_M`] above the
+    /// surface. The wind has no vertical part and drag opposes the motion through the air, so
+    /// while the cargo rises it decelerates by more than gravity: it turns down at most once, and
+    /// over a step its height is lowest at an end. Its horizontal velocity relaxes toward the
+    /// wind along the path, so its speed stays within the larger of its start's and the fastest
+    /// wind's, which bounds how far it moves.
+    fn clear(&mut self, t0: f64, y0: &State, t1: f64, y1: &State) -> bool {
+        let Some(search) = self.search.as_mut() else {
+            return true;
+        };
+        let speed = (y0[1] * y0[1] + y0[2] * y0[2]).sqrt().max(self.wind_mps);
+        let reach = speed * (t1 - t0);
+        let (east, north) = (y0[dynamics::EAST], y0[dynamics::NORTH]);
+        let rectangle = Rectangle { east: (east - reach, east + reach), north: (north - reach, north + reach) };
+        let lowest = y0[UP].min(y1[UP]) - CLEAR_MARGIN_M;
+        search.clears(&rectangle, lowest, self.above_m).unwrap_or(false)
+    }
+
+    fn first(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
+        self.on_step(step)
     }
 }
 
@@ -236,9 +269,7 @@ impl Descent<'_, '_> {
             let observer: Option<&mut dyn FnMut(&DenseStep<STATE_LEN>)> = if keep { Some(&mut observe) } else { None };
             let terrain = self.watch.search.is_some();
             self.watch.contact = None;
-            let watch = &mut self.watch;
-            let mut on_step = |step: &DenseStep<STATE_LEN>| watch.on_step(step);
-            let contact: Option<Contact<'_, STATE_LEN>> = if terrain { Some(&mut on_step) } else { None };
+            let contact: Option<&mut dyn Contact<STATE_LEN>> = if terrain { Some(&mut self.watch) } else { None };
             integrator::integrate_to_contact(&self.system, t, y, end, &tolerances, observer, contact)
         }
         .map_err(|error| match error {
