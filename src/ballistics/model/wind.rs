@@ -482,6 +482,31 @@ mod tests {
     }
 
     #[test]
+    fn no_wind_below_a_height_is_faster_than_its_fastest_below() {
+        let layers = Wind::layers(vec![
+            Layer::new(0.0, 4.0, 90.0).unwrap(),
+            Layer::new(300.0, 12.0, 180.0).unwrap(),
+            Layer::new(900.0, 7.0, 270.0).unwrap(),
+        ])
+        .unwrap();
+        let shear = Wind::shear(10.0, 8.0, 270.0, ShearLaw::Log { roughness_length_m: 0.03 }).unwrap();
+        let ensemble = Wind::ensemble(vec![layers.clone(), shear.clone()], Some(vec![0.3, 0.7])).unwrap();
+        // The bound is the fastest wind itself, except for an ensemble's mean (its fastest member).
+        for (wind, tight) in [
+            (Wind::Calm, true),
+            (Wind::constant_from(6.0, 45.0).unwrap(), true),
+            (layers, true),
+            (shear, true),
+            (ensemble, false),
+        ] {
+            let fastest = wind.fastest_below(1500.0);
+            let seen = (-100..=1500).map(|up| wind.at(f64::from(up)).norm()).fold(0.0, f64::max);
+            assert!(seen <= fastest * (1.0 + 1e-12), "{wind:?}: {seen} above {fastest}");
+            assert!(!tight || seen >= fastest * (1.0 - 1e-12), "{wind:?}: the bound {fastest} is loose ({seen})");
+        }
+    }
+
+    #[test]
     fn collinear_layers_are_merged_and_the_wind_between_them_kept() {
         let Wind::Layers(merged) = Wind::layers(on_a_line(None)).unwrap() else { panic!("layers") };
         assert_eq!(merged.len(), 2, "{merged:?}");
