@@ -238,12 +238,62 @@ pub struct Search<'a> {
     /// A rectangle around the path and a bound of the surface's height over it (infinite where
     /// the surface gave none): an interval inside it and above that height is clear without a
     /// patch of its own.
-    ceiling: Option<(Rectangle, f64)>,
+    ceiling: Ceiling,
+    /// The same over a smaller rectangle, lower where the path passes over a valley with ridges
+    /// around it: for the steps cleared from their ends ([`Search::clears`]).
+    near: Ceiling,
 }
 
 /// How far around a path's interval the ceiling reaches, m: a few steps of a fall, a few cells
 /// of a model.
 const CEILING_MARGIN_M: f64 = 300.0;
+/// How far around a step the near ceiling reaches, m: a step or two of a fall (60 m cleared the
+/// seed's fall over the SRTM model fastest, against 30 and 120 m).
+const NEAR_MARGIN_M: f64 = 60.0;
+
+/// A bound of the surface's height over a rectangle around the path, taken when the path leaves
+/// the last one.
+#[derive(Debug)]
+struct Ceiling {
+    /// How far the rectangle reaches around the interval it is taken for, m.
+    margin_m: f64,
+    /// The rectangle and the bound (infinite where the surface gave none), m.
+    over: Option<(Rectangle, f64)>,
+}
+
+impl Ceiling {
+    /// A ceiling not taken yet, to reach `margin_m` around the intervals it is taken for.
+    fn new(margin_m: f64) -> Self {
+        Self { margin_m, over: None }
+    }
+
+    /// The bound over `rectangle`, taken anew over `rectangle` widened by the margin first when
+    /// the last one does not cover it (one patch of `surface`, a check counted on `checks`).
+    fn over(
+        &mut self,
+        surface: &dyn Surface,
+        rectangle: &Rectangle,
+        checks: &mut usize,
+        limit: usize,
+    ) -> Result<f64, ContactError> {
+        match self.over {
+            Some((area, height)) if area.holds(rectangle) => Ok(height),
+            _ => {
+                counted(checks, limit)?;
+                let area = rectangle.widened(self.margin_m);
+                let height = surface.patch(&area).map_or(f64::INFINITY, |patch| highest(&patch, &area));
+                self.over = Some((area, height));
+                Ok(height)
+            }
+        }
+    }
+}
+
+/// Counts one surface check on `checks`; an error once `limit` is passed.
+fn counted(checks: &mut usize, limit: usize) -> Result<(), ContactError> {
+    *checks += 1;
+    if *checks > limit { Err(ContactError::TooManyChecks { limit }) } else { Ok(()) }
+}
 
 /// Most intervals pending at once: a halving depth no step reaches (2^-60 of a step).
 const DEPTH: usize = 60;
@@ -251,31 +301,32 @@ const DEPTH: usize = 60;
 impl<'a> Search<'a> {
     /// A search over `surface` that makes at most `limit` surface checks.
     pub fn new(surface: &'a dyn Surface, limit: usize) -> Self {
-        Self { surface, checks: 0, limit, above_m: 0.0, ceiling: None }
+        Self {
+            surface,
+            checks: 0,
+            limit,
+            above_m: 0.0,
+            ceiling: Ceiling::new(CEILING_MARGIN_M),
+            near: Ceiling::new(NEAR_MARGIN_M),
+        }
     }
 
     /// The ceiling's height when it covers `rectangle`; else a new ceiling, over `rectangle`
     /// widened by [`CEILING_MARGIN_M`], is taken first (one patch).
     fn ceiling_over(&mut self, rectangle: &Rectangle) -> Result<f64, ContactError> {
-        match self.ceiling {
-            Some((area, height)) if area.holds(rectangle) => Ok(height),
-            _ => {
-                self.count()?;
-                let area = rectangle.widened(CEILING_MARGIN_M);
-                let height = self.surface.patch(&area).map_or(f64::INFINITY, |patch| highest(&patch, &area));
-                self.ceiling = Some((area, height));
-                Ok(height)
-            }
-        }
+        self.ceiling.over(self.surface, rectangle, &mut self.checks, self.limit)
     }
 
     /// Whether the surface surely stays below `lowest_m`, less the height the search looks for
-    /// (`above_m`), over `rectangle`: by the ceiling, else by the rectangle's own patch (a check
-    /// each).
+    /// (`above_m`), over `rectangle`: by the ceiling, else the near ceiling, else the rectangle's
+    /// own patch (a check each).
     pub(crate) fn clears(&mut self, rectangle: &Rectangle, lowest_m: f64, above_m: f64) -> Result<bool, ContactError> {
         let lowest = lowest_m - above_m;
         self.count()?;
         if lowest > self.ceiling_over(rectangle)? {
+            return Ok(true);
+        }
+        if lowest > self.near.over(self.surface, rectangle, &mut self.checks, self.limit)? {
             return Ok(true);
         }
         self.count()?;
@@ -284,8 +335,7 @@ impl<'a> Search<'a> {
 
     /// Counts one surface check; an error once the limit is passed.
     fn count(&mut self) -> Result<(), ContactError> {
-        self.checks += 1;
-        if self.checks > self.limit { Err(ContactError::TooManyChecks { limit: self.limit }) } else { Ok(()) }
+        counted(&mut self.checks, self.limit)
     }
 
     /// The clearance of `curve` at `t`: its height above the surface, less the height the
