@@ -148,12 +148,7 @@ impl GroundMap {
         let Some(([lat, lon], x, y)) = self.inside(east_m, north_m) else {
             return self.frame.to_geodetic(east_m, north_m);
         };
-        let ((tx, _), (ty, _)) = (chebyshev(x), chebyshev(y));
-        let origin = self.frame.origin();
-        GeoPoint {
-            lat_deg: origin.lat_deg + sum(lat, &tx, &ty),
-            lon_deg: wrapped_deg(origin.lon_deg + sum(lon, &tx, &ty)),
-        }
+        self.at(lat, lon, &chebyshev(x).0, &chebyshev(y).0)
     }
 
     /// The ground point under `(east_m, north_m)` and the map's derivatives there,
@@ -165,13 +160,14 @@ impl GroundMap {
             return (point, self.frame.ground_jacobian(point));
         };
         let ((tx, dx), (ty, dy)) = (chebyshev(x), chebyshev(y));
-        let origin = self.frame.origin();
-        let point = GeoPoint {
-            lat_deg: origin.lat_deg + sum(lat, &tx, &ty),
-            lon_deg: wrapped_deg(origin.lon_deg + sum(lon, &tx, &ty)),
-        };
         let derivatives = |series| [sum(series, &dx, &ty) / HALF_SIDE_M, sum(series, &tx, &dy) / HALF_SIDE_M];
-        (point, [derivatives(lat), derivatives(lon)])
+        (self.at(lat, lon, &tx, &ty), [derivatives(lat), derivatives(lon)])
+    }
+
+    /// The point the series `lat` and `lon` give at the Chebyshev values `tx`, `ty`.
+    fn at(&self, lat: &Series, lon: &Series, tx: &[f64; NODES], ty: &[f64; NODES]) -> GeoPoint {
+        let origin = self.frame.origin();
+        GeoPoint { lat_deg: origin.lat_deg + sum(lat, tx, ty), lon_deg: wrapped_deg(origin.lon_deg + sum(lon, tx, ty)) }
     }
 
     /// Whether the interpolants serve (the check at build passed).

@@ -82,25 +82,16 @@ impl<'a> GroundWatch<'a> {
     fn new(scenario: &'a Scenario, max_checks: usize) -> Self {
         let search = scenario.ground().surface().map(|surface| Search::new(surface, max_checks));
         let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
-        // Rising, the cargo decelerates at least by gravity: no higher than this.
-        let rise = scenario.velocity().z.max(0.0);
-        let top = scenario.position().z + rise * rise / (2.0 * scenario.environment().gravity_mps2());
-        let wind_mps = scenario.environment().wind().fastest_below(top);
+        // Only a fall onto terrain asks how far the wind can carry it. Rising, the cargo
+        // decelerates at least by gravity: no higher than `top`.
+        let wind_mps = if search.is_some() {
+            let rise = scenario.velocity().z.max(0.0);
+            let top = scenario.position().z + rise * rise / (2.0 * scenario.environment().gravity_mps2());
+            scenario.environment().wind().fastest_below(top)
+        } else {
+            0.0
+        };
         Self { search, level, above_m: 0.0, contact: None, stopped: None, wind_mps }
-    }
-
-    fn on_step(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
-        let search = self.search.as_mut()?;
-        match search.first_contact(step, (step.start(), step.end()), self.above_m) {
-            Ok(found) => {
-                self.contact = found;
-                found
-            }
-            Err(stopped) => {
-                self.stopped = Some(stopped);
-                Some(step.start())
-            }
-        }
     }
 
     /// Whether `ending` is on the ground: at the plane's level, or at the contact found.
@@ -149,7 +140,17 @@ impl Contact<STATE_LEN> for GroundWatch<'_> {
     }
 
     fn first(&mut self, step: &DenseStep<STATE_LEN>) -> Option<f64> {
-        self.on_step(step)
+        let search = self.search.as_mut()?;
+        match search.first_contact(step, (step.start(), step.end()), self.above_m) {
+            Ok(found) => {
+                self.contact = found;
+                found
+            }
+            Err(stopped) => {
+                self.stopped = Some(stopped);
+                Some(step.start())
+            }
+        }
     }
 }
 
