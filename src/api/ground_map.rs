@@ -3,7 +3,7 @@
 //!
 //! The exact map solves for the ground point with Newton steps through a geodetic conversion
 //! (about 0.2 us); a terrain fall asks it for every surface check. The map is analytic at the
-//! earth's scale, so within [`HALF_SIDE_M`] of the origin degree 5 in each of east and north
+//! earth's scale, so within [`HALF_SIDE_M`] of the origin a series of total degree 5 in east and north (21 terms)
 //! follows it to the rounding of a degree's last bit, a few nanometres (the interpolation's own
 //! error scales as `(HALF_SIDE_M / R)^6 R`; degree 4 is off by 13 nm at 78 degrees). Each map
 //! is checked against the exact one at points between the nodes when it is built, and serves
@@ -58,9 +58,15 @@ fn chebyshev(x: f64) -> ([f64; NODES], [f64; NODES]) {
     (t, dt)
 }
 
-/// `sum c_ij a_i b_j`.
+/// `sum c_ij a_i b_j` over `i + j < NODES`: the terms of higher total degree are below the
+/// rounding (a term of degree `k` is of the order `(HALF_SIDE_M / R)^k R`).
 fn sum(series: &Series, a: &[f64; NODES], b: &[f64; NODES]) -> f64 {
-    series.iter().zip(b).map(|(row, bj)| bj * row.iter().zip(a).map(|(c, ai)| c * ai).sum::<f64>()).sum()
+    series
+        .iter()
+        .zip(b)
+        .enumerate()
+        .map(|(j, (row, bj))| bj * row[..NODES - j].iter().zip(a).map(|(c, ai)| c * ai).sum::<f64>())
+        .sum()
 }
 
 /// `lon - origin`, degrees, into (-180, 180].

@@ -93,11 +93,50 @@ impl FrameSurface {
         Some(Ok(highest))
     }
 
+    /// The image of a local rectangle on the models' latitude and longitude: affine about its
+    /// centre, by the map's derivatives there, within a margin for the earth's curvature.
+    fn image(&self, rectangle: &Rectangle) -> Image {
+        let (centre_east, centre_north) = rectangle.centre();
+        let diagonal = rectangle.diagonal();
+        // How far the earth's curvature takes the rectangle from an affine image, with room.
+        let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
+        let (centre, [lat_per, lon_per]) = self.map.point_with_jacobian(centre_east, centre_north);
+        let (half_east, half_north) =
+            (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
+        let reach = |[along_east, along_north]: [f64; 2]| along_east.abs() * half_east + along_north.abs() * half_north;
+        let (reach_lon, reach_lat) = (reach(lon_per), reach(lat_per));
+        // A displacement of `curvature_m` in any direction moves latitude and longitude by at
+        // most that times the sum of their derivatives' sizes.
+        let spread = |[along_east, along_north]: [f64; 2]| curvature_m * (along_east.abs() + along_north.abs());
+        let (margin_lon, margin_lat) = (spread(lon_per), spread(lat_per));
+        let bounds = Bounds {
+            west_deg: centre.lon_deg - reach_lon - margin_lon,
+            east_deg: centre.lon_deg + reach_lon + margin_lon,
+            south_deg: centre.lat_deg - reach_lat - margin_lat,
+            north_deg: centre.lat_deg + reach_lat + margin_lat,
+        };
+        Image { centre, lat_per, lon_per, curvature_m, bounds }
+    }
+
     /// The grid coordinates (column, row) of a geodetic point in model `index`.
     fn grid_at(&self, index: usize, point: GeoPoint) -> (f64, f64) {
         let p = self.terrain.models()[index].placement();
         ((point.lon_deg - p.first_lon_deg) / p.step_lon_deg, (p.first_lat_deg - point.lat_deg) / p.step_lat_deg)
     }
+}
+
+/// A local rectangle's image on latitude and longitude ([`FrameSurface::image`]).
+struct Image {
+    /// The image of its centre.
+    centre: GeoPoint,
+    /// The latitude's derivatives there, degrees per metre east and north.
+    lat_per: [f64; 2],
+    /// The longitude's, likewise.
+    lon_per: [f64; 2],
+    /// How far the earth's curvature may take the image from the affine one, m.
+    curvature_m: f64,
+    /// The bounds that hold the image.
+    bounds: Bounds,
 }
 
 /// The bilinear height of `piece` at grid coordinates `(x, y)` and its gradient in them.
@@ -120,26 +159,7 @@ impl Surface for FrameSurface {
     fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
         let (centre_east, centre_north) = rectangle.centre();
         let off = |void| OffSurface { east_m: centre_east, north_m: centre_north, void };
-        let diagonal = rectangle.diagonal();
-        // How far the earth's curvature takes the rectangle from an affine image, with room.
-        let curvature_m = 4.0 * (diagonal * diagonal + 1.0) / EARTH_RADIUS_M;
-        // The rectangle's image in degrees: affine about the centre, by the map's derivatives
-        // there, within the curvature margin.
-        let (centre, [lat_per, lon_per]) = self.map.point_with_jacobian(centre_east, centre_north);
-        let (half_east, half_north) =
-            (0.5 * (rectangle.east.1 - rectangle.east.0), 0.5 * (rectangle.north.1 - rectangle.north.0));
-        let reach = |[along_east, along_north]: [f64; 2]| along_east.abs() * half_east + along_north.abs() * half_north;
-        let (reach_lon, reach_lat) = (reach(lon_per), reach(lat_per));
-        // A displacement of `curvature_m` in any direction moves latitude and longitude by at
-        // most that times the sum of their derivatives' sizes.
-        let spread = |[along_east, along_north]: [f64; 2]| curvature_m * (along_east.abs() + along_north.abs());
-        let (margin_lon, margin_lat) = (spread(lon_per), spread(lat_per));
-        let bounds = Bounds {
-            west_deg: centre.lon_deg - reach_lon - margin_lon,
-            east_deg: centre.lon_deg + reach_lon + margin_lon,
-            south_deg: centre.lat_deg - reach_lat - margin_lat,
-            north_deg: centre.lat_deg + reach_lat + margin_lat,
-        };
+        let Image { centre, lat_per, lon_per, curvature_m, bounds } = self.image(rectangle);
         let lookup_off = |lookup: Lookup| off(matches!(lookup, Lookup::Void { .. }));
         let piece = self.terrain.piece(centre.lat_deg, centre.lon_deg).map_err(lookup_off)?;
         let grid = |lat: f64, lon: f64| self.grid_at(piece.model, GeoPoint { lat_deg: lat, lon_deg: lon });
@@ -174,5 +194,66 @@ impl Surface for FrameSurface {
         let steepest =
             (steepest_east * steepest_east + steepest_north * steepest_north).sqrt() * (1.0 + STEEPEST_MARGIN);
         Ok(Patch::Smooth { height_m: height - self.reference_m, slope, remainder_m, steepest })
+    }
+
+    /// The highest sample around the rectangle's image (the models' scan): looser than its
+    /// patch, and cheaper where the rectangle spans cells.
+    fn highest_m(&self, rectangle: &Rectangle) -> Result<f64, OffSurface> {
+        let (east_m, north_m) = rectangle.centre();
+        let highest = self.terrain.highest(&self.image(rectangle).bounds);
+        highest.map(|h| h - self.reference_m).map_err(|lookup| OffSurface {
+            east_m,
+            north_m,
+            void: matches!(lookup, Lookup::Void { .. }),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::terrain::{self, Lookup};
+
+    #[test]
+    fn both_bounds_of_a_rectangle_hold_the_real_surface_over_it() {
+        let srtm = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/terrain/srtm_ref.tif");
+        let models = terrain::load(&[srtm], 256 << 20).expect("the model loads");
+        let top = models.models()[0].height_range().expect("samples").1;
+        let (lat_deg, lon_deg) = (39.5, 40.4);
+        let Lookup::Found(found) = models.at(lat_deg, lon_deg) else { panic!("no terrain at the frame") };
+        let frame = LocalFrame::new(GeoPoint { lat_deg, lon_deg }, found.height_msl_m);
+        let surface = FrameSurface::new(Arc::new(models), frame, found.height_msl_m);
+        let mut state = 7_u64;
+        let mut uniform = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1_u64 << 53) as f64
+        };
+        for _ in 0..300 {
+            let (east, north) = (6000.0 * uniform() - 3000.0, 6000.0 * uniform() - 3000.0);
+            // Half-sides from a metre, inside a cell, to 400 m, across several.
+            let (half_east, half_north) = (10f64.powf(2.6 * uniform()), 10f64.powf(2.6 * uniform()));
+            let rectangle = Rectangle {
+                east: (east - half_east, east + half_east),
+                north: (north - half_north, north + half_north),
+            };
+            let cheap = surface.highest_m(&rectangle).expect("terrain over the rectangle");
+            let patch = surface.patch(&rectangle).expect("terrain over the rectangle").highest(&rectangle);
+            assert!(cheap <= top - found.height_msl_m, "{rectangle:?}: {cheap} above the model's top");
+            for i in 0..=12 {
+                for j in 0..=12 {
+                    let (e, n) = (
+                        rectangle.east.0 + f64::from(i) / 12.0 * 2.0 * half_east,
+                        rectangle.north.0 + f64::from(j) / 12.0 * 2.0 * half_north,
+                    );
+                    let height = surface.height_m(e, n).expect("terrain at the point");
+                    assert!(
+                        cheap >= height && patch >= height,
+                        "{rectangle:?} at {e}, {n}: {height} over {cheap}, {patch}"
+                    );
+                }
+            }
+        }
     }
 }

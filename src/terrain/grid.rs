@@ -211,4 +211,14 @@ impl Grid {
         let row = usize::try_from(row).ok().filter(|&r| r < self.height)?;
         self.samples.get(row * self.width + column).copied()
     }
+
+    /// The samples of `row` from column `columns.0` to `columns.1`, both included (empty where
+    /// they are not all in the grid).
+    pub fn row_samples(&self, row: usize, columns: (usize, usize)) -> &[f32] {
+        let first = row * self.width;
+        if row >= self.height || columns.1 >= self.width {
+            return &[];
+        }
+        self.samples.get(first + columns.0..=first + columns.1).unwrap_or(&[])
+    }
 }

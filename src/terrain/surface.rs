@@ -69,7 +69,7 @@ pub struct Piece {
 }
 
 /// Most samples [`Terrain::highest`] reads of one model before it takes the model's highest.
-const MAX_SCANNED: i64 = 65_536;
+const MAX_SCANNED: usize = 65_536;
 
 /// Cell sizes (and grid offsets, in cells) closer than this are the same.
 const SAME: f64 = 1e-6;
@@ -208,7 +208,7 @@ impl Terrain {
             }
             let p = grid.placement();
             let (width, height) = grid.size();
-            let clamp = |v: f64, size: usize| v.clamp(0.0, (size - 1) as f64) as i64;
+            let clamp = |v: f64, size: usize| v.clamp(0.0, (size - 1) as f64) as usize;
             let columns = (
                 clamp(((bounds.west_deg - p.first_lon_deg) / p.step_lon_deg).floor() - 1.0, width),
                 clamp(((bounds.east_deg - p.first_lon_deg) / p.step_lon_deg).ceil() + 1.0, width),
@@ -223,13 +223,14 @@ impl Terrain {
                 continue;
             }
             for row in rows.0..=rows.1 {
-                for column in columns.0..=columns.1 {
-                    match grid.sample(column, row) {
-                        Some(z) if z.is_nan() => return Err(Lookup::Void { model: index }),
-                        Some(z) => highest = highest.max(f64::from(z)),
-                        None => {}
-                    }
+                let (top, void) = grid
+                    .row_samples(row, columns)
+                    .iter()
+                    .fold((f32::NEG_INFINITY, false), |(top, void), &z| (top.max(z), void | z.is_nan()));
+                if void {
+                    return Err(Lookup::Void { model: index });
                 }
+                highest = highest.max(f64::from(top));
             }
         }
         Ok(highest)

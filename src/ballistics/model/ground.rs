@@ -76,6 +76,17 @@ pub enum Patch {
     Highest(f64),
 }
 
+impl Patch {
+    /// A bound of the height over `rectangle` (the rectangle this patch describes): a smooth
+    /// piece rises from its centre by at most its steepest gradient times the distance.
+    pub fn highest(&self, rectangle: &Rectangle) -> f64 {
+        match *self {
+            Self::Highest(highest) => highest,
+            Self::Smooth { height_m, steepest, .. } => height_m + steepest * 0.5 * rectangle.diagonal(),
+        }
+    }
+}
+
 /// A terrain surface in the local frame: heights above the reference plane, m.
 pub trait Surface: Send + Sync + fmt::Debug {
     /// The height at `(east_m, north_m)`, or where it has none.
@@ -83,6 +94,12 @@ pub trait Surface: Send + Sync + fmt::Debug {
 
     /// What the surface is over `rectangle`; an error names a point of it without a height.
     fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface>;
+
+    /// A bound of the height over `rectangle`, where a looser one than its patch's may be
+    /// cheaper (by default its patch's); an error names a point of it without a height.
+    fn highest_m(&self, rectangle: &Rectangle) -> Result<f64, OffSurface> {
+        self.patch(rectangle).map(|patch| patch.highest(rectangle))
+    }
 }
 
 /// The ground a fall ends on.

@@ -196,15 +196,6 @@ fn falls_through(polynomials: &[Powers; 3], fraction: (f64, f64), (a, b): (f64, 
     sinking + steepest * (east * east + north * north).sqrt() < 0.0
 }
 
-/// A bound of the surface's height over `rectangle` from its patch there: a smooth piece rises
-/// from its centre by at most its steepest gradient times the distance.
-fn highest(patch: &Patch, rectangle: &Rectangle) -> f64 {
-    match *patch {
-        Patch::Highest(highest) => highest,
-        Patch::Smooth { height_m, steepest, .. } => height_m + steepest * 0.5 * rectangle.diagonal(),
-    }
-}
-
 /// Why a search gave no contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactError {
@@ -268,7 +259,7 @@ impl Ceiling {
     }
 
     /// The bound over `rectangle`, taken anew over `rectangle` widened by the margin first when
-    /// the last one does not cover it (one patch of `surface`, a check counted on `checks`).
+    /// the last one does not cover it (one bound of `surface`, a check counted on `checks`).
     fn over(
         &mut self,
         surface: &dyn Surface,
@@ -281,7 +272,7 @@ impl Ceiling {
             _ => {
                 counted(checks, limit)?;
                 let area = rectangle.widened(self.margin_m);
-                let height = surface.patch(&area).map_or(f64::INFINITY, |patch| highest(&patch, &area));
+                let height = surface.highest_m(&area).unwrap_or(f64::INFINITY);
                 self.over = Some((area, height));
                 Ok(height)
             }
@@ -312,7 +303,7 @@ impl<'a> Search<'a> {
     }
 
     /// The ceiling's height when it covers `rectangle`; else a new ceiling, over `rectangle`
-    /// widened by [`CEILING_MARGIN_M`], is taken first (one patch).
+    /// widened by [`CEILING_MARGIN_M`], is taken first (one bound of the surface).
     fn ceiling_over(&mut self, rectangle: &Rectangle) -> Result<f64, ContactError> {
         self.ceiling.over(self.surface, rectangle, &mut self.checks, self.limit)
     }
@@ -330,7 +321,7 @@ impl<'a> Search<'a> {
             return Ok(true);
         }
         self.count()?;
-        Ok(self.surface.patch(rectangle).is_ok_and(|patch| lowest > highest(&patch, rectangle)))
+        Ok(self.surface.patch(rectangle).is_ok_and(|patch| lowest > patch.highest(rectangle)))
     }
 
     /// Counts one surface check; an error once the limit is passed.
