@@ -378,11 +378,13 @@ impl Descent<'_, '_> {
     }
 }
 
-/// Samples per step over which the drag force is first compared.
-const PEAK_GRID: usize = 8;
-/// Golden-section iterations of the refinement: they shrink the bracket (a quarter of a step) to
-/// 7e-5 of it, where the force at a smooth maximum differs from the peak by about 1e-9 of it.
-const PEAK_REFINEMENTS: usize = 20;
+/// Intervals per step over which the drag force is first compared: a step's ends and middle
+/// (an inflation's steps are short against the force's rise and fall; 8 gave the same peaks to
+/// 1e-14 for four times the forces).
+const PEAK_GRID: usize = 2;
+/// Golden-section iterations of the refinement: they shrink the bracket (at most a step) to
+/// 1.6e-5 of it, where the force at a smooth maximum differs from the peak by about 1e-9 of it.
+const PEAK_REFINEMENTS: usize = 23;
 
 /// The largest drag force over `steps` of an inflation, each valid to its end: the best point
 /// of a grid over every step, refined by golden-section search between its neighbours in the two
