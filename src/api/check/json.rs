@@ -37,7 +37,7 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
 /// differ on which one wins, so neither does). Every object of the body is held to it, in the
 /// key-discriminated forms and in a batch's items too.
 fn refuse_null_and_repeated_keys(bytes: &[u8]) -> Result<(), Problem> {
-    let mut walk = Walk::default();
+    let mut walk = Walk { path: Vec::new(), found: None };
     let walked = DeserializeSeed::deserialize(&mut walk, &mut serde_json::Deserializer::from_slice(bytes));
     match (walked, walk.found) {
         (Err(_), Some((pointer, detail))) => Err(Problem::invalid(vec![FieldProblem::new(pointer, detail)])),
@@ -47,20 +47,20 @@ fn refuse_null_and_repeated_keys(bytes: &[u8]) -> Result<(), Problem> {
 }
 
 /// A walk over a JSON value that stops at its first `null` or repeated key, keeping the path to
-/// where it is (the pointer is only written out for what it found).
-#[derive(Default)]
-struct Walk {
-    path: Vec<Segment>,
+/// where it is (the pointer is only written out for what it found). Its keys borrow the body
+/// where they have no escape.
+struct Walk<'de> {
+    path: Vec<Segment<'de>>,
     found: Option<(Pointer, String)>,
 }
 
 /// One step of a path into a JSON value.
-enum Segment {
-    Key(String),
+enum Segment<'de> {
+    Key(Cow<'de, str>),
     Index(usize),
 }
 
-impl Walk {
+impl Walk<'_> {
     /// Stops the walk at the current path with `detail`.
     fn stop<E: de::Error>(&mut self, detail: &str) -> E {
         let pointer = self.path.iter().fold(Pointer::root(), |pointer, segment| match segment {
@@ -72,7 +72,7 @@ impl Walk {
     }
 }
 
-impl<'de> DeserializeSeed<'de> for &mut Walk {
+impl<'de> DeserializeSeed<'de> for &mut Walk<'de> {
     type Value = ();
 
     fn deserialize<D: serde::Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
@@ -83,30 +83,30 @@ impl<'de> DeserializeSeed<'de> for &mut Walk {
 /// Keys seen in one object: a short list, then a set once the object is large, so that a body of
 /// one huge object costs no more than its length.
 #[derive(Default)]
-struct Keys {
-    list: Vec<String>,
-    set: HashSet<String>,
+struct Keys<'de> {
+    list: Vec<Cow<'de, str>>,
+    set: HashSet<Cow<'de, str>>,
 }
 
-impl Keys {
+impl<'de> Keys<'de> {
     /// Keys an object may have before they are kept in a set.
     const LISTED: usize = 16;
 
     /// Whether `key` is new.
-    fn insert(&mut self, key: &str) -> bool {
+    fn insert(&mut self, key: Cow<'de, str>) -> bool {
         if self.set.is_empty() && self.list.len() < Self::LISTED {
-            if self.list.iter().any(|seen| seen == key) {
+            if self.list.contains(&key) {
                 return false;
             }
-            self.list.push(key.to_owned());
+            self.list.push(key);
             return true;
         }
         self.set.extend(self.list.drain(..));
-        self.set.insert(key.to_owned())
+        self.set.insert(key)
     }
 }
 
-impl<'de> Visitor<'de> for &mut Walk {
+impl<'de> Visitor<'de> for &mut Walk<'de> {
     type Value = ();
 
     fn expecting(&self, formatter: &mut fmt::Formatter) -> fmt::Result {
@@ -151,9 +151,9 @@ impl<'de> Visitor<'de> for &mut Walk {
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
         let mut keys = Keys::default();
-        while let Some(key) = map.next_key::<Cow<'de, str>>()? {
-            let new = keys.insert(&key);
-            self.path.push(Segment::Key(key.into_owned()));
+        while let Some(key) = map.next_key_seed(Key)? {
+            let new = keys.insert(key.clone());
+            self.path.push(Segment::Key(key));
             if !new {
                 return Err(self.stop("this key is given twice in its object: give it once"));
             }
@@ -161,6 +161,33 @@ impl<'de> Visitor<'de> for &mut Walk {
             self.path.pop();
         }
         Ok(())
+    }
+}
+
+/// An object's key, borrowed from the body where it has no escape.
+struct Key;
+
+impl<'de> DeserializeSeed<'de> for Key {
+    type Value = Cow<'de, str>;
+
+    fn deserialize<D: serde::Deserializer<'de>>(self, deserializer: D) -> Result<Cow<'de, str>, D::Error> {
+        deserializer.deserialize_str(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Key {
+    type Value = Cow<'de, str>;
+
+    fn expecting(&self, formatter: &mut fmt::Formatter) -> fmt::Result {
+        formatter.write_str("a key")
+    }
+
+    fn visit_borrowed_str<E>(self, key: &'de str) -> Result<Cow<'de, str>, E> {
+        Ok(Cow::Borrowed(key))
+    }
+
+    fn visit_str<E>(self, key: &str) -> Result<Cow<'de, str>, E> {
+        Ok(Cow::Owned(key.to_owned()))
     }
 }
 
