@@ -40,8 +40,26 @@ pub fn simulate(scenario: &Scenario, model: Model) -> Result<Impact, SolveError>
 
 /// Where `scenario` lands under `model`, the numerical model integrated with `tolerances`.
 pub fn simulate_with(scenario: &Scenario, model: Model, tolerances: &Tolerances) -> Result<Impact, SolveError> {
-    let integrate = |scenario: &Scenario, tolerances: &Tolerances| Ok((numerical::impact(scenario, tolerances)?, ()));
-    solve(scenario, model, tolerances, integrate).map(|(impact, _)| impact)
+    // On the plane a closed form's impact takes a few operations, and going through the
+    // dispatch's path doubled a vacuum impact's time: the two are answered here, as `solve`
+    // answers them.
+    let on_plane = scenario.ground().surface().is_none();
+    match model {
+        Model::Vacuum if on_plane && scenario.cargo().stages().is_empty() => {
+            finite(vacuum::Fall::new(scenario).impact(), model)
+        }
+        Model::Analytic if on_plane => finite(analytic::Fall::new(scenario)?.impact(), model),
+        _ => {
+            let integrate =
+                |scenario: &Scenario, tolerances: &Tolerances| Ok((numerical::impact(scenario, tolerances)?, ()));
+            solve(scenario, model, tolerances, integrate).map(|(impact, _)| impact)
+        }
+    }
+}
+
+/// The impact, when every number of it is finite.
+fn finite(impact: Impact, model: Model) -> Result<Impact, SolveError> {
+    if impact.is_finite() { Ok(impact) } else { Err(SolveError::NotFinite(model)) }
 }
 
 /// Where `scenario` lands under `model` and its path, the numerical model integrated with
@@ -95,7 +113,7 @@ fn solve<S>(
             (impact, Path::Vacuum(fall))
         }
     };
-    if impact.is_finite() { Ok((impact, path)) } else { Err(SolveError::NotFinite(model)) }
+    Ok((finite(impact, model)?, path))
 }
 
 #[cfg(test)]
