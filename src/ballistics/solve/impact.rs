@@ -136,6 +136,31 @@ mod tests {
     }
 
     #[test]
+    fn a_closed_form_impact_alone_is_the_impact_of_its_path_on_either_ground() {
+        // simulate_with answers a closed form on the plane itself: the same as the dispatch (the
+        // numerical model's path costs the dense output of every step, so its work differs).
+        use std::sync::Arc;
+
+        use crate::ballistics::ground::Ground;
+        use crate::ballistics::parachute::Trigger;
+
+        let spec = stage("main", 30.0, Trigger::AfterRelease(1.0));
+        let staged = calm(cargo(100.0, vec![spec]), 300.0, Vector3::new(40.0, 0.0, -2.0));
+        let sloped = reference_drop()
+            .on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (0.05, -0.02), offset: -3.0 })))
+            .unwrap();
+        let climbing = calm(reference_cargo(), 200.0, Vector3::new(30.0, 0.0, 5.0));
+        for scenario in [reference_drop(), staged, sloped, climbing] {
+            for model in [Model::Analytic, Model::Vacuum] {
+                let tolerances = Tolerances::default();
+                let alone = simulate_with(&scenario, model, &tolerances);
+                let with_path = simulate_path(&scenario, model, &tolerances).map(|(impact, _)| impact);
+                assert_eq!(alone, with_path, "{model:?}");
+            }
+        }
+    }
+
+    #[test]
     fn vertical_fall_matches_the_closed_form_in_both_drag_models() {
         for (mass, cd, area, h) in
             [(10.0, 1.05, 0.09, 200.0), (2.0, 0.8, 0.05, 50.0), (50.0, 1.2, 0.5, 1000.0), (1.0, 1.0, 0.2, 120.0)]
