@@ -139,6 +139,12 @@ struct Image {
     bounds: Bounds,
 }
 
+/// Where `rectangle` has no height, as the models' `lookup` says: at its centre.
+fn off_at(rectangle: &Rectangle, lookup: Lookup) -> OffSurface {
+    let (east_m, north_m) = rectangle.centre();
+    OffSurface { east_m, north_m, void: matches!(lookup, Lookup::Void { .. }) }
+}
+
 /// The bilinear height of `piece` at grid coordinates `(x, y)` and its gradient in them.
 fn bilinear(piece: &Piece, x: f64, y: f64) -> (f64, f64, f64) {
     let [z00, z10, z01, z11] = piece.corners;
@@ -157,10 +163,8 @@ impl Surface for FrameSurface {
     }
 
     fn patch(&self, rectangle: &Rectangle) -> Result<Patch, OffSurface> {
-        let (centre_east, centre_north) = rectangle.centre();
-        let off = |void| OffSurface { east_m: centre_east, north_m: centre_north, void };
         let Image { centre, lat_per, lon_per, curvature_m, bounds } = self.image(rectangle);
-        let lookup_off = |lookup: Lookup| off(matches!(lookup, Lookup::Void { .. }));
+        let lookup_off = |lookup| off_at(rectangle, lookup);
         let piece = self.terrain.piece(centre.lat_deg, centre.lon_deg).map_err(lookup_off)?;
         let grid = |lat: f64, lon: f64| self.grid_at(piece.model, GeoPoint { lat_deg: lat, lon_deg: lon });
         let (west, north) = grid(bounds.north_deg, bounds.west_deg);
@@ -199,13 +203,8 @@ impl Surface for FrameSurface {
     /// The highest sample around the rectangle's image (the models' scan): looser than its
     /// patch, and cheaper where the rectangle spans cells.
     fn highest_m(&self, rectangle: &Rectangle) -> Result<f64, OffSurface> {
-        let (east_m, north_m) = rectangle.centre();
         let highest = self.terrain.highest(&self.image(rectangle).bounds);
-        highest.map(|h| h - self.reference_m).map_err(|lookup| OffSurface {
-            east_m,
-            north_m,
-            void: matches!(lookup, Lookup::Void { .. }),
-        })
+        highest.map(|h| h - self.reference_m).map_err(|lookup| off_at(rectangle, lookup))
     }
 }
 

@@ -37,7 +37,7 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
 /// differ on which one wins, so neither does). Every object of the body is held to it, in the
 /// key-discriminated forms and in a batch's items too.
 fn refuse_null_and_repeated_keys(bytes: &[u8]) -> Result<(), Problem> {
-    let mut walk = Walk { path: Vec::new(), found: None };
+    let mut walk = Walk::default();
     let walked = DeserializeSeed::deserialize(&mut walk, &mut serde_json::Deserializer::from_slice(bytes));
     match (walked, walk.found) {
         (Err(_), Some((pointer, detail))) => Err(Problem::invalid(vec![FieldProblem::new(pointer, detail)])),
@@ -49,6 +49,7 @@ fn refuse_null_and_repeated_keys(bytes: &[u8]) -> Result<(), Problem> {
 /// A walk over a JSON value that stops at its first `null` or repeated key, keeping the path to
 /// where it is (the pointer is only written out for what it found). Its keys borrow the body
 /// where they have no escape.
+#[derive(Default)]
 struct Walk<'de> {
     path: Vec<Segment<'de>>,
     found: Option<(Pointer, String)>,
