@@ -27,10 +27,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use axum::extract::{ConnectInfo, FromRequestParts, Request, State};
+use axum::extract::{ConnectInfo, FromRequestParts, Request};
 use axum::http::request::Parts;
 use axum::http::{HeaderValue, StatusCode, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use governor::clock::{Clock, DefaultClock};
 use governor::{DefaultKeyedRateLimiter, Quota, RateLimiter};
@@ -216,7 +215,7 @@ fn bearer(request: &Request) -> Option<&[u8]> {
 /// The middleware: the key checked on the guarded routes (401, and failures limited per
 /// address: 429 without a look at the key while an address is locked out), the client's bucket
 /// on `/v1` (429), the client named in the request's log span and put in its extensions.
-pub async fn guard(State(access): State<Access>, mut request: Request, next: Next) -> Response {
+pub async fn guard(access: &Access, mut request: Request, next: impl AsyncFnOnce(Request) -> Response) -> Response {
     let address = request
         .extensions()
         .get::<ConnectInfo<SocketAddr>>()
@@ -264,7 +263,7 @@ pub async fn guard(State(access): State<Access>, mut request: Request, next: Nex
         request.extensions_mut().insert(Charge(Some((limits.clone(), client.clone()))));
     }
     request.extensions_mut().insert(client.clone());
-    let mut response = next.run(request).await;
+    let mut response = next(request).await;
     // For the metrics, which count requests by key name.
     if let Client::Key(_) = &client {
         response.extensions_mut().insert(client);

@@ -23,9 +23,8 @@ use std::sync::Arc;
 use std::task::{Context, Poll, ready};
 
 use axum::body::{Body, Bytes};
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use flate2::Compression;
 use flate2::write::GzEncoder;
@@ -65,11 +64,11 @@ pub struct Answers {
 
 /// The middleware: the answer's bytes held in the budget (503 when they do not fit), gzip when
 /// the client accepts it.
-pub async fn send(State(answers): State<Answers>, request: Request, next: Next) -> Response {
+pub async fn send(answers: &Answers, request: Request, next: impl AsyncFnOnce(Request) -> Response) -> Response {
     let gzip = accepts_gzip(request.headers());
     let exempt =
         request.extensions().get::<MatchedPath>().is_some_and(|route| OPERATIONAL_ROUTES.contains(&route.as_str()));
-    let response = next.run(request).await;
+    let response = next(request).await;
     let size = http_body::Body::size_hint(response.body()).exact();
     let compressible = compressible(response.headers(), size);
     let gzip = gzip && compressible;

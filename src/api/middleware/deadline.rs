@@ -4,9 +4,8 @@
 
 use std::time::Duration;
 
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::StatusCode;
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
 use super::intake::SOUNDINGS_ROUTE;
@@ -22,11 +21,11 @@ pub struct Deadline {
 }
 
 /// Answers `request` within its deadline, else 408 without a body.
-pub async fn limit(State(deadline): State<Deadline>, request: Request, next: Next) -> Response {
+pub async fn limit(deadline: Deadline, request: Request, next: impl AsyncFnOnce(Request) -> Response) -> Response {
     let grib = request.extensions().get::<MatchedPath>().is_some_and(|route| route.as_str() == SOUNDINGS_ROUTE)
         && may_be_grib(request.headers());
     let limit = if grib { deadline.request + deadline.grib_extra } else { deadline.request };
-    match tokio::time::timeout(limit, next.run(request)).await {
+    match tokio::time::timeout(limit, next(request)).await {
         Ok(response) => response,
         Err(_) => StatusCode::REQUEST_TIMEOUT.into_response(),
     }

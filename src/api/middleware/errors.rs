@@ -5,16 +5,19 @@ use std::any::Any;
 use std::time::Duration;
 
 use axum::body::Body;
-use axum::extract::{Request, State};
+use axum::extract::Request;
 use axum::http::{StatusCode, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
 use crate::api::error::Problem;
 
 /// Turns an error response without a body (from a layer, such as the timeout's) into problem+json.
-pub async fn problem_for_bare_errors(State(timeout): State<Duration>, request: Request, next: Next) -> Response {
-    let response = next.run(request).await;
+pub async fn problem_for_bare_errors(
+    timeout: Duration,
+    request: Request,
+    next: impl AsyncFnOnce(Request) -> Response,
+) -> Response {
+    let response = next(request).await;
     let status = response.status();
     if !(status.is_client_error() || status.is_server_error()) || response.headers().contains_key(header::CONTENT_TYPE)
     {

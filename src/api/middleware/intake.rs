@@ -13,9 +13,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use axum::body::{Body, Bytes};
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use http_body_util::BodyExt;
 use tokio::sync::Semaphore;
@@ -64,10 +63,10 @@ enum Unread {
 }
 
 /// Reads the body (see the module documentation), then serves the request if a place is free.
-pub async fn take_in(State(intake): State<Intake>, request: Request, next: Next) -> Response {
+pub async fn take_in(intake: &Intake, request: Request, next: impl AsyncFnOnce(Request) -> Response) -> Response {
     let route = request.extensions().get::<MatchedPath>().map(MatchedPath::as_str);
     if route.is_some_and(|route| OPERATIONAL_ROUTES.contains(&route)) {
-        return next.run(request).await;
+        return next(request).await;
     }
     if let Some(refusal) = unmet(request.headers()) {
         return refusal;
@@ -112,7 +111,7 @@ pub async fn take_in(State(intake): State<Intake>, request: Request, next: Next)
             intake.max
         ));
     };
-    let response = next.run(Request::from_parts(parts, Body::from(bytes))).await;
+    let response = next(Request::from_parts(parts, Body::from(bytes))).await;
     drop(hold);
     response
 }

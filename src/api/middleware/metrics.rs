@@ -1,11 +1,9 @@
 //! Counts and times every request under its matched route (the registry is [`Metrics`]).
 
-use std::sync::Arc;
 use std::time::Instant;
 
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::Method;
-use axum::middleware::Next;
 use axum::response::Response;
 use prometheus_client::metrics::gauge::Gauge;
 
@@ -13,12 +11,12 @@ use crate::api::metrics::{Metrics, UNMATCHED_ROUTE};
 use crate::shares::Client;
 
 /// Middleware: counts and times every request under its matched route.
-pub async fn record(State(metrics): State<Arc<Metrics>>, request: Request, next: Next) -> Response {
+pub async fn record(metrics: &Metrics, request: Request, next: impl AsyncFnOnce(Request) -> Response) -> Response {
     let started = Instant::now();
     let method = method_label(request.method());
     let route = request.extensions().get::<MatchedPath>().map_or(UNMATCHED_ROUTE, MatchedPath::as_str).to_owned();
     let in_flight = InFlight::enter(metrics.in_flight());
-    let response = next.run(request).await;
+    let response = next(request).await;
     drop(in_flight);
     let key = match response.extensions().get::<Client>() {
         Some(Client::Key(key)) => Some(key.as_str()),

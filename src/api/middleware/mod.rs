@@ -38,9 +38,12 @@ mod metrics;
 pub mod request_id;
 
 use std::sync::Arc;
+use std::time::Duration;
 
 use axum::Router;
-use axum::middleware;
+use axum::extract::{Request, State};
+use axum::middleware::{self, Next};
+use axum::response::Response;
 use tokio::sync::Semaphore;
 use tower::ServiceBuilder;
 use tower::util::option_layer;
@@ -56,6 +59,41 @@ use answers::Answers;
 use intake::Intake;
 use logging::{LogResponse, RequestSpan};
 use request_id::REQUEST_ID;
+
+/// The states of the steps written here (the others are tower-http's layers).
+struct Layers {
+    metrics: Arc<Metrics>,
+    answers: Answers,
+    access: Access,
+    /// The request timeout, for the problem its 408 gets.
+    timeout: Duration,
+    deadline: deadline::Deadline,
+    intake: Intake,
+}
+
+/// Steps 3 and 4: metrics, then the answers.
+async fn count_and_send(State(layers): State<Arc<Layers>>, request: Request, next: Next) -> Response {
+    metrics::record(&layers.metrics, request, async |request| {
+        answers::send(&layers.answers, request, |request| next.run(request)).await
+    })
+    .await
+}
+
+/// Steps 6 and 7: access, then problem+json for the bodiless errors below.
+async fn admit(State(layers): State<Arc<Layers>>, request: Request, next: Next) -> Response {
+    access::guard(&layers.access, request, async |request| {
+        errors::problem_for_bare_errors(layers.timeout, request, |request| next.run(request)).await
+    })
+    .await
+}
+
+/// Steps 9 and 10: the request timeout, then the intake.
+async fn take_in_on_time(State(layers): State<Arc<Layers>>, request: Request, next: Next) -> Response {
+    deadline::limit(layers.deadline, request, async |request| {
+        intake::take_in(&layers.intake, request, |request| next.run(request)).await
+    })
+    .await
+}
 
 /// Wraps every route of `router` (and its fallbacks) in the service's middleware.
 pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
@@ -73,17 +111,24 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
         budget: Budget::new(config.answer_budget_bytes, config.answer_budget_bytes),
         compressions: Arc::new(Semaphore::new(config.workers.max(1))),
     };
-    let access = Access::new(config.api_keys.clone(), config.protect_docs, config.rate_limit);
-    let timeout = config.request_timeout;
-    // A GRIB2 upload may take longer than others: its request as much longer.
-    let deadline = deadline::Deadline {
-        request: timeout,
-        grib_extra: config.grib_upload_timeout().saturating_sub(config.upload_timeout),
-    };
+    let layers = Arc::new(Layers {
+        metrics,
+        answers,
+        access: Access::new(config.api_keys.clone(), config.protect_docs, config.rate_limit),
+        timeout: config.request_timeout,
+        // A GRIB2 upload may take longer than others: its request as much longer.
+        deadline: deadline::Deadline {
+            request: config.request_timeout,
+            grib_extra: config.grib_upload_timeout().saturating_sub(config.upload_timeout),
+        },
+        intake,
+    });
     // One layer made of the whole stack, outermost first: `Router::layer` then boxes the stack
-    // once per route instead of once per layer, which halves the allocations of a request.
+    // once per route instead of once per layer, which halves the allocations of a request. The
+    // steps next to each other run in one `from_fn` each: every `from_fn` clones the stack below
+    // it for each request.
     let stack = ServiceBuilder::new()
-        .layer(middleware::from_fn(request_id::drop_unusable_request_id))
+        .map_request(request_id::drop_unusable_request_id)
         .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
         .layer(
             TraceLayer::new_for_http()
@@ -95,13 +140,10 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
                 .on_failure(()),
         )
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
-        .layer(middleware::from_fn_with_state(metrics, metrics::record))
-        .layer(middleware::from_fn_with_state(answers, answers::send))
+        .layer(middleware::from_fn_with_state(layers.clone(), count_and_send))
         .layer(option_layer(cors::cors(&config.cors_allowed_origins)))
-        .layer(middleware::from_fn_with_state(access, access::guard))
-        .layer(middleware::from_fn_with_state(timeout, errors::problem_for_bare_errors))
+        .layer(middleware::from_fn_with_state(layers.clone(), admit))
         .layer(CatchPanicLayer::custom(errors::answer_panic))
-        .layer(middleware::from_fn_with_state(deadline, deadline::limit))
-        .layer(middleware::from_fn_with_state(intake, intake::take_in));
+        .layer(middleware::from_fn_with_state(layers, take_in_on_time));
     router.layer(stack)
 }

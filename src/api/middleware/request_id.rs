@@ -2,8 +2,6 @@
 
 use axum::extract::Request;
 use axum::http::HeaderName;
-use axum::middleware::Next;
-use axum::response::Response;
 
 /// The request id header.
 pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
@@ -12,7 +10,7 @@ pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
 const MAX_REQUEST_ID_LEN: usize = 128;
 
 /// Removes an `x-request-id` that is too long or not printable ASCII, so that one is made.
-pub async fn drop_unusable_request_id(mut request: Request, next: Next) -> Response {
+pub fn drop_unusable_request_id(mut request: Request) -> Request {
     let usable = request.headers().get(&REQUEST_ID).is_some_and(|id| {
         let bytes = id.as_bytes();
         !bytes.is_empty() && bytes.len() <= MAX_REQUEST_ID_LEN && bytes.iter().all(|b| b.is_ascii_graphic())
@@ -20,5 +18,5 @@ pub async fn drop_unusable_request_id(mut request: Request, next: Next) -> Respo
     if !usable {
         request.headers_mut().remove(&REQUEST_ID);
     }
-    next.run(request).await
+    request
 }
