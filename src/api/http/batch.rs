@@ -100,6 +100,8 @@ pub async fn batch(
             ndjson_line(&mut line, result) && send(line)
         };
         let result = run(&items, &settings, work, budgets, &mut on_admitted, &mut emit);
+        // Freed before the last line wakes the reader (as `Admission::run` frees a job's).
+        drop(items);
         let stop = result.as_ref().err().and_then(Halt::stop);
         match (result.map_err(Problem::from), admitted) {
             // Refused or failed before the first line: the handler answers the problem.

@@ -189,6 +189,10 @@ impl Admission {
         let (answer, answered) = oneshot::channel();
         let _cancel_on_drop = self.spawn(estimate, move |work, budgets| {
             let result = job(work, budgets);
+            // What the job holds (a batch's parsed items) is freed here, before the answer
+            // wakes the caller: freed after it, it raced the caller's next allocations for the
+            // allocator's lock (a sixth of a 1,000-item batch's time).
+            drop(job);
             let stop = result.as_ref().err().and_then(Halt::stop);
             let _ = answer.send(result);
             stop
