@@ -272,3 +272,50 @@ impl Admission {
         Ok(CancelOnDrop(cancelled))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A meter that lets everything through.
+    struct Free;
+
+    impl Meter for Free {
+        fn charge(&self, _tokens: u64) -> Result<(), Problem> {
+            Ok(())
+        }
+    }
+
+    /// Sets its flag when dropped, slowly (as a large parsed body is freed).
+    struct SlowToFree(Arc<AtomicBool>);
+
+    impl Drop for SlowToFree {
+        fn drop(&mut self) {
+            std::thread::sleep(Duration::from_millis(50));
+            self.0.store(true, Ordering::SeqCst);
+        }
+    }
+
+    #[tokio::test]
+    async fn a_heavy_job_is_freed_before_its_answer_arrives() {
+        let settings = AdmissionSettings {
+            workers: 1,
+            queue: 1,
+            budgets: Budgets { evaluations: 10_000_000, output_points: 1_000 },
+            request_timeout: Duration::from_secs(10),
+        };
+        let admission = Admission::new(settings, WorkMetrics::default()).unwrap();
+        let freed = Arc::new(AtomicBool::new(false));
+        let held = SlowToFree(freed.clone());
+        // More falls than the inline attempt takes: the job runs on the heavy pool.
+        let answer = admission
+            .run(&Free, 1_000, move |_work, _budgets| {
+                let _held = &held;
+                Ok(7)
+            })
+            .await
+            .unwrap();
+        assert_eq!(answer, 7);
+        assert!(freed.load(Ordering::SeqCst), "the job's captures were still held when its answer arrived");
+    }
+}
