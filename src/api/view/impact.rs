@@ -147,9 +147,9 @@ pub fn impact(
         release_true_airspeed_mps: (scenario.velocity().xy() - scenario.release_wind()).norm(),
         ensemble_impacts: ensemble_impacts(&alternatives.members, scenario, placement, impact.at.position.xy()),
         solver: SolverOutput {
-            steps: impact.stats.steps,
-            rejected_steps: impact.stats.rejected,
-            evaluations: impact.stats.evaluations,
+            steps: impact.stats.steps as usize,
+            rejected_steps: impact.stats.rejected as usize,
+            evaluations: impact.stats.evaluations as usize,
         },
         frame: placement.frame_output(),
         dispersion: None,

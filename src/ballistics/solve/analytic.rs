@@ -143,7 +143,7 @@ pub struct Fall {
     phases: Vec<(f64, Phase)>,
     /// When the cargo reaches the ground, s.
     time_of_fall_s: f64,
-    stages: Vec<StageOutcome>,
+    stages: Box<[StageOutcome]>,
     release: Vector3<f64>,
     wind: Vector2<f64>,
     mass_kg: f64,
@@ -220,7 +220,15 @@ impl Fall {
             ground_s = open_s + next.time_to_descend(open.position.z - ground_up_m);
             phases.push((open_s, next));
         }
-        Ok(Self { phases, time_of_fall_s: ground_s, stages, release: scenario.position(), wind, mass_kg, ground_up_m })
+        Ok(Self {
+            phases,
+            time_of_fall_s: ground_s,
+            stages: stages.into_boxed_slice(),
+            release: scenario.position(),
+            wind,
+            mass_kg,
+            ground_up_m,
+        })
     }
 
     /// Position and velocity `t` seconds after release.

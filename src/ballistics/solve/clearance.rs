@@ -19,7 +19,7 @@ pub fn ridge_clearance(
     scenario: &Scenario,
     model: Model,
     tolerances: &Tolerances,
-) -> Result<(Impact, Option<f64>, usize), SolveError> {
+) -> Result<(Impact, Option<f64>, u32), SolveError> {
     let (impact, path) = simulate_path(scenario, model, tolerances)?;
     let ground = scenario.ground();
     if ground.surface().is_none() {
@@ -79,7 +79,7 @@ mod tests {
         let clearance = clearance.unwrap();
         // The crest is a kink: the golden-section search ends within a micrometre of it.
         assert!((clearance - 3.0).abs() < 1e-6, "{clearance}");
-        assert!(checks > GRID);
+        assert!(checks as usize > GRID);
         let slope = s.on_ground(Ground::Terrain(Arc::new(TiltedPlane { slope: (0.2, 0.0), offset: 0.0 }))).unwrap();
         assert_eq!(ridge_clearance(&slope, Model::Vacuum, &Tolerances::default()).unwrap().1, None);
     }

@@ -204,7 +204,7 @@ pub enum ContactError {
     /// The search made all the surface checks it may (`limit`) without deciding.
     TooManyChecks {
         /// The checks it may make.
-        limit: usize,
+        limit: u32,
     },
 }
 
@@ -222,8 +222,8 @@ impl From<ContactError> for SolveError {
 pub struct Search<'a> {
     surface: &'a dyn Surface,
     /// Surface checks made so far (a height or a patch each).
-    pub checks: usize,
-    limit: usize,
+    pub checks: u32,
+    limit: u32,
     /// The height above the surface the current search looks for (0: the surface itself), m.
     above_m: f64,
     /// A rectangle around the path and a bound of the surface's height over it (infinite where
@@ -264,8 +264,8 @@ impl Ceiling {
         &mut self,
         surface: &dyn Surface,
         rectangle: &Rectangle,
-        checks: &mut usize,
-        limit: usize,
+        checks: &mut u32,
+        limit: u32,
     ) -> Result<f64, ContactError> {
         match self.over {
             Some((area, height)) if area.holds(rectangle) => Ok(height),
@@ -281,7 +281,7 @@ impl Ceiling {
 }
 
 /// Counts one surface check on `checks`; an error once `limit` is passed.
-fn counted(checks: &mut usize, limit: usize) -> Result<(), ContactError> {
+fn counted(checks: &mut u32, limit: u32) -> Result<(), ContactError> {
     *checks += 1;
     if *checks > limit { Err(ContactError::TooManyChecks { limit }) } else { Ok(()) }
 }
@@ -291,7 +291,7 @@ const DEPTH: usize = 60;
 
 impl<'a> Search<'a> {
     /// A search over `surface` that makes at most `limit` surface checks.
-    pub fn new(surface: &'a dyn Surface, limit: usize) -> Self {
+    pub fn new(surface: &'a dyn Surface, limit: u32) -> Self {
         Self {
             surface,
             checks: 0,

@@ -125,6 +125,14 @@ mod tests {
     use crate::ballistics::testing::*;
     use crate::ballistics::*;
 
+    #[test]
+    fn an_impact_fits_in_128_bytes() {
+        // Larger, every move of an impact (or of a solve's result) is a call to `memmove`: the
+        // vacuum impact took 26 ns instead of 16.
+        assert!(std::mem::size_of::<Impact>() <= 128, "{}", std::mem::size_of::<Impact>());
+        assert!(std::mem::size_of::<Result<Impact, SolveError>>() <= 128);
+    }
+
     /// Closed-form vertical fall with initial downward speed `v0 < V_T` (docs/models.md, section 3).
     fn vertical_closed_form(mass: f64, cd: f64, area: f64, rho: f64, h: f64, v0: f64) -> (f64, f64) {
         let k = 0.5 * rho * cd * area;

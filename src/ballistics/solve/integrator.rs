@@ -69,10 +69,10 @@ pub struct Tolerances {
     /// Absolute tolerance per component (in the component's unit).
     pub absolute: f64,
     /// Accepted plus rejected steps before the integration gives up.
-    pub max_steps: usize,
+    pub max_steps: u32,
     /// Surface checks a search for the terrain contact may make over the whole fall before it
     /// gives up (no bound holds a search that the surface's patches keep undecided).
-    pub max_checks: usize,
+    pub max_checks: u32,
 }
 
 impl Default for Tolerances {
@@ -81,22 +81,24 @@ impl Default for Tolerances {
     }
 }
 
-/// Work done by one integration.
+/// Work done by one integration. The counts are 32-bit (a solve's limits keep them under 2e7),
+/// which keeps an [`super::outcome::Impact`] within 128 bytes: larger, each move of one was a
+/// call to `memmove`, half the time of a closed form's impact.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Accepted steps.
-    pub steps: usize,
+    pub steps: u32,
     /// Rejected steps.
-    pub rejected: usize,
+    pub rejected: u32,
     /// Evaluations of the derivative.
-    pub evaluations: usize,
+    pub evaluations: u32,
 }
 
 /// Why an integration stopped without an answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IntegrationError {
     /// The step limit was reached at time `t`.
-    StepLimit { steps: usize, t: f64 },
+    StepLimit { steps: u32, t: f64 },
     /// The step size fell below what the time's precision can represent.
     StepSizeUnderflow { t: f64 },
     /// The state or its derivative stopped being finite.
@@ -425,7 +427,7 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
             h = end.time - t;
         }
         step.take(system, method, t, &y, h);
-        stats.evaluations += STAGES - 1;
+        stats.evaluations += STAGES as u32 - 1;
         let error = step.error_norm(&y, tolerances);
         if !error.is_finite() {
             stats.rejected += 1;
@@ -454,7 +456,7 @@ pub fn integrate_to_contact<S: System<N>, const N: usize>(
         let clear = contact.as_mut().is_none_or(|contact| contact.clear(t, &y, t + h, &step.y1));
         if crossed || exit.is_some() || observer.is_some() || !clear {
             let mut dense = step.dense(system, method, t, &y, h);
-            stats.evaluations += DENSE_STAGES - STAGES - 1;
+            stats.evaluations += (DENSE_STAGES - STAGES) as u32 - 1;
             // Where the step left its piece: it is valid only up to there.
             let (reach, exit) = match exit {
                 Some((component, (bound, rising))) => {

@@ -79,7 +79,7 @@ struct GroundWatch<'a> {
 const CLEAR_MARGIN_M: f64 = 1.0;
 
 impl<'a> GroundWatch<'a> {
-    fn new(scenario: &'a Scenario, max_checks: usize) -> Self {
+    fn new(scenario: &'a Scenario, max_checks: u32) -> Self {
         let search = scenario.ground().surface().map(|surface| Search::new(surface, max_checks));
         let level = if search.is_some() { f64::NEG_INFINITY } else { 0.0 };
         // Only a fall onto terrain asks how far the wind can carry it. Rising, the cargo
@@ -449,7 +449,7 @@ fn to_impact(scenario: &Scenario, ending: &Ending<STATE_LEN>, stages: Vec<StageO
         forward_throw: displacement - drift,
         mass_kg: scenario.cargo().mass_kg(),
         stats: ending.stats,
-        stages,
+        stages: stages.into_boxed_slice(),
     }
 }
 

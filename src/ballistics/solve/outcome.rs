@@ -44,7 +44,7 @@ pub enum SolveError {
     /// The search for the terrain contact made all the surface checks it may (`limit`).
     TooManyChecks {
         /// The checks it may make.
-        limit: usize,
+        limit: u32,
     },
 }
 
@@ -121,7 +121,7 @@ pub struct Impact {
     /// Work the solver did (zero for the closed forms).
     pub stats: Stats,
     /// What each parachute stage did, in the cargo's order (empty without parachutes).
-    pub stages: Vec<StageOutcome>,
+    pub stages: Box<[StageOutcome]>,
 }
 
 impl Sample {

@@ -67,7 +67,7 @@ impl Fall {
     /// The impact on `surface`: the parabola's first contact with it, found on windows of the
     /// fall (each the time to fall to the reference plane, or 10 s) until the contact; its
     /// surface checks counted as evaluations, at most `max_checks` of them.
-    pub fn impact_on(&self, surface: &dyn Surface, max_checks: usize) -> Result<Impact, SolveError> {
+    pub fn impact_on(&self, surface: &dyn Surface, max_checks: u32) -> Result<Impact, SolveError> {
         let window = if self.position.z > 0.0 { self.time_of_fall_s() } else { 10.0 };
         let mut search = Search::new(surface, max_checks);
         let mut start = 0.0;
@@ -90,7 +90,7 @@ impl Fall {
             forward_throw: self.velocity.xy() * at.t,
             mass_kg: self.mass_kg,
             stats,
-            stages: Vec::new(),
+            stages: Box::default(),
         }
     }
 }

@@ -88,8 +88,7 @@ impl Work {
         self.check()?;
         let tolerances = Tolerances::default();
         let left = self.limit - self.spent();
-        let fit =
-            |most: usize, each: u64| most.min(usize::try_from((left / each).saturating_add(1)).unwrap_or(usize::MAX));
+        let fit = |most: u32, each: u64| most.min(u32::try_from((left / each).saturating_add(1)).unwrap_or(u32::MAX));
         Ok(Tolerances {
             max_steps: fit(tolerances.max_steps, MIN_EVALUATIONS_PER_STEP),
             max_checks: fit(tolerances.max_checks, 1),
@@ -104,7 +103,7 @@ impl Work {
         &self,
         tolerances: &Tolerances,
         result: Result<T, SolveError>,
-        evaluations: usize,
+        evaluations: u32,
     ) -> Result<T, SolveError> {
         let (spent, result) = match result {
             Err(SolveError::Integration(IntegrationError::StepLimit { steps, t })) => {
@@ -113,7 +112,7 @@ impl Work {
                 } else {
                     SolveError::Integration(IntegrationError::StepLimit { steps, t })
                 };
-                (steps as u64 * MIN_EVALUATIONS_PER_STEP, Err(stop))
+                (u64::from(steps) * MIN_EVALUATIONS_PER_STEP, Err(stop))
             }
             Err(SolveError::TooManyChecks { limit }) => {
                 let stop = if limit < Tolerances::default().max_checks {
@@ -121,9 +120,9 @@ impl Work {
                 } else {
                     SolveError::TooManyChecks { limit }
                 };
-                (limit as u64, Err(stop))
+                (u64::from(limit), Err(stop))
             }
-            other => (evaluations as u64, other),
+            other => (u64::from(evaluations), other),
         };
         self.spent.fetch_add(spent, Ordering::Relaxed);
         result
@@ -150,7 +149,7 @@ impl Work {
     pub fn solve<T>(
         &self,
         solve: impl FnOnce(&Tolerances) -> Result<T, SolveError>,
-        evaluations: impl FnOnce(&T) -> usize,
+        evaluations: impl FnOnce(&T) -> u32,
     ) -> Result<T, SolveError> {
         let tolerances = self.tolerances().map_err(SolveError::Stopped)?;
         let result = solve(&tolerances);
