@@ -38,7 +38,6 @@ mod metrics;
 pub mod request_id;
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use axum::Router;
 use axum::extract::{Request, State};
@@ -65,8 +64,6 @@ struct Layers {
     metrics: Arc<Metrics>,
     answers: Answers,
     access: Access,
-    /// The request timeout, for the problem its 408 gets.
-    timeout: Duration,
     deadline: deadline::Deadline,
     intake: Intake,
 }
@@ -82,7 +79,7 @@ async fn count_and_send(State(layers): State<Arc<Layers>>, request: Request, nex
 /// Steps 6 and 7: access, then problem+json for the bodiless errors below.
 async fn admit(State(layers): State<Arc<Layers>>, request: Request, next: Next) -> Response {
     access::guard(&layers.access, request, async |request| {
-        errors::problem_for_bare_errors(layers.timeout, request, |request| next.run(request)).await
+        errors::problem_for_bare_errors(layers.deadline.request, request, |request| next.run(request)).await
     })
     .await
 }
@@ -115,7 +112,6 @@ pub fn apply(router: Router, config: &Config, metrics: Arc<Metrics>) -> Router {
         metrics,
         answers,
         access: Access::new(config.api_keys.clone(), config.protect_docs, config.rate_limit),
-        timeout: config.request_timeout,
         // A GRIB2 upload may take longer than others: its request as much longer.
         deadline: deadline::Deadline {
             request: config.request_timeout,

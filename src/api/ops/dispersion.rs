@@ -49,14 +49,14 @@ impl Operation for Prepared {
         let request = CheckedDispersion::new(request, &settings.terrain).map_err(Problem::invalid)?;
         let scenario = &request.checked.scenario;
         let (nominal, ridge_clearance_m) = fall(&request.checked, Model::Numerical, work)?;
-        let each = nominal.stats.evaluations as u64;
+        let each = u64::from(nominal.stats.evaluations);
         let mut cost = alternatives_cost(scenario, each).solves("", 1, each, "falls");
         cost = method_cost(cost, &request, scenario, each, "");
         let bundles = match &request.stick {
             Some(stick) => {
                 let later = releases(scenario, stick)?.split_off(1);
                 for release in &later {
-                    let each = work.simulate(release, Model::Numerical)?.stats.evaluations as u64;
+                    let each = u64::from(work.simulate(release, Model::Numerical)?.stats.evaluations);
                     cost = cost.solves("/stick", 1, each, "the later bundles' falls");
                     cost = method_cost(cost, &request, release, each, "/stick");
                 }

@@ -38,7 +38,7 @@ pub fn numerical_evaluations(scenario: &Scenario, impact: &Impact, work: &Work) 
         Model::Numerical => impact.stats.evaluations,
         _ => work.simulate(scenario, Model::Numerical)?.stats.evaluations,
     };
-    Ok(impact as u64)
+    Ok(u64::from(impact))
 }
 
 /// The cost of what a scenario request asks for beside its fall: the linearized dispersion of
@@ -46,7 +46,7 @@ pub fn numerical_evaluations(scenario: &Scenario, impact: &Impact, work: &Work) 
 /// model.
 pub fn extra_cost(checked: &CheckedScenario, impact: &Impact, work: &Work) -> Result<Cost, Halt> {
     let scenario = &checked.scenario;
-    let cost = alternatives_cost(scenario, impact.stats.evaluations as u64);
+    let cost = alternatives_cost(scenario, u64::from(impact.stats.evaluations));
     if checked.uncertainty.is_none() {
         return Ok(cost);
     }

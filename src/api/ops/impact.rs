@@ -28,7 +28,7 @@ impl Operation for Prepared {
         let fields = ScenarioFields::from(request).on(&settings.terrain);
         let checked = CheckedScenario::try_from(fields).map_err(Problem::invalid)?;
         let (impact, ridge_clearance_m) = fall(&checked, checked.model, work)?;
-        let cost = extra_cost(&checked, &impact, work)?.solves("", 1, impact.stats.evaluations as u64, "falls");
+        let cost = extra_cost(&checked, &impact, work)?.solves("", 1, u64::from(impact.stats.evaluations), "falls");
         Ok(Self { checked, impact, ridge_clearance_m, cost })
     }
 

@@ -63,7 +63,7 @@ impl Operation for Prepared {
         let members = planned.scenario.environment().wind().ensemble_size();
         // One linearization over the uncertain inputs.
         let covariance = linearization_solves(uncertainty.map_or(0, |u| u.uncertain_inputs(stages)), members);
-        let falls = planned.impact.stats.evaluations as u64;
+        let falls = u64::from(planned.impact.stats.evaluations);
         // A plan's simulations: the plane's first guess and the forward simulations from it (one
         // on the plane); over terrain one more for the ridge clearance.
         let plan_solves = 1 + planned.iterations as u64;

@@ -27,7 +27,8 @@ impl Operation for Prepared {
         let fields = ScenarioFields::from(request).on(&settings.terrain);
         let checked = CheckedScenario::try_from(fields).map_err(Problem::invalid)?;
         let numerical = work.simulate(&checked.scenario, Model::Numerical)?;
-        let cost = extra_cost(&checked, &numerical, work)?.solves("", 1, numerical.stats.evaluations as u64, "falls");
+        let cost =
+            extra_cost(&checked, &numerical, work)?.solves("", 1, u64::from(numerical.stats.evaluations), "falls");
         Ok(Self { checked, numerical, cost })
     }
 

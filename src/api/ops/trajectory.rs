@@ -48,11 +48,12 @@ impl Operation for Prepared {
         let request = CheckedTrajectory::new(request, limit, &settings.terrain).map_err(Problem::invalid)?;
         let checked = &request.checked;
         let (probe, ridge_clearance_m) = fall(checked, checked.model, work)?;
-        let cost = extra_cost(checked, &probe, work)?.solves("", 2, probe.stats.evaluations as u64, "falls").points(
-            request.sampling_pointer.clone(),
-            request.sampling.count(probe.time_of_fall_s()),
-            "trajectory samples",
-        );
+        let cost =
+            extra_cost(checked, &probe, work)?.solves("", 2, u64::from(probe.stats.evaluations), "falls").points(
+                request.sampling_pointer.clone(),
+                request.sampling.count(probe.time_of_fall_s()),
+                "trajectory samples",
+            );
         Ok(Self { request, limit, ridge_clearance_m, cost })
     }
 

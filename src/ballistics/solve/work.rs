@@ -180,14 +180,14 @@ mod tests {
         let work = Work::unlimited();
         let counted = work.simulate(&seed(), Model::Numerical).unwrap();
         assert_eq!(counted, crate::ballistics::simulate(&seed(), Model::Numerical).unwrap());
-        assert_eq!(work.spent(), counted.stats.evaluations as u64);
+        assert_eq!(work.spent(), u64::from(counted.stats.evaluations));
         work.simulate(&seed(), Model::Numerical).unwrap();
-        assert_eq!(work.spent(), 2 * counted.stats.evaluations as u64);
+        assert_eq!(work.spent(), 2 * u64::from(counted.stats.evaluations));
     }
 
     #[test]
     fn a_budget_stops_the_integration_that_would_exceed_it() {
-        let evaluations = crate::ballistics::simulate(&seed(), Model::Numerical).unwrap().stats.evaluations as u64;
+        let evaluations = u64::from(crate::ballistics::simulate(&seed(), Model::Numerical).unwrap().stats.evaluations);
         let work = Work::new(evaluations / 2, None, None);
         assert_eq!(
             work.simulate(&seed(), Model::Numerical),
