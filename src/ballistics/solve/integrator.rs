@@ -258,8 +258,12 @@ fn stage_state<const N: usize, const I: usize>(
 ) -> SVector<f64, N> {
     let mut older = [0.0; N];
     for j in 0..I - 1 {
+        let weight = weights[j];
+        if weight == 0.0 {
+            continue;
+        }
         for (c, sum) in older.iter_mut().enumerate().take(coupled) {
-            *sum += weights[j] * k[j][c];
+            *sum += weight * k[j][c];
         }
     }
     let newest = h * weights[I - 1];
@@ -287,6 +291,9 @@ impl<const N: usize> Step<N> {
         stages!(1 2 3 4 5 6 7 8 9);
         let (mut solution, mut error) = ([0.0; N], [0.0; N]);
         for ((kj, bj), ej) in self.k[..STAGES].iter().zip(&method.b).zip(&method.e) {
+            if *bj == 0.0 && *ej == 0.0 {
+                continue;
+            }
             for c in 0..N {
                 solution[c] += bj * kj[c];
                 error[c] += ej * kj[c];
@@ -330,6 +337,9 @@ impl<const N: usize> Step<N> {
         // Stage by stage, each coefficient's sum in the stages' order, then scaled by h.
         let mut coefficients = [SVector::<f64, N>::zeros(); DENSE_DEGREE];
         for (weights, k) in method.dense.iter().zip(&self.k) {
+            if weights.iter().all(|weight| *weight == 0.0) {
+                continue;
+            }
             for (coefficient, weight) in coefficients.iter_mut().zip(weights) {
                 for c in 0..N {
                     coefficient[c] += weight * k[c];

@@ -107,9 +107,12 @@ fn times(impact: &Impact, sampling: Sampling, limit: usize) -> Result<Vec<f64>, 
         let inflation = opening.inflation.as_ref();
         [Some(opening.deploy.t), inflation.map(|i| i.start.t), inflation.and_then(|i| i.full_open.map(|s| s.t))]
     });
+    let sampled = times.len();
     times.extend(events.flatten().filter(|&t| t < impact.time_of_fall_s()));
-    times.sort_by(f64::total_cmp);
-    times.dedup();
+    if times.len() > sampled {
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+    }
     Ok(times)
 }
 
