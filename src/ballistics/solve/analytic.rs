@@ -24,15 +24,28 @@ use super::vacuum;
 use crate::ballistics::model::parachute::Trigger;
 use crate::ballistics::model::scenario::Scenario;
 
-/// How the downward speed at release compares with the terminal speed.
+/// How the downward speed at release compares with the terminal speed, with the functions of
+/// `a` that every time in the phase uses, computed once.
 #[derive(Debug, Clone, Copy)]
 enum Regime {
     /// Slower than terminal: `s = V_T tanh(a + t / tau)`, `a = artanh(s0 / V_T)`.
-    Accelerating { a: f64 },
+    Accelerating { a: f64, ln_cosh_a: f64, cosh_a: f64, gd_a: f64 },
     /// Faster than terminal: `s = V_T coth(a + t / tau)`, `a = arcoth(s0 / V_T)`.
-    Decelerating { a: f64 },
+    Decelerating { a: f64, ln_sinh_a: f64, sinh_a: f64, ln_tanh_half_a: f64 },
     /// Exactly terminal: `s = V_T`.
     Terminal,
+}
+
+impl Regime {
+    /// Slower than terminal, from `a = artanh(s0 / V_T)`.
+    fn accelerating(a: f64) -> Self {
+        Self::Accelerating { a, ln_cosh_a: ln_cosh(a), cosh_a: a.cosh(), gd_a: gudermannian(a) }
+    }
+
+    /// Faster than terminal, from `a = arcoth(s0 / V_T)`.
+    fn decelerating(a: f64) -> Self {
+        Self::Decelerating { a, ln_sinh_a: ln_sinh(a), sinh_a: a.sinh(), ln_tanh_half_a: (a / 2.0).tanh().ln() }
+    }
 }
 
 /// The closed form over one phase of constant drag, from the state at its start.
@@ -59,9 +72,9 @@ impl Phase {
         let terminal_speed = (gravity / drag).sqrt();
         let ratio = -velocity.z / terminal_speed;
         let regime = if ratio < 1.0 {
-            Regime::Accelerating { a: ratio.atanh() }
+            Regime::accelerating(ratio.atanh())
         } else if ratio > 1.0 {
-            Regime::Decelerating { a: (1.0 / ratio).atanh() }
+            Regime::decelerating((1.0 / ratio).atanh())
         } else {
             Regime::Terminal
         };
@@ -88,13 +101,13 @@ impl Phase {
         // d k / m = d g / V_T^2: the distance in units of V_T * tau.
         let b = distance / (self.terminal_speed * self.tau);
         let x = match self.regime {
-            Regime::Accelerating { a } => {
+            Regime::Accelerating { a, ln_cosh_a, .. } => {
                 // cosh(a + x) = cosh(a) e^b, solved with logarithms.
-                let l = ln_cosh(a) + b;
+                let l = ln_cosh_a + b;
                 l + (1.0 + (-(-2.0 * l).exp_m1()).sqrt()).ln() - a
             }
-            Regime::Decelerating { a } => {
-                let l = ln_sinh(a) + b;
+            Regime::Decelerating { a, ln_sinh_a, .. } => {
+                let l = ln_sinh_a + b;
                 l + (1.0 + (1.0 + (-2.0 * l).exp()).sqrt()).ln() - a
             }
             Regime::Terminal => b,
@@ -110,17 +123,17 @@ impl Phase {
         let (tau, x) = (self.tau, t / self.tau);
         // Downward speed, distance fallen, air-relative speed factor and its time integral.
         let (speed, fallen, decay, throw_time) = match self.regime {
-            Regime::Accelerating { a } => (
+            Regime::Accelerating { a, ln_cosh_a, cosh_a, gd_a } => (
                 (a + x).tanh(),
-                ln_cosh(a + x) - ln_cosh(a),
-                a.cosh() / (a + x).cosh(),
-                tau * a.cosh() * (gudermannian(a + x) - gudermannian(a)),
+                ln_cosh(a + x) - ln_cosh_a,
+                cosh_a / (a + x).cosh(),
+                tau * cosh_a * (gudermannian(a + x) - gd_a),
             ),
-            Regime::Decelerating { a } => (
+            Regime::Decelerating { a, ln_sinh_a, sinh_a, ln_tanh_half_a } => (
                 1.0 / (a + x).tanh(),
-                ln_sinh(a + x) - ln_sinh(a),
-                a.sinh() / (a + x).sinh(),
-                tau * a.sinh() * (((a + x) / 2.0).tanh().ln() - (a / 2.0).tanh().ln()),
+                ln_sinh(a + x) - ln_sinh_a,
+                sinh_a / (a + x).sinh(),
+                tau * sinh_a * (((a + x) / 2.0).tanh().ln() - ln_tanh_half_a),
             ),
             Regime::Terminal => (1.0, x, (-x).exp(), -tau * (-x).exp_m1()),
         };
@@ -139,8 +152,11 @@ impl Phase {
 /// The closed-form fall of one scenario: one phase, or one per parachute stage that opens, each
 /// stage opening in full at the end of its line stretch.
 pub struct Fall {
-    /// The phases and the times they start at.
-    phases: Vec<(f64, Phase)>,
+    /// The phase from release.
+    first: Phase,
+    /// The phases after it, one per stage that opens, and the times they start at (a fall
+    /// without parachutes allocates nothing).
+    later: Vec<(f64, Phase)>,
     /// When the cargo reaches the ground, s.
     time_of_fall_s: f64,
     stages: Box<[StageOutcome]>,
@@ -175,11 +191,11 @@ impl Fall {
         let wind = scenario.release_wind();
         let first = Phase::new(scenario.position(), velocity, cargo.drag_per_mass(density), gravity, wind);
         let mut ground_s = first.time_to_descend(scenario.height_m() - ground_up_m);
-        let mut phases = vec![(0.0, first)];
+        let mut later: Vec<(f64, Phase)> = Vec::new();
         let mut stages = vec![StageOutcome::default(); cargo.stages().len()];
         for (outcome, stage) in stages.iter_mut().zip(cargo.stages()) {
-            let (start_s, phase) = phases.last().expect("the first phase");
-            let armed_at = *start_s;
+            let (start_s, phase) = later.last().map_or((0.0, &first), |(start_s, phase)| (*start_s, phase));
+            let armed_at = start_s;
             let deploy_s = match stage.trigger() {
                 Trigger::AfterRelease(seconds) => seconds.max(armed_at),
                 Trigger::AtHeight(up_m) if phase.position.z <= up_m => armed_at,
@@ -218,10 +234,11 @@ impl Fall {
             let drag = 0.5 * density * stage.drag_area_m2() / mass_kg;
             let next = Phase::new(open.position, open.velocity, drag, gravity, wind);
             ground_s = open_s + next.time_to_descend(open.position.z - ground_up_m);
-            phases.push((open_s, next));
+            later.push((open_s, next));
         }
         Ok(Self {
-            phases,
+            first,
+            later,
             time_of_fall_s: ground_s,
             stages: stages.into_boxed_slice(),
             release: scenario.position(),
@@ -233,9 +250,13 @@ impl Fall {
 
     /// Position and velocity `t` seconds after release.
     pub fn sample(&self, t: f64) -> Sample {
-        let index = self.phases.partition_point(|(start, _)| *start <= t).saturating_sub(1);
-        let (start, phase) = &self.phases[index];
-        phase.sample(t - start, t)
+        match self.later.partition_point(|(start, _)| *start <= t).checked_sub(1) {
+            Some(index) => {
+                let (start, phase) = &self.later[index];
+                phase.sample(t - start, t)
+            }
+            None => self.first.sample(t, t),
+        }
     }
 
     /// The impact.

@@ -15,8 +15,8 @@ pub(crate) type Steps = Vec<DenseStep<STATE_LEN>>;
 pub(crate) enum Path<S> {
     /// The full model, integrated.
     Numerical(S),
-    /// The seed paper's closed form.
-    Analytic(analytic::Fall),
+    /// The seed paper's closed form (boxed: the largest variant by far).
+    Analytic(Box<analytic::Fall>),
     /// The parabola.
     Vacuum(vacuum::Fall),
 }
@@ -95,13 +95,13 @@ fn solve<S>(
         Model::Analytic => {
             if scenario.ground().surface().is_none() {
                 let fall = analytic::Fall::new(scenario)?;
-                (fall.impact(), Path::Analytic(fall))
+                (fall.impact(), Path::Analytic(Box::new(fall)))
             } else {
                 // The closed form assumes level ground: at the numerical model's impact, whose
                 // work it reports.
                 let numerical = numerical::impact(scenario, tolerances)?;
                 let fall = analytic::Fall::onto_level(scenario, numerical.at.position.z)?;
-                (Impact { stats: numerical.stats, ..fall.impact() }, Path::Analytic(fall))
+                (Impact { stats: numerical.stats, ..fall.impact() }, Path::Analytic(Box::new(fall)))
             }
         }
         Model::Vacuum => {
