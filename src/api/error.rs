@@ -5,7 +5,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use utoipa::{IntoResponses, ToSchema};
 
-use std::fmt;
+use std::fmt::{self, Write as _};
 
 use crate::ballistics::IntegrationError;
 use crate::ballistics::{SolveError, Stop};
@@ -26,17 +26,30 @@ impl Pointer {
 
     /// The member `name` of the value this points at.
     pub fn field(&self, name: &str) -> Self {
-        Self(format!("{}/{}", self.0, name.replace('~', "~0").replace('/', "~1")))
+        let mut pointer = String::with_capacity(self.0.len() + 1 + name.len());
+        pointer.push_str(&self.0);
+        pointer.push('/');
+        for c in name.chars() {
+            match c {
+                '~' => pointer.push_str("~0"),
+                '/' => pointer.push_str("~1"),
+                c => pointer.push(c),
+            }
+        }
+        Self(pointer)
     }
 
     /// The element `index` of the array this points at.
     pub fn index(&self, index: usize) -> Self {
-        Self(format!("{}/{index}", self.0))
+        let mut pointer = String::with_capacity(self.0.len() + 21);
+        pointer.push_str(&self.0);
+        write!(pointer, "/{index}").expect("a String takes any text");
+        Self(pointer)
     }
 
     /// This pointer, taken from inside the value at `prefix` (`/items/3/request` + `/cargo`).
     pub fn under(&self, prefix: &Pointer) -> Self {
-        Self(format!("{}{}", prefix.0, self.0))
+        Self([prefix.0.as_str(), &self.0].concat())
     }
 
     /// Whether this is the whole body.
