@@ -39,6 +39,10 @@ enum Regime {
 impl Regime {
     /// Slower than terminal, from `a = artanh(s0 / V_T)`.
     fn accelerating(a: f64) -> Self {
+        if a == 0.0 {
+            // A level release: the functions' exact values, as the library gives them.
+            return Self::Accelerating { a, ln_cosh_a: 0.0, cosh_a: 1.0, gd_a: 0.0 };
+        }
         Self::Accelerating { a, ln_cosh_a: ln_cosh(a), cosh_a: a.cosh(), gd_a: gudermannian(a) }
     }
 
@@ -298,6 +302,14 @@ mod tests {
     use super::*;
     use crate::ballistics::testing::*;
     use crate::ballistics::*;
+
+    #[test]
+    fn a_level_release_takes_the_exact_values_at_zero() {
+        let Regime::Accelerating { ln_cosh_a, cosh_a, gd_a, .. } = Regime::accelerating(0.0) else {
+            panic!("a level release accelerates");
+        };
+        assert_eq!((ln_cosh_a, cosh_a, gd_a), (ln_cosh(0.0), 0.0_f64.cosh(), gudermannian(0.0)));
+    }
 
     #[test]
     fn the_seed_reference_case_shows_where_the_closed_form_fails() {
