@@ -258,6 +258,7 @@ fn stage_state<const N: usize, const I: usize>(
 ) -> SVector<f64, N> {
     let mut older = [0.0; N];
     for j in 0..I - 1 {
+        // RKV766e's tableau has zeros: skipping them leaves the same sums.
         let weight = weights[j];
         if weight == 0.0 {
             continue;

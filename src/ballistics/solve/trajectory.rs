@@ -109,6 +109,7 @@ fn times(impact: &Impact, sampling: Sampling, limit: usize) -> Result<Vec<f64>, 
     });
     let sampled = times.len();
     times.extend(events.flatten().filter(|&t| t < impact.time_of_fall_s()));
+    // The sampling's own times are already in order and distinct.
     if times.len() > sampled {
         times.sort_by(f64::total_cmp);
         times.dedup();
