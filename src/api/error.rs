@@ -5,7 +5,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use utoipa::{IntoResponses, ToSchema};
 
-use std::fmt::{self, Write as _};
+use std::fmt;
 
 use crate::ballistics::IntegrationError;
 use crate::ballistics::{SolveError, Stop};
@@ -41,10 +41,7 @@ impl Pointer {
 
     /// The element `index` of the array this points at.
     pub fn index(&self, index: usize) -> Self {
-        let mut pointer = String::with_capacity(self.0.len() + 21);
-        pointer.push_str(&self.0);
-        write!(pointer, "/{index}").expect("a String takes any text");
-        Self(pointer)
+        Self(format!("{}/{index}", self.0))
     }
 
     /// This pointer, taken from inside the value at `prefix` (`/items/3/request` + `/cargo`).
